@@ -1,0 +1,20 @@
+// The areas of the `kestrel` CLI. Each area lives in its own cmd_<area>.cpp and receives the words
+// after `kestrel <area>`; it returns an exit status (cli.hpp) and may throw UsageError/InputError.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace kestrel::cli {
+
+using Words = std::vector<std::string>;
+
+int cmd_mission(const Words& words);    // mission run
+int cmd_hcsm(const Words& words);       // hcsm run|check|dot|test|bench
+int cmd_gis(const Words& words);        // gis import|info|export|match
+int cmd_traffic(const Words& words);    // traffic
+int cmd_chronicle(const Words& words);  // chronicle check
+int cmd_sim(const Words& words);        // sim serve
+int cmd_kernel(const Words& words);     // kernel run
+
+}  // namespace kestrel::cli

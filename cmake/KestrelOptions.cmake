@@ -1,0 +1,35 @@
+# Build options shared by every target: warnings, sanitizers, ccache, and the helper that declares a
+# module library the same way everywhere (abseil's absl_cc_library, in CMake's own words).
+option(KESTREL_BUILD_TESTS "Build the GoogleTest suites under tests/" ON)
+option(KESTREL_BUILD_BENCH "Build the Google Benchmark programs under bench/" ON)
+option(KESTREL_BUILD_FUZZ "Build libFuzzer targets under fuzz/ (needs clang)" OFF)
+option(KESTREL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(KESTREL_WERROR "Treat warnings as errors" OFF)
+
+find_program(KESTREL_CCACHE ccache)
+if(KESTREL_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${KESTREL_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${KESTREL_CCACHE})
+endif()
+
+add_library(kestrel_warnings INTERFACE)
+target_compile_options(kestrel_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${KESTREL_WERROR}>:-Werror>)
+
+if(KESTREL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# kestrel_module(NAME <name> SRCS <files...> DEPS <targets...> [PRIVATE_DEPS <targets...>])
+# Declares library kestrel_<name> with alias kestrel::<name>; public headers in
+# <name>/include/kestrel/<name>/, sources (and internal headers) in <name>/src/.
+function(kestrel_module)
+  cmake_parse_arguments(M "" "NAME" "SRCS;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(kestrel_${M_NAME} ${M_SRCS})
+  add_library(kestrel::${M_NAME} ALIAS kestrel_${M_NAME})
+  target_include_directories(kestrel_${M_NAME}
+    PUBLIC  ${CMAKE_CURRENT_SOURCE_DIR}/include
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(kestrel_${M_NAME} PUBLIC ${M_DEPS} PRIVATE kestrel_warnings ${M_PRIVATE_DEPS})
+endfunction()

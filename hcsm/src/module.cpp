@@ -1,0 +1,2 @@
+// placeholder translation unit for kestrel::hcsm
+namespace kestrel::hcsm { int module_version() { return 0; } }

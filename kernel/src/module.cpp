@@ -1,0 +1,2 @@
+// placeholder translation unit for kestrel::kernel
+namespace kestrel::kernel { int module_version() { return 0; } }

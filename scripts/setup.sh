@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs, from Debian 12's packages, whatever Kestrel needs and is missing. Idempotent, and fast
+# when everything is present: it asks dpkg first and calls apt-get only for what is missing.
+# Run as root (or with sudo available).
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  g++ cmake ninja-build ccache pkg-config git python3 clang libclang-rt-14-dev
+  # libraries
+  libeigen3-dev libopencv-dev libopencv-contrib-dev opencv-data libgeographiclib-dev libboost-dev
+  libsqlite3-dev libpugixml-dev nlohmann-json3-dev duktape-dev libspdlog-dev libfmt-dev
+  libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # traffic simulator for the reasoning and map-matching scenarios
+  sumo sumo-tools
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "setup: installing ${#missing[@]} missing packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "setup: done"

@@ -1,0 +1,23 @@
+# One folder per module, mirroring the source tree. Every *_test.cpp is registered with ctest through
+# gtest_discover_tests and labelled `unit`; scenario and CLI tests carry their own labels.
+set(KESTREL_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "The project's shared test data")
+
+# kestrel_test(NAME <name> SRCS <files...> DEPS <targets...> [LABELS ...])
+function(kestrel_test)
+  cmake_parse_arguments(T "" "NAME" "SRCS;DEPS;LABELS" ${ARGN})
+  add_executable(${T_NAME} ${T_SRCS})
+  target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main kestrel_warnings)
+  target_compile_definitions(${T_NAME} PRIVATE
+    KESTREL_SOURCE_DIR="${CMAKE_SOURCE_DIR}" KESTREL_SHARED_DATA="${KESTREL_SHARED_DATA}"
+    KESTREL_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+foreach(dir hcsm gis reasoning kernel tasks apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
