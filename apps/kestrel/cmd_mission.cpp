@@ -1,12 +1,154 @@
-// kestrel mission: placeholder until the skeleton mission lands (issue 2).
+// kestrel mission run: plan and fly the push-button mission in the built-in simulator.
 #include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <memory>
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "kestrel/hcsm/chart.hpp"
+#include "kestrel/hcsm/interpreter.hpp"
+#include "kestrel/kernel/clock.hpp"
+#include "kestrel/tasks/area.hpp"
+#include "kestrel/tasks/mission.hpp"
+#include "kestrel/tasks/mission_report.hpp"
+
+#ifndef KESTREL_CHART_DIR
+#define KESTREL_CHART_DIR "kernel/charts"
+#endif
 
 namespace kestrel::cli {
-int cmd_mission(const Words&) {
-  std::fprintf(stderr, "kestrel mission: not available yet\n");
-  return kExitJobFailed;
+
+namespace {
+
+constexpr const char* kHelp = R"(usage: kestrel mission run [options]
+
+Plans a lawnmower scan of an area and flies it in the built-in simulator, driven by the mission
+chart: take-off, transit, scan, return, land. Writes trace.jsonl, telemetry.csv, summary.json and
+flight.png into the output folder and prints a short summary.
+
+options:
+  --area SPEC|FILE   lat1,lon1,lat2,lon2 (opposite corners), lat,lon;lat,lon;... (polygon), or a
+                     QGroundControl .plan / GeoJSON file (default: built-in example area)
+  --home LAT,LON     take-off and landing point (default: 40 m south of the area)
+  --alt M            scan height above home in metres (default 30)
+  --speed MPS        scan speed (default 8); transit flies at 10 m/s or this, if faster
+  --fov DEG          camera across-track field of view (default 50)
+  --overlap F        overlap between adjacent swaths, 0..0.9 (default 0.2)
+  --chart FILE       mission chart (default: kernel/charts/push_button_mission.scxml)
+  --out DIR          output folder (default: a new folder under runs/)
+  --realtime         fly in real time instead of as fast as the machine allows
+)";
+
+std::filesystem::path default_out_dir() {
+  // The CLI is where wall time enters: it only names the folder.
+  std::time_t now = std::time(nullptr);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  std::filesystem::path base = std::filesystem::path("runs") / (std::string("mission-") + stamp);
+  auto p = base;
+  for (int i = 2; std::filesystem::exists(p); ++i) p = base.string() + "-" + std::to_string(i);
+  return p;
 }
+
+gis::LatLonAlt parse_home(const std::string& s) {
+  auto comma = s.find(',');
+  if (comma == std::string::npos) throw UsageError("--home expects LAT,LON, got '" + s + "'");
+  try {
+    size_t used1 = 0, used2 = 0;
+    double lat = std::stod(s.substr(0, comma), &used1), lon = std::stod(s.substr(comma + 1), &used2);
+    gis::LatLonAlt h{lat, lon, 0};
+    if (used1 != comma || used2 != s.size() - comma - 1 || !gis::is_valid(h)) throw std::invalid_argument("range");
+    return h;
+  } catch (const std::exception&) {
+    throw UsageError("--home expects LAT,LON in degrees, got '" + s + "'");
+  }
+}
+
+int mission_run(const Words& words) {
+  Args args(words, {"area", "home", "alt", "speed", "fov", "overlap", "chart", "out"}, {"realtime"});
+  if (args.help()) {
+    std::fputs(kHelp, stdout);
+    return kExitOk;
+  }
+  if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals().front() + "'");
+
+  tasks::MissionConfig cfg;
+  try {
+    if (auto a = args.get("area")) {
+      cfg.area = std::filesystem::is_regular_file(*a) ? tasks::load_area_file(*a) : tasks::parse_area_spec(*a);
+    }
+  } catch (const tasks::AreaError& e) {
+    throw InputError(e.what());
+  }
+  if (auto h = args.get("home")) cfg.home = parse_home(*h);
+  cfg.alt_m = args.number("alt", cfg.alt_m);
+  if (cfg.alt_m < 2 || cfg.alt_m > 500) throw UsageError("--alt must be between 2 and 500 m");
+  cfg.scan_speed_mps = args.number("speed", cfg.scan_speed_mps);
+  if (cfg.scan_speed_mps < 0.5 || cfg.scan_speed_mps > 15) throw UsageError("--speed must be between 0.5 and 15 m/s");
+  cfg.transit_speed_mps = std::max(cfg.transit_speed_mps, cfg.scan_speed_mps);
+  cfg.camera.fov_across_deg = args.number("fov", cfg.camera.fov_across_deg);
+  if (cfg.camera.fov_across_deg < 5 || cfg.camera.fov_across_deg > 150) throw UsageError("--fov must be in 5..150 degrees");
+  cfg.camera.overlap = args.number("overlap", cfg.camera.overlap);
+  if (cfg.camera.overlap < 0 || cfg.camera.overlap > 0.9) throw UsageError("--overlap must be in 0..0.9");
+  cfg.chart = args.get_or("chart", std::string(KESTREL_CHART_DIR) + "/push_button_mission.scxml");
+
+  std::filesystem::path out = args.get("out") ? std::filesystem::path(*args.get("out")) : default_out_dir();
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw std::runtime_error(out.string() + ": cannot create the output folder: " + ec.message());
+
+  std::ofstream trace_file(out / "trace.jsonl", std::ios::binary);
+  if (!trace_file) throw std::runtime_error((out / "trace.jsonl").string() + ": cannot write");
+  hcsm::JsonlTraceSink trace(trace_file);
+
+  std::unique_ptr<kernel::Clock> clock;
+  if (args.flag("realtime")) clock = std::make_unique<kernel::SteadyClock>();
+  else clock = std::make_unique<kernel::VirtualClock>();
+
+  Progress bar("mission");
+  tasks::MissionResult r;
+  try {
+    r = tasks::run_mission(cfg, *clock, &trace, [&](double t, const std::string& mode, double f) {
+      char status[96];
+      std::snprintf(status, sizeof status, "t=%6.1fs  %s", t, mode.c_str());
+      bar.update(f, status);
+    });
+  } catch (const hcsm::LoadError& e) {
+    throw InputError(e.what());
+  } catch (const tasks::AreaError& e) {
+    throw InputError(e.what());
+  }
+  bar.finish();
+  trace_file.flush();
+  tasks::write_telemetry_csv(r, out / "telemetry.csv");
+  tasks::write_summary_json(r, cfg, out / "summary.json");
+  tasks::render_flight_png(r, out / "flight.png");
+
+  std::string modes;
+  for (const auto& m : r.modes_visited) modes += (modes.empty() ? "" : " > ") + m;
+  bool ok = r.finished && r.landed;
+  std::printf("mission %s: %s\n", ok ? "complete" : "FAILED",
+              ok ? "landed" : (r.finished ? "chart finished but the vehicle is not on the ground" : "chart did not finish"));
+  std::printf("  modes      %s\n", modes.c_str());
+  std::printf("  flight     %.1f s, %.0f m flown, scan %.0f m on %zu waypoints, line spacing %.1f m\n",
+              r.flight_time_s, r.flown_length_m, r.planned_scan_length_m, r.scan_path_en.size(), r.line_spacing_m);
+  std::printf("  coverage   %.1f%% of %.0f m2, landed %.2f m from home\n", r.coverage * 100,
+              tasks::polygon_area_m2(r.area_en), r.landing_error_m);
+  std::printf("  output     %s/ (trace.jsonl telemetry.csv summary.json flight.png)\n", out.string().c_str());
+  return ok ? kExitOk : kExitJobFailed;
+}
+
+}  // namespace
+
+int cmd_mission(const Words& words) {
+  if (words.empty() || words[0] == "--help" || words[0] == "-h") {
+    std::fputs(kHelp, words.empty() ? stderr : stdout);
+    return words.empty() ? kExitBadInput : kExitOk;
+  }
+  if (words[0] == "run") return mission_run(Words(words.begin() + 1, words.end()));
+  throw UsageError("unknown verb '" + words[0] + "' (expected: run)");
+}
+
 }  // namespace kestrel::cli

@@ -1,0 +1,41 @@
+// Area coverage planning (the thesis' area-coverage task, section 2.3.3): a boustrophedon
+// ("lawnmower") path over a polygon in local metres, with swath spacing from the camera footprint,
+// and a coverage analysis of a flown path.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace kestrel::tasks {
+
+/// A downward camera: across-track field of view and the overlap wanted between adjacent swaths.
+struct CameraFootprint {
+  double fov_across_deg = 50.0;
+  double overlap = 0.2;  ///< fraction in [0, 0.9]
+  /// Width of the ground strip seen from `alt_m` over flat ground.
+  double swath_width_m(double alt_m) const;
+  /// Spacing between adjacent scan lines.
+  double line_spacing_m(double alt_m) const;
+};
+
+/// Lawnmower path over `polygon_en` (east, north metres; open ring, convex or not). Lines run
+/// parallel to the polygon's longest edge, spaced `spacing_m` apart, the first and last half a
+/// spacing inside the boundary; consecutive lines alternate direction. For a non-convex polygon each
+/// line spans its outermost crossings. Returns the waypoints (east, north) in flight order, starting
+/// at the line end nearest `start_en`.
+std::vector<Eigen::Vector2d> plan_lawnmower(const std::vector<Eigen::Vector2d>& polygon_en, double spacing_m,
+                                            const Eigen::Vector2d& start_en);
+
+/// Fraction of the polygon's area seen by a swath of `swath_width_m` along `path_en`, measured on a
+/// raster of `cell_m` cells.
+double coverage_fraction(const std::vector<Eigen::Vector2d>& polygon_en,
+                         const std::vector<Eigen::Vector2d>& path_en, double swath_width_m,
+                         double cell_m = 1.0);
+
+/// Polygon area (shoelace), absolute, in square metres.
+double polygon_area_m2(const std::vector<Eigen::Vector2d>& polygon_en);
+/// Whether point p is inside the polygon (even-odd rule).
+bool point_in_polygon(const std::vector<Eigen::Vector2d>& polygon_en, const Eigen::Vector2d& p);
+
+}  // namespace kestrel::tasks

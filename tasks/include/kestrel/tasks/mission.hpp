@@ -1,0 +1,74 @@
+// The push-button mission task procedure: plan a lawnmower scan of the operator's area, then fly it
+// with the flight node (kernel) running the mission chart, in simulated time, from take-off to
+// landing at home. The caller injects the clock: a VirtualClock runs as fast as the machine allows,
+// a SteadyClock in real time. Results are values; writing files is mission_report.hpp's job.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "kestrel/gis/geodesy.hpp"
+#include "kestrel/kernel/clock.hpp"
+#include "kestrel/tasks/area.hpp"
+#include "kestrel/tasks/coverage.hpp"
+
+namespace kestrel::hcsm {
+class TraceSink;
+}
+
+namespace kestrel::tasks {
+
+struct MissionConfig {
+  Area area = default_area();
+  std::optional<gis::LatLonAlt> home;  ///< default: 40 m south of the middle of the area's south edge
+  double alt_m = 30.0;                 ///< scan height above home
+  double scan_speed_mps = 8.0;
+  double transit_speed_mps = 10.0;
+  CameraFootprint camera;
+  std::filesystem::path chart;         ///< the mission chart (SCXML, native datamodel)
+  double control_rate_hz = 100.0;
+  double telemetry_rate_hz = 10.0;
+  double max_time_s = 3600.0;          ///< simulated time after which the run is abandoned
+};
+
+struct TelemetrySample {
+  double t_s = 0;
+  gis::LatLonAlt position;             ///< alt_m is the height above home
+  Eigen::Vector3d pos_ned_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d vel_ned_mps = Eigen::Vector3d::Zero();
+  double yaw_deg = 0;
+  std::string mode;                    ///< the chart's active state
+  bool on_ground = true;
+};
+
+struct MissionResult {
+  gis::LatLonAlt home;
+  std::vector<Eigen::Vector2d> area_en;       ///< area polygon, metres east/north of home
+  std::vector<Eigen::Vector2d> scan_path_en;  ///< planned lawnmower waypoints
+  double line_spacing_m = 0;
+  double swath_width_m = 0;
+  std::vector<TelemetrySample> telemetry;
+  std::vector<std::string> modes_visited;     ///< chart states entered, in order, consecutive repeats merged
+  bool finished = false;                      ///< the chart reached its final state
+  bool landed = false;                        ///< on the ground at the end
+  double sim_time_s = 0;
+  double flight_time_s = 0;                   ///< first lift-off to last touchdown
+  double flown_length_m = 0;                  ///< horizontal distance flown
+  double planned_scan_length_m = 0;
+  double landing_error_m = 0;                 ///< horizontal distance from home at the end
+  double coverage = 0;                        ///< fraction of the area seen by the camera while scanning
+};
+
+/// Called about once per simulated second: time, current mode, estimated fraction done.
+using MissionProgress = std::function<void(double t_s, const std::string& mode, double fraction)>;
+
+/// Plans and flies the mission. Throws AreaError / hcsm::LoadError on bad input.
+MissionResult run_mission(const MissionConfig& config, kernel::Clock& clock, hcsm::TraceSink* trace,
+                          const MissionProgress& progress = {});
+
+}  // namespace kestrel::tasks

@@ -1,0 +1,130 @@
+// Lawnmower coverage planning and coverage analysis (see coverage.hpp).
+#include "kestrel/tasks/coverage.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace kestrel::tasks {
+
+double CameraFootprint::swath_width_m(double alt_m) const {
+  return 2.0 * alt_m * std::tan(fov_across_deg * std::numbers::pi / 360.0);
+}
+
+double CameraFootprint::line_spacing_m(double alt_m) const {
+  return swath_width_m(alt_m) * (1.0 - std::clamp(overlap, 0.0, 0.9));
+}
+
+double polygon_area_m2(const std::vector<Eigen::Vector2d>& poly) {
+  double a = 0;
+  for (size_t i = 0, n = poly.size(); i < n; ++i) {
+    const auto& p = poly[i];
+    const auto& q = poly[(i + 1) % n];
+    a += p.x() * q.y() - q.x() * p.y();
+  }
+  return std::abs(a) / 2;
+}
+
+bool point_in_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
+  bool inside = false;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const auto& a = poly[i];
+    const auto& b = poly[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside;
+}
+
+std::vector<Eigen::Vector2d> plan_lawnmower(const std::vector<Eigen::Vector2d>& poly, double spacing_m,
+                                            const Eigen::Vector2d& start_en) {
+  if (poly.size() < 3) throw std::invalid_argument("lawnmower: polygon needs at least 3 vertices");
+  if (!(spacing_m > 0)) throw std::invalid_argument("lawnmower: spacing must be positive");
+
+  // Sweep lines parallel to the longest edge: fewest turns for typical fields.
+  size_t best = 0;
+  double best_len = -1;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    double len = (poly[(i + 1) % poly.size()] - poly[i]).norm();
+    if (len > best_len) best_len = len, best = i;
+  }
+  Eigen::Vector2d u = (poly[(best + 1) % poly.size()] - poly[best]).normalized();  // along lines
+  Eigen::Vector2d v(-u.y(), u.x());                                                 // across lines
+
+  double vmin = INFINITY, vmax = -INFINITY;
+  for (const auto& p : poly) {
+    vmin = std::min(vmin, p.dot(v));
+    vmax = std::max(vmax, p.dot(v));
+  }
+  double width = vmax - vmin;
+  int lines = std::max(1, static_cast<int>(std::ceil(width / spacing_m - 1e-9)));
+  double step = width / lines;  // spread lines evenly, never wider than the spacing asked for
+
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> segments;
+  for (int k = 0; k < lines; ++k) {
+    double c = vmin + step * (k + 0.5);
+    double tmin = INFINITY, tmax = -INFINITY;
+    for (size_t i = 0; i < poly.size(); ++i) {
+      const auto& a = poly[i];
+      const auto& b = poly[(i + 1) % poly.size()];
+      double da = a.dot(v) - c, db = b.dot(v) - c;
+      if ((da < 0) == (db < 0) || da == db) continue;
+      Eigen::Vector2d x = a + (b - a) * (da / (da - db));
+      tmin = std::min(tmin, x.dot(u));
+      tmax = std::max(tmax, x.dot(u));
+    }
+    if (tmin < tmax) segments.push_back({u * tmin + v * c, u * tmax + v * c});
+  }
+  if (segments.empty()) return {};
+
+  // Start from the corner of the pattern nearest the start point, then alternate.
+  auto nearest_end = [&](const std::pair<Eigen::Vector2d, Eigen::Vector2d>& seg) {
+    return std::min((seg.first - start_en).norm(), (seg.second - start_en).norm());
+  };
+  bool reverse_order = nearest_end(segments.back()) < nearest_end(segments.front());
+  if (reverse_order) std::reverse(segments.begin(), segments.end());
+  bool flip = (segments.front().second - start_en).norm() < (segments.front().first - start_en).norm();
+
+  std::vector<Eigen::Vector2d> path;
+  for (auto& [a, b] : segments) {
+    if (flip) std::swap(a, b);
+    path.push_back(a);
+    path.push_back(b);
+    flip = !flip;
+  }
+  return path;
+}
+
+double coverage_fraction(const std::vector<Eigen::Vector2d>& poly, const std::vector<Eigen::Vector2d>& path,
+                         double swath_width_m, double cell_m) {
+  if (poly.size() < 3 || !(cell_m > 0)) return 0;
+  Eigen::Vector2d lo = poly.front(), hi = poly.front();
+  for (const auto& p : poly) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell_m));
+  int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / cell_m));
+  if (nx <= 0 || ny <= 0 || static_cast<double>(nx) * ny > 4e8) return 0;
+  double half = swath_width_m / 2;
+  long inside = 0, seen = 0;
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) {
+      Eigen::Vector2d c = lo + Eigen::Vector2d((ix + 0.5) * cell_m, (iy + 0.5) * cell_m);
+      if (!point_in_polygon(poly, c)) continue;
+      ++inside;
+      // Seen when within half a swath of some segment of the flown path.
+      for (size_t i = 0; i + 1 < path.size(); ++i) {
+        Eigen::Vector2d a = path[i], ab = path[i + 1] - a;
+        double l2 = ab.squaredNorm();
+        double t = l2 > 0 ? std::clamp((c - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+        if ((a + ab * t - c).norm() <= half) {
+          ++seen;
+          break;
+        }
+      }
+    }
+  }
+  return inside ? static_cast<double>(seen) / inside : 0;
+}
+
+}  // namespace kestrel::tasks

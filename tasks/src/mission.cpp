@@ -1,0 +1,144 @@
+// Push-button mission: plan the lawnmower, fly it with the flight node in injected time.
+#include "kestrel/tasks/mission.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "kestrel/hcsm/interpreter.hpp"
+#include "kestrel/kernel/flight_node.hpp"
+
+namespace kestrel::tasks {
+
+namespace {
+
+/// Forwards every macrostep to the caller's sink and remembers the states entered.
+class RecordingSink final : public hcsm::TraceSink {
+ public:
+  explicit RecordingSink(hcsm::TraceSink* next) : next_(next) {}
+  void macrostep(const hcsm::MacrostepRecord& r) override {
+    for (const auto& s : r.entered)
+      if (entered_.empty() || entered_.back() != s) entered_.push_back(s);
+    if (next_) next_->macrostep(r);
+  }
+  const std::vector<std::string>& entered() const { return entered_; }
+
+ private:
+  hcsm::TraceSink* next_;
+  std::vector<std::string> entered_;
+};
+
+gis::LatLonAlt default_home(const Area& area) {
+  gis::LocalFrame f(area.vertices.front());
+  double emin = INFINITY, emax = -INFINITY, nmin = INFINITY;
+  for (const auto& v : area.vertices) {
+    auto e = f.to_enu(v);
+    emin = std::min(emin, e.e_m), emax = std::max(emax, e.e_m), nmin = std::min(nmin, e.n_m);
+  }
+  auto h = f.to_geodetic(gis::Enu{(emin + emax) / 2, nmin - 40.0, 0});
+  h.alt_m = 0;
+  return h;
+}
+
+double path_length(const std::vector<Eigen::Vector2d>& p) {
+  double l = 0;
+  for (size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
+  return l;
+}
+
+}  // namespace
+
+MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::TraceSink* trace,
+                          const MissionProgress& progress) {
+  validate_area(cfg.area);
+  MissionResult r;
+  r.home = cfg.home.value_or(default_home(cfg.area));
+  r.home.alt_m = 0;
+  gis::LocalFrame frame(r.home);
+  for (const auto& v : cfg.area.vertices) {
+    auto e = frame.to_enu({v.lat_deg, v.lon_deg, 0});
+    r.area_en.emplace_back(e.e_m, e.n_m);
+  }
+
+  // Plan: lawnmower lines spaced by the camera footprint at scan height.
+  r.swath_width_m = cfg.camera.swath_width_m(cfg.alt_m);
+  r.line_spacing_m = cfg.camera.line_spacing_m(cfg.alt_m);
+  r.scan_path_en = plan_lawnmower(r.area_en, r.line_spacing_m, Eigen::Vector2d::Zero());
+  r.planned_scan_length_m = path_length(r.scan_path_en);
+  std::vector<Eigen::Vector3d> scan_ned;
+  for (const auto& p : r.scan_path_en) scan_ned.emplace_back(p.y(), p.x(), -cfg.alt_m);
+
+  kernel::FlightNodeConfig fc;
+  fc.chart = cfg.chart;
+  fc.parameters = {{"alt_m", cfg.alt_m},
+                   {"scan_speed_mps", cfg.scan_speed_mps},
+                   {"transit_speed_mps", cfg.transit_speed_mps}};
+  RecordingSink sink(trace);
+  kernel::FlightNode node(fc, &sink);
+  node.set_path("scan", scan_ned);
+
+  // Rough duration estimate for the progress line only.
+  double transit = scan_ned.empty() ? 0 : scan_ned.front().head<2>().norm();
+  double estimate = 2 * cfg.alt_m / 1.5 + 2 * transit / cfg.transit_speed_mps +
+                    r.planned_scan_length_m / cfg.scan_speed_mps + 20;
+
+  const double dt = 1.0 / cfg.control_rate_hz;
+  const auto period = kernel::from_seconds(dt);
+  const long ticks_per_sample = std::max(1L, std::lround(cfg.control_rate_hz / cfg.telemetry_rate_hz));
+  const long ticks_per_progress = std::max(1L, std::lround(cfg.control_rate_hz));
+  const long max_ticks = std::lround(cfg.max_time_s * cfg.control_rate_hz);
+
+  auto sample = [&](kernel::Time t) {
+    const auto& s = node.state();
+    TelemetrySample ts;
+    ts.t_s = kernel::to_seconds(t);
+    ts.pos_ned_m = s.pos_ned_m;
+    ts.vel_ned_mps = s.vel_ned_mps;
+    auto g = frame.to_geodetic(gis::Ned{s.pos_ned_m.x(), s.pos_ned_m.y(), s.pos_ned_m.z()});
+    ts.position = {g.lat_deg, g.lon_deg, s.alt_m()};
+    ts.yaw_deg = s.yaw_rad * 180.0 / std::numbers::pi;
+    ts.mode = node.mode();
+    ts.on_ground = s.on_ground;
+    r.telemetry.push_back(std::move(ts));
+  };
+
+  kernel::Time start = clock.now();
+  node.start(start);
+  sample(kernel::Time{0});
+  long tick = 0;
+  std::optional<double> lift_off, touchdown;
+  bool was_on_ground = true;
+  while (!node.finished() && tick < max_ticks) {
+    ++tick;
+    kernel::Time t = period * tick;
+    clock.sleep_until(start + t);
+    node.tick(t, dt);
+    bool on_ground = node.state().on_ground;
+    if (was_on_ground && !on_ground && !lift_off) lift_off = kernel::to_seconds(t);
+    if (!was_on_ground && on_ground) touchdown = kernel::to_seconds(t);
+    was_on_ground = on_ground;
+    if (tick % ticks_per_sample == 0) sample(t);
+    if (progress && tick % ticks_per_progress == 0)
+      progress(kernel::to_seconds(t), node.mode(), std::min(0.99, kernel::to_seconds(t) / estimate));
+  }
+  if (tick % ticks_per_sample != 0) sample(period * tick);
+
+  r.finished = node.finished();
+  r.landed = node.state().on_ground;
+  r.sim_time_s = kernel::to_seconds(period * tick);
+  r.flight_time_s = lift_off && touchdown ? *touchdown - *lift_off : 0;
+  r.modes_visited = sink.entered();
+  r.landing_error_m = node.state().pos_ned_m.head<2>().norm();
+
+  std::vector<Eigen::Vector2d> flown, scanned;
+  for (const auto& ts : r.telemetry) {
+    Eigen::Vector2d en(ts.pos_ned_m.y(), ts.pos_ned_m.x());
+    flown.push_back(en);
+    if (ts.mode == "scan") scanned.push_back(en);
+  }
+  r.flown_length_m = path_length(flown);
+  r.coverage = coverage_fraction(r.area_en, scanned, r.swath_width_m);
+  if (progress) progress(r.sim_time_s, node.mode(), 1.0);
+  return r;
+}
+
+}  // namespace kestrel::tasks

@@ -1,2 +1,0 @@
-// placeholder translation unit for kestrel::tasks
-namespace kestrel::tasks { int module_version() { return 0; } }

@@ -1,0 +1,6 @@
+# CLI tests: run the real `kestrel` binary on fixtures and check exit status, output and files.
+add_test(NAME cli.mission_run
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_cli_test.sh $<TARGET_FILE:kestrel> ${KESTREL_SHARED_DATA})
+add_test(NAME cli.usage
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/usage_cli_test.sh $<TARGET_FILE:kestrel>)
+set_tests_properties(cli.mission_run cli.usage PROPERTIES LABELS "cli;unit")
