@@ -1,6 +1,38 @@
-# gis: geodesy (GeographicLib), road network store (SQLite), spatial index, map matching, elevation.
-# Depends on no other Kestrel module.
+# gis: geodesy (GeographicLib), road network model and builder, OSM (libosmium) and GeoJSON import,
+# SQLite store (WAL, R*Tree), in-memory spatial index and queries, HMM map matching, elevation
+# (flat / ESRI ASCII grid / GeoTIFF) with ray-terrain intersection, PNG rendering (OpenCV).
+# Depends on no other Kestrel module. libosmium is header-only and ships no CMake config in Debian:
+# found here with find_path, with its codecs (zlib, bzip2, expat) and protozero.
+find_path(OSMIUM_INCLUDE_DIR osmium/version.hpp)
+find_path(PROTOZERO_INCLUDE_DIR protozero/version.hpp)
+if(OSMIUM_INCLUDE_DIR AND PROTOZERO_INCLUDE_DIR)
+  set(KESTREL_OSMIUM_FOUND TRUE)
+endif()
+kestrel_require(KESTREL_OSMIUM_FOUND "libosmium and protozero" "libosmium2-dev")
+find_package(ZLIB QUIET)
+kestrel_require(ZLIB_FOUND "zlib" "zlib1g-dev")
+find_package(BZip2 QUIET)
+kestrel_require(BZIP2_FOUND "bzip2" "libbz2-dev")
+find_package(EXPAT QUIET)
+kestrel_require(EXPAT_FOUND "expat" "libexpat1-dev")
+
 kestrel_module(NAME gis
   SRCS src/geodesy.cpp
+       src/road_network.cpp
+       src/road_network_builder.cpp
+       src/road_defaults.cpp
+       src/osm_import.cpp
+       src/geojson_import.cpp
+       src/sqlite_store.cpp
+       src/load.cpp
+       src/map_matching.cpp
+       src/route_cache.cpp
+       src/tracks_csv.cpp
+       src/elevation.cpp
+       src/render.cpp
   DEPS
-  PRIVATE_DEPS ${GeographicLib_LIBRARIES})
+  PRIVATE_DEPS ${GeographicLib_LIBRARIES} SQLite::SQLite3 nlohmann_json::nlohmann_json
+               ZLIB::ZLIB BZip2::BZip2 EXPAT::EXPAT Threads::Threads
+               opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(kestrel_gis SYSTEM PRIVATE ${OSMIUM_INCLUDE_DIR} ${PROTOZERO_INCLUDE_DIR}
+  ${OpenCV_INCLUDE_DIRS})

@@ -1,14 +1,239 @@
-// kestrel gis: not built yet — see issue 4. Replaced by the real command when that issue lands.
+// kestrel gis import|info|export|render|match: the road network store and map matching from the
+// command line. Bad usage and bad input exit 2 with a message naming the file and line; a job that
+// fails otherwise exits 1.
 #include <cstdio>
+#include <deque>
+#include <fstream>
+#include <unordered_map>
+
+#include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "kestrel/gis/import.hpp"
+#include "kestrel/gis/map_matching.hpp"
+#include "kestrel/gis/render.hpp"
+#include "kestrel/gis/store.hpp"
+#include "kestrel/gis/tracks_csv.hpp"
 
 namespace kestrel::cli {
 
-int cmd_gis(const Words&) {
-  std::fprintf(stderr, "kestrel gis: not available in this build yet (issue 4)\n");
-  return kExitJobFailed;
+namespace {
+
+namespace gis = kestrel::gis;
+
+constexpr const char* kUsage =
+    "usage: kestrel gis <verb> [options]\n"
+    "  import INPUT... --db OUT.sqlite   import .osm/.osm.pbf/.geojson files into a new store\n"
+    "  info --db F                       print {\"roads\",\"lanes\",\"crossings\",\"length_km\",...} as one JSON line\n"
+    "  export --db F --geojson OUT       write the network as GeoJSON (roads, crossings)\n"
+    "         [--png OUT.png] [--size PX]  ... and/or render it to a PNG\n"
+    "  render --roads R --png OUT.png [--size PX] [--labels]   render any network file\n"
+    "  match --roads R --tracks T.csv --out M.csv   map-match tracks (t,track_id,lat,lon)\n"
+    "        [--radius-m 30] [--sigma-m 5] [--beta-m 10] [--lag 8] [--max-candidates 8] [--max-gap-s 60]\n"
+    "  R is a .sqlite store, .osm, .osm.pbf or .geojson file.\n";
+
+void print_warnings(const gis::ImportReport& rep) {
+  if (rep.warnings == 0) return;
+  std::fprintf(stderr, "kestrel gis: %zu warning(s), %zu feature(s) skipped\n", rep.warnings, rep.skipped);
+  size_t shown = 0;
+  for (const auto& m : rep.messages) {
+    if (++shown > 10) break;
+    std::fprintf(stderr, "  warning: %s\n", m.c_str());
+  }
+  if (rep.messages.size() > 10) std::fprintf(stderr, "  ... (%zu more)\n", rep.warnings - 10);
+}
+
+gis::RoadNetwork load(const std::string& path, gis::ImportReport& rep) {
+  try {
+    return gis::load_road_network(path, &rep);
+  } catch (const gis::GisError& e) {
+    throw InputError(e.what());
+  }
+}
+
+nlohmann::json summary(const gis::RoadNetwork& net) {
+  nlohmann::json j;
+  j["roads"] = net.roads().size();
+  j["lanes"] = net.lanes().size();
+  j["crossings"] = net.crossings().size();
+  j["length_km"] = std::round(net.length_km() * 1000) / 1000;
+  j["nodes"] = net.nodes().size();
+  j["edges"] = net.edges().size();
+  j["connections"] = net.connections().size();
+  return j;
+}
+
+int cmd_import(const Words& w) {
+  Args a(w, {"db"}, {});
+  if (a.help()) { std::fputs(kUsage, stdout); return kExitOk; }
+  if (a.positionals().size() < 2) throw UsageError("import needs at least one INPUT file");
+  auto db = a.get("db");
+  if (!db) throw UsageError("import needs --db OUT.sqlite");
+  gis::RoadNetworkBuilder b;
+  gis::ImportReport rep;
+  std::string sources;
+  for (size_t i = 1; i < a.positionals().size(); ++i) {
+    const std::string& in = a.positionals()[i];
+    std::string lower = in;
+    for (auto& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    try {
+      if (lower.ends_with(".geojson") || lower.ends_with(".json")) gis::read_geojson_file(in, b, rep);
+      else if (lower.ends_with(".osm") || lower.ends_with(".pbf") || lower.ends_with(".osm.gz") || lower.ends_with(".osm.bz2"))
+        gis::read_osm(in, b, rep);
+      else throw UsageError(in + ": unknown input format (expected .osm, .osm.pbf or .geojson)");
+    } catch (const gis::GisError& e) {
+      throw InputError(e.what());
+    }
+    sources += (sources.empty() ? "" : " ") + in;
+  }
+  gis::RoadNetwork net = std::move(b).build(rep);
+  try {
+    gis::save_sqlite(net, *db, sources);
+  } catch (const gis::GisError& e) {
+    std::fprintf(stderr, "kestrel gis: %s\n", e.what());
+    return kExitJobFailed;
+  }
+  print_warnings(rep);
+  auto j = summary(net);
+  j["db"] = *db;
+  j["skipped"] = rep.skipped;
+  j["warnings"] = rep.warnings;
+  std::printf("%s\n", j.dump().c_str());
+  return kExitOk;
+}
+
+int cmd_info(const Words& w) {
+  Args a(w, {"db"}, {});
+  if (a.help()) { std::fputs(kUsage, stdout); return kExitOk; }
+  auto db = a.get("db");
+  if (!db) throw UsageError("info needs --db F");
+  gis::ImportReport rep;
+  auto net = load(*db, rep);
+  std::printf("%s\n", summary(net).dump().c_str());
+  return kExitOk;
+}
+
+int cmd_export(const Words& w) {
+  Args a(w, {"db", "geojson", "png", "size"}, {"labels"});
+  if (a.help()) { std::fputs(kUsage, stdout); return kExitOk; }
+  auto db = a.get("db");
+  if (!db) throw UsageError("export needs --db F");
+  auto out = a.get("geojson");
+  auto png = a.get("png");
+  if (!out && !png) throw UsageError("export needs --geojson OUT (and/or --png OUT.png)");
+  gis::ImportReport rep;
+  auto net = load(*db, rep);
+  if (out) {
+    std::ofstream f(*out, std::ios::binary);
+    if (!f) { std::fprintf(stderr, "kestrel gis: %s: cannot write\n", out->c_str()); return kExitJobFailed; }
+    f << gis::to_geojson(net);
+    if (!f) { std::fprintf(stderr, "kestrel gis: %s: write failed\n", out->c_str()); return kExitJobFailed; }
+  }
+  if (png) {
+    gis::RenderOptions ro;
+    ro.size_px = static_cast<int>(a.number("size", 2000));
+    ro.label_crossings = a.flag("labels");
+    try { gis::render_png(net, *png, ro); } catch (const gis::GisError& e) {
+      std::fprintf(stderr, "kestrel gis: %s\n", e.what());
+      return kExitJobFailed;
+    }
+  }
+  return kExitOk;
+}
+
+int cmd_render(const Words& w) {
+  Args a(w, {"roads", "db", "png", "size"}, {"labels"});
+  if (a.help()) { std::fputs(kUsage, stdout); return kExitOk; }
+  auto roads = a.get("roads");
+  if (!roads) roads = a.get("db");
+  auto png = a.get("png");
+  if (!roads || !png) throw UsageError("render needs --roads R and --png OUT.png");
+  gis::ImportReport rep;
+  auto net = load(*roads, rep);
+  gis::RenderOptions ro;
+  ro.size_px = static_cast<int>(a.number("size", 2000));
+  ro.label_crossings = a.flag("labels");
+  try { gis::render_png(net, *png, ro); } catch (const gis::GisError& e) {
+    std::fprintf(stderr, "kestrel gis: %s\n", e.what());
+    return kExitJobFailed;
+  }
+  return kExitOk;
+}
+
+int cmd_match(const Words& w) {
+  Args a(w, {"roads", "tracks", "out", "radius-m", "sigma-m", "beta-m", "lag", "max-candidates", "max-gap-s"}, {});
+  if (a.help()) { std::fputs(kUsage, stdout); return kExitOk; }
+  auto roads = a.get("roads"), tracks = a.get("tracks"), out = a.get("out");
+  if (!roads || !tracks || !out) throw UsageError("match needs --roads R --tracks T.csv --out M.csv");
+  gis::MatcherConfig cfg;
+  cfg.search_radius_m = a.number("radius-m", cfg.search_radius_m);
+  cfg.sigma_m = a.number("sigma-m", cfg.sigma_m);
+  cfg.beta_m = a.number("beta-m", cfg.beta_m);
+  cfg.lag = static_cast<int>(a.number("lag", cfg.lag));
+  cfg.max_candidates = static_cast<int>(a.number("max-candidates", cfg.max_candidates));
+  cfg.max_gap_s = a.number("max-gap-s", cfg.max_gap_s);
+  if (!(cfg.search_radius_m > 0) || !(cfg.sigma_m > 0) || !(cfg.beta_m > 0) || cfg.lag < 0 || cfg.max_candidates < 1)
+    throw UsageError("match: radius, sigma and beta must be positive, lag >= 0, max-candidates >= 1");
+  gis::ImportReport rep;
+  auto net = load(*roads, rep);
+  std::vector<gis::Observation> obs;
+  try {
+    obs = gis::read_tracks_csv(*tracks);
+  } catch (const gis::GisError& e) {
+    throw InputError(e.what());
+  }
+  gis::OnlineMatcher matcher(net, cfg);
+  std::vector<std::string> rows(obs.size());
+  std::unordered_map<std::string, std::deque<size_t>> waiting;  // per track: input rows not yet matched
+  std::vector<gis::MatchResult> res;
+  size_t on_road = 0;
+  auto take = [&]() {
+    for (const auto& m : res) {
+      auto& q = waiting[m.track_id];
+      rows[q.front()] = gis::format_matched_row(m);
+      q.pop_front();
+      if (m.on_road()) ++on_road;
+    }
+    res.clear();
+  };
+  Progress progress("matching");
+  for (size_t i = 0; i < obs.size(); ++i) {
+    waiting[obs[i].track_id].push_back(i);
+    matcher.push(obs[i], res);
+    take();
+    if ((i & 4095) == 0) progress.update(static_cast<double>(i) / static_cast<double>(obs.size()));
+  }
+  matcher.flush(res);
+  take();
+  progress.finish();
+  std::ofstream f(*out, std::ios::binary);
+  if (!f) { std::fprintf(stderr, "kestrel gis: %s: cannot write\n", out->c_str()); return kExitJobFailed; }
+  f << gis::matched_csv_header() << '\n';
+  for (const auto& r : rows) f << r << '\n';
+  if (!f) { std::fprintf(stderr, "kestrel gis: %s: write failed\n", out->c_str()); return kExitJobFailed; }
+  nlohmann::json j;
+  j["positions"] = obs.size();
+  j["on_road"] = on_road;
+  j["tracks"] = waiting.size();
+  std::printf("%s\n", j.dump().c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+int cmd_gis(const Words& words) {
+  if (words.empty() || words[0] == "--help" || words[0] == "-h" || words[0] == "help") {
+    std::fputs(kUsage, words.empty() ? stderr : stdout);
+    return words.empty() ? kExitBadInput : kExitOk;
+  }
+  const std::string& verb = words[0];
+  if (verb == "import") return cmd_import(words);
+  if (verb == "info") return cmd_info(words);
+  if (verb == "export") return cmd_export(words);
+  if (verb == "render") return cmd_render(words);
+  if (verb == "match") return cmd_match(words);
+  throw UsageError("unknown verb '" + verb + "' (import, info, export, render, match)");
 }
 
 }  // namespace kestrel::cli

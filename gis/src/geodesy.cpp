@@ -1,10 +1,13 @@
-// Geodesy through GeographicLib: LocalCartesian for local frames, Geodesic for distance/bearing.
+// Geodesy through GeographicLib: LocalCartesian for local frames, Geodesic for distance/bearing,
+// UTMUPS for UTM grids.
 #include "kestrel/gis/geodesy.hpp"
 
 #include <GeographicLib/Geodesic.hpp>
 #include <GeographicLib/LocalCartesian.hpp>
+#include <GeographicLib/UTMUPS.hpp>
 
 #include <cmath>
+#include <stdexcept>
 
 namespace kestrel::gis {
 
@@ -50,6 +53,43 @@ GeodesicResult geodesic_inverse(const LatLonAlt& from, const LatLonAlt& to) {
   g.Inverse(from.lat_deg, from.lon_deg, to.lat_deg, to.lon_deg, r.distance_m, r.bearing_deg, azi2);
   if (r.bearing_deg < 0) r.bearing_deg += 360.0;
   return r;
+}
+
+LatLonAlt geodesic_direct(const LatLonAlt& from, double bearing_deg, double distance_m) {
+  const auto& g = GeographicLib::Geodesic::WGS84();
+  LatLonAlt r{0, 0, from.alt_m};
+  g.Direct(from.lat_deg, from.lon_deg, bearing_deg, distance_m, r.lat_deg, r.lon_deg);
+  return r;
+}
+
+namespace {
+Utm utm_impl(const LatLonAlt& p, int setzone) {
+  if (!is_valid(p)) throw std::invalid_argument("to_utm: invalid position");
+  Utm u;
+  try {
+    GeographicLib::UTMUPS::Forward(p.lat_deg, p.lon_deg, u.zone, u.north, u.easting_m, u.northing_m,
+                                   setzone);
+  } catch (const GeographicLib::GeographicErr& e) {
+    throw std::invalid_argument(std::string("to_utm: ") + e.what());
+  }
+  return u;
+}
+}  // namespace
+
+Utm to_utm(const LatLonAlt& p) { return utm_impl(p, GeographicLib::UTMUPS::STANDARD); }
+Utm to_utm(const LatLonAlt& p, int zone) {
+  if (zone < 1 || zone > 60) throw std::invalid_argument("to_utm: zone must be 1..60");
+  return utm_impl(p, zone);
+}
+
+LatLonAlt from_utm(const Utm& u) {
+  LatLonAlt p;
+  try {
+    GeographicLib::UTMUPS::Reverse(u.zone, u.north, u.easting_m, u.northing_m, p.lat_deg, p.lon_deg);
+  } catch (const GeographicLib::GeographicErr& e) {
+    throw std::invalid_argument(std::string("from_utm: ") + e.what());
+  }
+  return p;
 }
 
 }  // namespace kestrel::gis

@@ -1,5 +1,5 @@
 // Geodesy value types and conversions for Kestrel. WGS84 positions (`LatLonAlt`), local Cartesian
-// frames (`Enu`, `Ned`, metres) around an origin, and geodesic distance/bearing, all through
+// frames (`Enu`, `Ned`, metres) around an origin, UTM, and geodesic distance/bearing, all through
 // GeographicLib. No other code in Kestrel does its own geodesy: it converts through these types.
 #pragma once
 
@@ -62,5 +62,25 @@ struct GeodesicResult {
   double bearing_deg = 0;
 };
 GeodesicResult geodesic_inverse(const LatLonAlt& from, const LatLonAlt& to);
+
+/// The point `distance_m` from `from` along the geodesic with initial bearing `bearing_deg`
+/// (clockwise from north). Altitude is copied from `from`.
+LatLonAlt geodesic_direct(const LatLonAlt& from, double bearing_deg, double distance_m);
+
+/// A UTM (or, beyond 84N / 80S, UPS with zone 0) position: easting/northing in metres.
+struct Utm {
+  int zone = 0;        ///< 1..60, 0 for UPS
+  bool north = true;   ///< hemisphere
+  double easting_m = 0;
+  double northing_m = 0;
+};
+
+/// The standard UTM/UPS zone for `p` (GeographicLib::UTMUPS::Forward). Throws std::invalid_argument
+/// on an invalid position.
+Utm to_utm(const LatLonAlt& p);
+/// The same in a given zone (1..60), e.g. to keep one grid across a zone boundary.
+Utm to_utm(const LatLonAlt& p, int zone);
+/// Back to WGS84 (alt 0). Throws std::invalid_argument when easting/northing are out of the zone's range.
+LatLonAlt from_utm(const Utm& u);
 
 }  // namespace kestrel::gis

@@ -1,0 +1,79 @@
+// Online map matching: a hidden Markov model over road candidates (Newson & Krumm 2009, as in
+// Valhalla Meili and FMM) decoded by Viterbi with a bounded lag. Feed time-ordered observations of
+// any number of tracks; each result is final when emitted, at most `lag` observations (per track)
+// after its own. Off-road positions (no road within the search radius) and gaps (time jumps, no
+// route between consecutive candidates) break a track's chain and start a new one.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kestrel/gis/road_network.hpp"
+
+namespace kestrel::gis {
+
+/// One geolocated position of a track. Observations of one track must come in increasing t_s.
+struct Observation {
+  double t_s = 0;  ///< seconds, any epoch
+  std::string track_id;
+  double lat_deg = 0;
+  double lon_deg = 0;
+};
+
+/// The matched position of one observation.
+struct MatchResult {
+  double t_s = 0;
+  std::string track_id;
+  std::string road_id;  ///< Road::id; empty when off-road
+  int road_index = -1;  ///< index into RoadNetwork::roads(); -1 when off-road
+  Direction direction = Direction::forward;  ///< relative to the road's coordinate order
+  double s_m = 0;       ///< along-road position from the road's first vertex
+  double offset_m = 0;  ///< lateral offset from the road geometry, positive right of travel
+  int lane = -1;        ///< lane guess, 0 = rightmost in the direction of travel; -1 when off-road
+  bool in_crossing = false;
+  std::string crossing_id;  ///< Crossing::id when in_crossing
+  double p = 0;  ///< probability of the chosen candidate among its column's candidates; 0 off-road
+  bool on_road() const { return road_index >= 0; }
+};
+
+/// Model parameters. Defaults suit vehicle tracks at about 1 Hz with metre-level noise (bias up to
+/// 3 m, spread up to 5 m); sparse GPS (minutes apart) wants a larger radius, sigma and beta.
+struct MatcherConfig {
+  double search_radius_m = 30;  ///< candidates farther than this are ignored; none -> off-road
+  int max_candidates = 8;       ///< road directions kept per observation (closest first)
+  double sigma_m = 5;           ///< emission: Gaussian of the lateral distance to the direction's lanes
+  double beta_m = 10;           ///< transition: exponential of |route distance - straight distance|
+  int lag = 8;                  ///< observations kept undecided per track
+  double max_gap_s = 60;        ///< a longer time step starts a new chain
+  double max_speed_mps = 70;    ///< a transition needing a faster route is impossible
+  double backward_tolerance_m = 15;  ///< jitter backwards along the same road piece allowed
+  double max_route_factor = 3;  ///< route search bound: factor * straight distance + 2 * radius
+};
+
+class OnlineMatcher {
+ public:
+  /// `network` must outlive the matcher.
+  explicit OnlineMatcher(const RoadNetwork& network, MatcherConfig config = {});
+  ~OnlineMatcher();
+  OnlineMatcher(OnlineMatcher&&) noexcept;
+  OnlineMatcher& operator=(OnlineMatcher&&) noexcept;
+
+  /// Add one observation; appends the results that became final (for any track) to `out`, each
+  /// track's results in its observation order. Never throws on data: a NaN/out-of-range position
+  /// gives an off-road result, a non-increasing time starts a new chain.
+  void push(const Observation& obs, std::vector<MatchResult>& out);
+  /// Decide and emit everything pending for one track (e.g. when it ends) / for all tracks.
+  void flush(const std::string& track_id, std::vector<MatchResult>& out);
+  void flush(std::vector<MatchResult>& out);
+  /// Observations received but not yet emitted.
+  std::size_t pending() const;
+  const MatcherConfig& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kestrel::gis

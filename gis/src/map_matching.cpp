@@ -1,0 +1,284 @@
+// Online HMM map matching (Newson & Krumm 2009) with fixed-lag Viterbi decoding.
+//  - states: road directions near the observation (RoadNetwork::roads_within), at most
+//    max_candidates, each at its closest along-road position;
+//  - emission: Gaussian (sigma_m) of the lateral distance from the observation to the carriageway
+//    of the state's direction (its lanes' span), plus any distance beyond the road's ends;
+//  - transition: exponential (beta_m) of |route distance - straight distance|; routes are along the
+//    same road piece (small backward jitter allowed) or over the junction graph (RouteCache);
+//    routes needing more than max_speed_mps are impossible;
+//  - decoding: per track, columns stay undecided until `lag` newer ones exist; the oldest is then
+//    decided by backtracking from the newest best state, and states not descending from the
+//    decision are pruned so later decisions stay consistent with it.
+#include "kestrel/gis/map_matching.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <unordered_map>
+
+#include "route_cache.hpp"
+
+namespace kestrel::gis {
+
+namespace {
+
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+struct State {
+  std::uint32_t road;
+  std::uint32_t edge;
+  Direction dir;
+  double s_m;
+  double offset_m;
+  double log_emission;
+  double score;
+  int back;  // index in the previous column, -1 at a chain start
+};
+
+struct Column {
+  double t_s = 0;
+  Enu p;
+  std::vector<State> states;
+};
+
+struct Track {
+  std::deque<Column> columns;  // undecided, oldest first; columns.front() may be a chain start
+  double last_t = 0;
+  bool has_last = false;
+  std::uint64_t order = 0;  // for flush ordering
+};
+
+}  // namespace
+
+struct OnlineMatcher::Impl {
+  const RoadNetwork& net;
+  MatcherConfig cfg;
+  RouteCache routes;
+  std::unordered_map<std::string, Track> tracks;
+  std::vector<RoadHit> hits;
+  std::vector<Column> spare;  // recycled columns
+  std::size_t pending = 0;
+  std::uint64_t next_order = 0;
+
+  Impl(const RoadNetwork& n, MatcherConfig c) : net(n), cfg(c), routes(n) {
+    cfg.max_candidates = std::max(1, cfg.max_candidates);
+    cfg.lag = std::max(0, cfg.lag);
+    if (!(cfg.sigma_m > 0)) cfg.sigma_m = 5;
+    if (!(cfg.beta_m > 0)) cfg.beta_m = 10;
+  }
+
+  Column take_column() {
+    if (spare.empty()) return Column{};
+    Column c = std::move(spare.back());
+    spare.pop_back();
+    c.states.clear();
+    return c;
+  }
+
+  double emission(const RoadHit& h) const {
+    const Road& r = net.roads()[h.road];
+    const double lw = r.lane_width_m();
+    const double hi = r.width_m / 2, lo = hi - r.lanes(h.direction) * lw;
+    double lateral = 0;
+    if (h.offset_m > hi) lateral = h.offset_m - hi;
+    else if (h.offset_m < lo) lateral = lo - h.offset_m;
+    const double along2 = std::max(0.0, h.distance_m * h.distance_m - h.offset_m * h.offset_m);
+    const double res2 = lateral * lateral + along2;
+    return -0.5 * res2 / (cfg.sigma_m * cfg.sigma_m);
+  }
+
+  void candidates(const Enu& p, std::vector<State>& out) {
+    net.roads_within(p, cfg.search_radius_m, hits);
+    const size_t n = std::min(hits.size(), static_cast<size_t>(cfg.max_candidates));
+    for (size_t i = 0; i < n; ++i) {
+      const RoadHit& h = hits[i];
+      out.push_back(State{h.road, h.edge, h.direction, h.s_m, h.offset_m, emission(h), kNegInf, -1});
+    }
+  }
+
+  // Route distance from state a to state b, or negative when impossible within bound_m.
+  double route(const State& a, const State& b, double bound_m) {
+    const auto edges = net.edges();
+    const bool fa = a.dir == Direction::forward;
+    if (a.edge == b.edge && a.dir == b.dir) {
+      const double progress = fa ? b.s_m - a.s_m : a.s_m - b.s_m;
+      if (progress >= -cfg.backward_tolerance_m) return std::abs(progress);
+    }
+    const Edge& ea = edges[a.edge];
+    const Edge& eb = edges[b.edge];
+    const double rem_a = fa ? ea.s_end_m - a.s_m : a.s_m - ea.s_begin_m;
+    const std::uint32_t exit_a = fa ? ea.to_node : ea.from_node;
+    const bool fb = b.dir == Direction::forward;
+    const std::uint32_t entry_b = fb ? eb.from_node : eb.to_node;
+    const double prog_b = fb ? b.s_m - eb.s_begin_m : eb.s_end_m - b.s_m;
+    const double budget = bound_m - rem_a - prog_b;
+    if (budget < 0) return -1;
+    const double mid = routes.distance(exit_a, entry_b, budget);
+    if (mid < 0) return -1;
+    return rem_a + mid + prog_b;
+  }
+
+  // Forward step: scores of `cur` from `prev`. Returns false when no state is reachable.
+  bool step(const Column& prev, Column& cur) {
+    const double dt = cur.t_s - prev.t_s;
+    const double d_gc = std::hypot(cur.p.e_m - prev.p.e_m, cur.p.n_m - prev.p.n_m);
+    const double bound = std::min(cfg.max_route_factor * d_gc + 2 * cfg.search_radius_m, cfg.max_speed_mps * dt);
+    bool any = false;
+    for (auto& b : cur.states) {
+      b.score = kNegInf;
+      b.back = -1;
+    }
+    for (size_t i = 0; i < prev.states.size(); ++i) {
+      const State& a = prev.states[i];
+      if (a.score == kNegInf) continue;
+      for (auto& b : cur.states) {
+        const double r = route(a, b, bound);
+        if (r < 0) continue;
+        const double s = a.score - std::abs(r - d_gc) / cfg.beta_m + b.log_emission;
+        if (s > b.score) {
+          b.score = s;
+          b.back = static_cast<int>(i);
+          any = true;
+        }
+      }
+    }
+    return any;
+  }
+
+  static int best_state(const Column& c) {
+    int best = -1;
+    double s = kNegInf;
+    for (size_t i = 0; i < c.states.size(); ++i)
+      if (c.states[i].score > s) { s = c.states[i].score; best = static_cast<int>(i); }
+    return best;
+  }
+
+  MatchResult result(const std::string& track_id, const Column& c, int chosen) const {
+    MatchResult m;
+    m.t_s = c.t_s;
+    m.track_id = track_id;
+    if (chosen < 0 || c.states.empty()) {
+      const int x = net.crossing_at(c.p);
+      m.in_crossing = x >= 0;
+      if (x >= 0) m.crossing_id = net.crossings()[x].id;
+      return m;
+    }
+    const State& s = c.states[chosen];
+    const Road& road = net.roads()[s.road];
+    m.road_id = road.id;
+    m.road_index = static_cast<int>(s.road);
+    m.direction = s.dir;
+    m.s_m = s.s_m;
+    m.offset_m = s.offset_m;
+    m.lane = net.lane_estimate(s.road, s.dir, s.offset_m);
+    const int x = net.crossing_at(net.point_at(s.road, s.s_m));
+    m.in_crossing = x >= 0;
+    if (x >= 0) m.crossing_id = net.crossings()[x].id;
+    double mx = kNegInf;
+    for (const auto& st : c.states) mx = std::max(mx, st.score);
+    double sum = 0;
+    for (const auto& st : c.states)
+      if (st.score != kNegInf) sum += std::exp(st.score - mx);
+    m.p = sum > 0 && s.score != kNegInf ? std::exp(s.score - mx) / sum : 0;
+    return m;
+  }
+
+  // Decide the oldest column of a track and drop it.
+  void emit_front(const std::string& id, Track& tr, std::vector<MatchResult>& out) {
+    auto& cols = tr.columns;
+    int chosen = -1;
+    if (!cols.front().states.empty()) {
+      // backtrack from the newest column of the same chain (chains never span an empty column)
+      size_t last = 0;
+      while (last + 1 < cols.size() && !cols[last + 1].states.empty() && cols[last + 1].states[0].back != -2) ++last;
+      int b = best_state(cols[last]);
+      for (size_t k = last; k > 0 && b >= 0; --k) b = cols[k].states[b].back;
+      chosen = b;
+      if (chosen < 0) chosen = best_state(cols.front());
+    }
+    out.push_back(result(id, cols.front(), chosen));
+    // prune states that do not descend from the decision
+    if (chosen >= 0 && cols.size() > 1 && !cols[1].states.empty() && cols[1].states[0].back != -2) {
+      for (size_t i = 0; i < cols.front().states.size(); ++i)
+        if (static_cast<int>(i) != chosen) cols.front().states[i].score = kNegInf;
+      for (size_t k = 1; k < cols.size(); ++k) {
+        if (cols[k].states.empty() || cols[k].states[0].back == -2) break;
+        for (auto& s : cols[k].states)
+          if (s.back < 0 || cols[k - 1].states[s.back].score == kNegInf) s.score = kNegInf;
+      }
+    }
+    spare.push_back(std::move(cols.front()));
+    cols.pop_front();
+    // the new front starts its chain
+    if (!cols.empty())
+      for (auto& s : cols.front().states) s.back = -1;
+    --pending;
+  }
+
+  void flush_track(const std::string& id, Track& tr, std::vector<MatchResult>& out) {
+    while (!tr.columns.empty()) emit_front(id, tr, out);
+  }
+
+  void push(const Observation& o, std::vector<MatchResult>& out) {
+    auto [it, fresh] = tracks.try_emplace(o.track_id);
+    Track& tr = it->second;
+    if (fresh) tr.order = next_order++;
+    Column col = take_column();
+    col.t_s = o.t_s;
+    const LatLonAlt ll{o.lat_deg, o.lon_deg, 0};
+    const bool valid = is_valid(ll) && std::isfinite(o.t_s);
+    col.p = valid ? net.to_local(ll) : Enu{std::nan(""), std::nan(""), 0};
+    if (valid) candidates(col.p, col.states);
+    const bool gap = !tr.has_last || !(o.t_s > tr.last_t) || o.t_s - tr.last_t > cfg.max_gap_s;
+    tr.has_last = std::isfinite(o.t_s) ? true : tr.has_last;
+    if (std::isfinite(o.t_s)) tr.last_t = o.t_s;
+
+    const Column* prev = tr.columns.empty() ? nullptr : &tr.columns.back();
+    bool linked = false;
+    if (!col.states.empty() && prev && !prev->states.empty() && !gap) linked = step(*prev, col);
+    if (!linked) {
+      // new chain: decide everything before it, then start from the emissions alone
+      flush_track(o.track_id, tr, out);
+      for (auto& s : col.states) {
+        s.score = s.log_emission;
+        s.back = -1;
+      }
+    }
+    tr.columns.push_back(std::move(col));
+    ++pending;
+    if (tr.columns.back().states.empty()) {
+      flush_track(o.track_id, tr, out);  // off-road: nothing to wait for
+      return;
+    }
+    while (tr.columns.size() > static_cast<size_t>(cfg.lag)) emit_front(o.track_id, tr, out);
+  }
+};
+
+OnlineMatcher::OnlineMatcher(const RoadNetwork& network, MatcherConfig config)
+    : impl_(std::make_unique<Impl>(network, config)) {}
+OnlineMatcher::~OnlineMatcher() = default;
+OnlineMatcher::OnlineMatcher(OnlineMatcher&&) noexcept = default;
+OnlineMatcher& OnlineMatcher::operator=(OnlineMatcher&&) noexcept = default;
+
+void OnlineMatcher::push(const Observation& obs, std::vector<MatchResult>& out) { impl_->push(obs, out); }
+
+void OnlineMatcher::flush(const std::string& track_id, std::vector<MatchResult>& out) {
+  auto it = impl_->tracks.find(track_id);
+  if (it == impl_->tracks.end()) return;
+  impl_->flush_track(track_id, it->second, out);
+  impl_->tracks.erase(it);
+}
+
+void OnlineMatcher::flush(std::vector<MatchResult>& out) {
+  std::vector<std::pair<std::uint64_t, std::string>> order;
+  for (auto& [id, tr] : impl_->tracks) order.emplace_back(tr.order, id);
+  std::sort(order.begin(), order.end());
+  for (auto& [o, id] : order) impl_->flush_track(id, impl_->tracks[id], out);
+  impl_->tracks.clear();
+}
+
+std::size_t OnlineMatcher::pending() const { return impl_->pending; }
+const MatcherConfig& OnlineMatcher::config() const { return impl_->cfg; }
+
+}  // namespace kestrel::gis
