@@ -1,0 +1,65 @@
+// Interpreter: runs one session of a Chart with the W3C SCXML algorithm (spec Appendix D). Time is
+// injected: start(now) and step(now) are the only places time enters. One thread steps an interpreter;
+// enqueue() may be called from any thread. Nothing throws out of step(): run-time failures become
+// error.execution / error.communication events and trace records.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "kestrel/hcsm/chart.hpp"
+#include "kestrel/hcsm/trace.hpp"
+#include "kestrel/hcsm/value.hpp"
+
+namespace kestrel::hcsm {
+
+struct Event {
+  std::string name;
+  Value data;
+};
+
+struct InterpreterOptions {
+  TraceSink* trace = nullptr;  // not owned; must outlive the interpreter
+  /// Microsteps allowed in one macrostep; beyond it the macrostep is cut short, the internal queue
+  /// dropped, error.execution raised and a trace record written (livelock guard).
+  int microstep_limit = 10000;
+  /// Where <log> output goes when there is no trace sink; null discards it.
+  std::ostream* log = nullptr;
+};
+
+namespace detail {
+class Root;
+}
+
+class Interpreter {
+ public:
+  explicit Interpreter(std::shared_ptr<const Chart> chart, InterpreterOptions options = {});
+  ~Interpreter();
+  Interpreter(const Interpreter&) = delete;
+  Interpreter& operator=(const Interpreter&) = delete;
+
+  /// Initialises the datamodel and runs the initial macrostep at time `now`.
+  void start(Time now);
+  /// Queues an external event; safe from any thread. Processed by the next step().
+  void enqueue(Event e);
+  /// Fires timers and delayed sends due at or before `now` (each at its own due time, in order), then
+  /// processes the queued external events, until nothing is left to do at `now`.
+  void step(Time now);
+
+  bool finished() const;                            // a top-level <final> was reached
+  std::optional<std::string> done_state() const;    // its id
+  std::vector<std::string> configuration() const;  // active atomic states, sorted
+  bool is_active(std::string_view state_id) const;
+  std::optional<Time> next_timer() const;           // earliest pending delayed send (any session)
+  /// Current value of a datamodel variable (native datamodel: <data> id; ecmascript: global name).
+  std::optional<Value> variable(std::string_view name) const;
+  const Chart& chart() const;
+
+ private:
+  std::unique_ptr<detail::Root> root_;
+};
+
+}  // namespace kestrel::hcsm

@@ -1,0 +1,56 @@
+// The datamodel interface the interpreter runs against: one instance per session. Implementations:
+// native (the "kestrel" datamodel, compiled expressions), ecmascript (Duktape) and null.
+// Every evaluation failure throws ExecError; the interpreter turns it into error.execution.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "event_rec.hpp"
+#include "model.hpp"
+
+namespace kestrel::hcsm::detail {
+
+struct ExecError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// What a datamodel may ask of its session.
+struct SessionView {
+  const Model* model = nullptr;
+  const uint8_t* active = nullptr;  // per state index: in the configuration
+  std::string sessionid;
+  std::string name;
+};
+
+class DataModel {
+ public:
+  virtual ~DataModel() = default;
+  /// Creates the variable (unbound); called for every <data> at start.
+  virtual void declare(const DataDecl& d) = 0;
+  /// Binds the variable to its expr/src/inline value, or to `override` (invoke params) when given.
+  virtual void initialize(const DataDecl& d, const Value* override) = 0;
+  /// Sets _event for the following evaluations (null before the first event).
+  virtual void set_event(const EventRec* e) = 0;
+  virtual Value evaluate(const Expr& e) = 0;
+  virtual bool condition(const Expr& e) = 0;
+  virtual void assign(const Expr& location, const Expr& expr) = 0;
+  virtual void assign_value(const Expr& location, const Value& v) = 0;
+  virtual void script(const Expr& body) = 0;
+  /// <foreach>: a shallow copy of the array's items; throws when `array` is not iterable.
+  virtual std::vector<Value> iterate(const Expr& array) = 0;
+  /// The value of <content> text (JSON when it parses, else the text).
+  virtual Value content_value(const std::string& text) = 0;
+  virtual bool is_location(const Expr& location) = 0;
+  virtual std::optional<Value> variable(std::string_view name) const = 0;
+};
+
+std::unique_ptr<DataModel> make_native_datamodel(const SessionView& view);
+std::unique_ptr<DataModel> make_null_datamodel(const SessionView& view);
+std::unique_ptr<DataModel> make_ecma_datamodel(const SessionView& view);
+
+}  // namespace kestrel::hcsm::detail

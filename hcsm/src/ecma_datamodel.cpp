@@ -1,0 +1,425 @@
+// The ECMAScript datamodel on Duktape 2.7: one heap per session, <data> as global variables,
+// _event/_sessionid/_name/_ioprocessors as read-only globals, In() as a native function.
+// Expressions are compiled on first use and cached per Expr in the heap stash.
+#include <duktape.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <unordered_map>
+
+#include "datamodel.hpp"
+
+namespace kestrel::hcsm::detail {
+namespace {
+
+constexpr const char* kScxmlType = "http://www.w3.org/TR/scxml/#SCXMLEventProcessor";
+
+class EcmaDataModel;
+
+duk_ret_t js_in(duk_context* ctx);
+
+class EcmaDataModel final : public DataModel {
+ public:
+  explicit EcmaDataModel(const SessionView& v) : view_(v) {
+    ctx_ = duk_create_heap_default();
+    if (!ctx_) throw ExecError("cannot create the ECMAScript heap");
+    duk_push_heap_stash(ctx_);
+    duk_push_pointer(ctx_, this);
+    duk_put_prop_string(ctx_, -2, "dm");
+    duk_push_array(ctx_);
+    duk_put_prop_string(ctx_, -2, "code");
+    duk_pop(ctx_);
+    duk_push_global_object(ctx_);
+    duk_push_c_function(ctx_, js_in, 1);
+    duk_put_prop_string(ctx_, -2, "In");
+    duk_pop(ctx_);
+    define_readonly("_sessionid", [&] { duk_push_string(ctx_, view_.sessionid.c_str()); });
+    define_readonly("_name", [&] { duk_push_string(ctx_, view_.name.c_str()); });
+    define_readonly("_ioprocessors", [&] {
+      duk_push_object(ctx_);
+      for (const char* key : {kScxmlType, "scxml"}) {
+        duk_push_object(ctx_);
+        duk_push_string(ctx_, ("#_scxml_" + view_.sessionid).c_str());
+        duk_put_prop_string(ctx_, -2, "location");
+        duk_put_prop_string(ctx_, -2, key);
+      }
+    });
+  }
+  ~EcmaDataModel() override { duk_destroy_heap(ctx_); }
+
+  bool in_state(std::string_view id) const {
+    const Model& m = *view_.model;
+    for (size_t i = 1; i < m.states.size(); ++i)
+      if (m.states[i].id == id) return view_.active[i] != 0;
+    return false;
+  }
+
+  void declare(const DataDecl& d) override {
+    duk_push_global_object(ctx_);
+    if (!duk_has_prop_string(ctx_, -1, d.id.c_str())) {
+      duk_push_undefined(ctx_);
+      duk_put_prop_string(ctx_, -2, d.id.c_str());
+    }
+    duk_pop(ctx_);
+  }
+
+  void initialize(const DataDecl& d, const Value* override) override {
+    if (override) {
+      push_value(*override);
+    } else if (d.expr) {
+      eval_push(d.expr);
+    } else if (d.has_inline) {
+      push_content(d.inline_text);
+    } else if (!d.src.empty()) {
+      std::ifstream in(d.src, std::ios::binary);
+      if (!in) throw ExecError("cannot read data src '" + d.src + "'");
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      push_content(ss.str());
+    } else {
+      return;
+    }
+    duk_push_global_object(ctx_);
+    duk_swap_top(ctx_, -2);
+    duk_put_prop_string(ctx_, -2, d.id.c_str());
+    duk_pop(ctx_);
+  }
+
+  void set_event(const EventRec* e) override {
+    duk_push_global_object(ctx_);
+    duk_push_string(ctx_, "_event");
+    if (!e) {
+      duk_push_undefined(ctx_);
+    } else {
+      duk_push_object(ctx_);
+      put_str("name", e->name);
+      put_str("type", to_string(e->type));
+      put_opt("sendid", e->sendid);
+      put_opt("origin", e->origin);
+      put_opt("origintype", e->origintype);
+      put_opt("invokeid", e->invokeid);
+      if (e->data.is_null()) duk_push_undefined(ctx_);
+      else push_value(e->data);
+      duk_put_prop_string(ctx_, -2, "data");
+      duk_freeze(ctx_, -1);
+    }
+    duk_def_prop(ctx_, -3, DUK_DEFPROP_HAVE_VALUE | DUK_DEFPROP_CLEAR_WRITABLE | DUK_DEFPROP_SET_CONFIGURABLE |
+                              DUK_DEFPROP_FORCE);
+    duk_pop(ctx_);
+  }
+
+  Value evaluate(const Expr& e) override {
+    eval_push(e);
+    Value v = to_value(-1, 0);
+    duk_pop(ctx_);
+    return v;
+  }
+
+  bool condition(const Expr& e) override {
+    eval_push(e);
+    bool b = duk_to_boolean(ctx_, -1) != 0;
+    duk_pop(ctx_);
+    return b;
+  }
+
+  void assign(const Expr& location, const Expr& expr) override {
+    check_location(location);
+    eval_push(expr);
+    store_top(location);
+  }
+
+  void assign_value(const Expr& location, const Value& v) override {
+    check_location(location);
+    push_value(v);
+    store_top(location);
+  }
+
+  void script(const Expr& body) override {
+    push_compiled(body, Code::Program);
+    if (duk_pcall(ctx_, 0) != 0) throw_top("script");
+    duk_pop(ctx_);
+  }
+
+  std::vector<Value> iterate(const Expr& array) override {
+    eval_push(array);
+    if (!duk_is_array(ctx_, -1)) {
+      duk_pop(ctx_);
+      throw ExecError("<foreach> array '" + array.text + "' is not an array");
+    }
+    std::vector<Value> out;
+    duk_size_t n = duk_get_length(ctx_, -1);
+    for (duk_size_t i = 0; i < n; ++i) {
+      duk_get_prop_index(ctx_, -1, static_cast<duk_uarridx_t>(i));
+      out.push_back(to_value(-1, 0));
+      duk_pop(ctx_);
+    }
+    duk_pop(ctx_);
+    return out;
+  }
+
+  Value content_value(const std::string& text) override {
+    push_content(text);
+    Value v = to_value(-1, 0);
+    duk_pop(ctx_);
+    return v;
+  }
+
+  bool is_location(const Expr& location) override {
+    try {
+      push_compiled(location, Code::Setter);
+      duk_pop(ctx_);
+      return true;
+    } catch (const ExecError&) {
+      return false;
+    }
+  }
+
+  std::optional<Value> variable(std::string_view name) const override {
+    duk_push_global_object(ctx_);
+    std::string n(name);
+    if (!duk_has_prop_string(ctx_, -1, n.c_str())) {
+      duk_pop(ctx_);
+      return std::nullopt;
+    }
+    duk_get_prop_string(ctx_, -1, n.c_str());
+    Value v = const_cast<EcmaDataModel*>(this)->to_value(-1, 0);
+    duk_pop_2(ctx_);
+    return v;
+  }
+
+ private:
+  enum class Code { Expression, Program, Setter };
+
+  template <class F>
+  void define_readonly(const char* name, F push) {
+    duk_push_global_object(ctx_);
+    duk_push_string(ctx_, name);
+    push();
+    duk_def_prop(ctx_, -3, DUK_DEFPROP_HAVE_VALUE | DUK_DEFPROP_CLEAR_WRITABLE);
+    duk_pop(ctx_);
+  }
+
+  void put_str(const char* key, const std::string& v) {
+    duk_push_lstring(ctx_, v.data(), v.size());
+    duk_put_prop_string(ctx_, -2, key);
+  }
+  void put_opt(const char* key, std::string_view v) {
+    if (v.empty()) duk_push_undefined(ctx_);
+    else duk_push_lstring(ctx_, v.data(), v.size());
+    duk_put_prop_string(ctx_, -2, key);
+  }
+
+  [[noreturn]] void throw_top(const std::string& what) {
+    std::string msg = duk_safe_to_string(ctx_, -1);
+    duk_pop(ctx_);
+    throw ExecError(what + ": " + msg);
+  }
+
+  /// Pushes the compiled function for `e` (compiling and caching it on first use).
+  void push_compiled(const Expr& e, Code kind) {
+    auto key = std::make_pair(&e, kind);
+    auto it = cache_.find(key);
+    duk_push_heap_stash(ctx_);
+    duk_get_prop_string(ctx_, -1, "code");
+    if (it != cache_.end()) {
+      duk_get_prop_index(ctx_, -1, it->second);
+      duk_remove(ctx_, -2);
+      duk_remove(ctx_, -2);
+      return;
+    }
+    std::string src;
+    duk_uint_t flags = 0;
+    switch (kind) {
+      case Code::Expression:
+        src = "(" + e.text + "\n)";
+        flags = DUK_COMPILE_EVAL;
+        break;
+      case Code::Program: src = e.text; break;
+      case Code::Setter:
+        src = "(function(__v){" + e.text + "\n=__v;})";
+        flags = DUK_COMPILE_EVAL;
+        break;
+    }
+    duk_push_string(ctx_, view_.model->source_name.c_str());
+    if (duk_pcompile_lstring_filename(ctx_, flags, src.data(), src.size()) != 0) {
+      std::string msg = duk_safe_to_string(ctx_, -1);
+      duk_pop_3(ctx_);
+      throw ExecError("cannot compile '" + e.text + "': " + msg);
+    }
+    if (kind == Code::Setter) {  // evaluate the eval code once to get the function object
+      if (duk_pcall(ctx_, 0) != 0) {
+        std::string msg = duk_safe_to_string(ctx_, -1);
+        duk_pop_3(ctx_);
+        throw ExecError("bad location '" + e.text + "': " + msg);
+      }
+    }
+    auto idx = static_cast<duk_uarridx_t>(next_code_++);
+    duk_dup_top(ctx_);
+    duk_put_prop_index(ctx_, -3, idx);
+    duk_remove(ctx_, -2);
+    duk_remove(ctx_, -2);
+    cache_.emplace(key, idx);
+  }
+
+  void eval_push(const Expr& e) {
+    if (!e.present) {
+      duk_push_undefined(ctx_);
+      return;
+    }
+    push_compiled(e, Code::Expression);
+    if (duk_pcall(ctx_, 0) != 0) throw_top("'" + e.text + "'");
+  }
+
+  void check_location(const Expr& location) {
+    // A location must name something that exists: its first identifier must be a declared variable.
+    std::string_view t = location.text;
+    size_t b = t.find_first_not_of(" \t\r\n");
+    if (b == std::string_view::npos) throw ExecError("empty location");
+    size_t e = b;
+    while (e < t.size() && (std::isalnum(static_cast<unsigned char>(t[e])) || t[e] == '_' || t[e] == '$')) ++e;
+    std::string root(t.substr(b, e - b));
+    if (root.empty()) throw ExecError("bad location '" + location.text + "'");
+    duk_push_global_object(ctx_);
+    bool has = duk_has_prop_string(ctx_, -1, root.c_str()) != 0;
+    duk_pop(ctx_);
+    if (!has) throw ExecError("location '" + location.text + "' is not declared");
+  }
+
+  void store_top(const Expr& location) {
+    push_compiled(location, Code::Setter);
+    duk_swap_top(ctx_, -2);
+    if (duk_pcall(ctx_, 1) != 0) throw_top("assign to '" + location.text + "'");
+    duk_pop(ctx_);
+  }
+
+  void push_content(const std::string& text) {
+    // JSON when it parses; otherwise the text with leading/trailing whitespace removed and inner
+    // whitespace runs collapsed (the way the W3C tests expect space-normalised strings).
+    duk_push_lstring(ctx_, text.data(), text.size());
+    if (duk_safe_call(ctx_, [](duk_context* c, void*) -> duk_ret_t {
+          duk_json_decode(c, -1);
+          return 1;
+        }, nullptr, 1, 1) == 0)
+      return;
+    duk_pop(ctx_);
+    std::string norm;
+    bool space = false;
+    for (char c : text) {
+      if (std::isspace(static_cast<unsigned char>(c))) {
+        space = !norm.empty();
+      } else {
+        if (space) norm += ' ';
+        space = false;
+        norm += c;
+      }
+    }
+    duk_push_lstring(ctx_, norm.data(), norm.size());
+  }
+
+  void push_value(const Value& v) {
+    switch (v.type()) {
+      case Value::Type::Null: duk_push_null(ctx_); break;
+      case Value::Type::Bool: duk_push_boolean(ctx_, v.as_bool()); break;
+      case Value::Type::Int: duk_push_number(ctx_, static_cast<double>(v.as_int())); break;
+      case Value::Type::Double: duk_push_number(ctx_, v.as_double()); break;
+      case Value::Type::String: duk_push_lstring(ctx_, v.as_string().data(), v.as_string().size()); break;
+      case Value::Type::Vector: {
+        duk_push_array(ctx_);
+        const SmallVec& x = v.as_vector();
+        for (int i = 0; i < x.n; ++i) {
+          duk_push_number(ctx_, x.v[static_cast<size_t>(i)]);
+          duk_put_prop_index(ctx_, -2, static_cast<duk_uarridx_t>(i));
+        }
+        break;
+      }
+      case Value::Type::List: {
+        duk_push_array(ctx_);
+        duk_uarridx_t i = 0;
+        for (const auto& e : v.as_list()) {
+          push_value(e);
+          duk_put_prop_index(ctx_, -2, i++);
+        }
+        break;
+      }
+      case Value::Type::Map: {
+        duk_push_object(ctx_);
+        for (const auto& [k, e] : v.as_map()) {
+          push_value(e);
+          duk_put_prop_lstring(ctx_, -2, k.data(), k.size());
+        }
+        break;
+      }
+    }
+  }
+
+  Value to_value(duk_idx_t idx, int depth) {
+    idx = duk_normalize_index(ctx_, idx);
+    switch (duk_get_type(ctx_, idx)) {
+      case DUK_TYPE_NONE:
+      case DUK_TYPE_UNDEFINED:
+      case DUK_TYPE_NULL: return Value();
+      case DUK_TYPE_BOOLEAN: return Value(duk_get_boolean(ctx_, idx) != 0);
+      case DUK_TYPE_NUMBER: {
+        double d = duk_get_number(ctx_, idx);
+        if (std::isfinite(d) && d == std::floor(d) && std::fabs(d) < 9e15) return Value(static_cast<int64_t>(d));
+        return Value(d);
+      }
+      case DUK_TYPE_STRING: {
+        duk_size_t n = 0;
+        const char* s = duk_get_lstring(ctx_, idx, &n);
+        return Value(std::string(s, n));
+      }
+      case DUK_TYPE_OBJECT: {
+        if (depth > 32 || duk_is_function(ctx_, idx)) return Value();
+        if (duk_is_array(ctx_, idx)) {
+          ValueList l;
+          duk_size_t n = duk_get_length(ctx_, idx);
+          for (duk_size_t i = 0; i < n; ++i) {
+            duk_get_prop_index(ctx_, idx, static_cast<duk_uarridx_t>(i));
+            l.push_back(to_value(-1, depth + 1));
+            duk_pop(ctx_);
+          }
+          return Value(std::move(l));
+        }
+        ValueMap m;
+        duk_enum(ctx_, idx, DUK_ENUM_OWN_PROPERTIES_ONLY);
+        while (duk_next(ctx_, -1, 1)) {
+          std::string k = duk_safe_to_string(ctx_, -2);
+          m.emplace_back(std::move(k), to_value(-1, depth + 1));
+          duk_pop_2(ctx_);
+        }
+        duk_pop(ctx_);
+        return Value(std::move(m));
+      }
+      default: return Value(std::string(duk_safe_to_string(ctx_, idx)));
+    }
+  }
+
+  struct KeyHash {
+    size_t operator()(const std::pair<const Expr*, Code>& k) const {
+      return std::hash<const void*>()(k.first) ^ static_cast<size_t>(k.second);
+    }
+  };
+
+  SessionView view_;
+  duk_context* ctx_ = nullptr;
+  std::unordered_map<std::pair<const Expr*, Code>, duk_uarridx_t, KeyHash> cache_;
+  size_t next_code_ = 0;
+};
+
+duk_ret_t js_in(duk_context* ctx) {
+  const char* id = duk_safe_to_string(ctx, 0);
+  duk_push_heap_stash(ctx);
+  duk_get_prop_string(ctx, -1, "dm");
+  auto* dm = static_cast<EcmaDataModel*>(duk_get_pointer(ctx, -1));
+  duk_pop_2(ctx);
+  duk_push_boolean(ctx, dm && dm->in_state(id));
+  return 1;
+}
+
+}  // namespace
+
+std::unique_ptr<DataModel> make_ecma_datamodel(const SessionView& v) { return std::make_unique<EcmaDataModel>(v); }
+
+}  // namespace kestrel::hcsm::detail

@@ -1,0 +1,98 @@
+// Interpreter: the public face of a session tree. Owns the Tree (clock, timers), the top session and
+// the thread-safe inbox of external events.
+#include "kestrel/hcsm/interpreter.hpp"
+
+#include <mutex>
+
+#include "session.hpp"
+
+namespace kestrel::hcsm {
+namespace detail {
+
+class Root {
+ public:
+  Root(std::shared_ptr<const Chart> chart, const InterpreterOptions& o) {
+    tree.trace = o.trace;
+    tree.log = o.log;
+    tree.microstep_limit = o.microstep_limit > 0 ? o.microstep_limit : 1;
+    tree.timers.reserve(16);
+    session = std::make_unique<Session>(std::move(chart), &tree, nullptr, "1", "", "");
+    inbox.reserve(16);
+    batch.reserve(16);
+  }
+  Tree tree;
+  std::unique_ptr<Session> session;
+  std::mutex mu;
+  std::vector<EventRec> inbox, batch;
+};
+
+}  // namespace detail
+
+Interpreter::Interpreter(std::shared_ptr<const Chart> chart, InterpreterOptions options)
+    : root_(std::make_unique<detail::Root>(std::move(chart), options)) {}
+
+Interpreter::~Interpreter() = default;
+
+void Interpreter::start(Time now) {
+  root_->tree.now = now;
+  root_->session->start();
+  step(now);
+}
+
+void Interpreter::enqueue(Event e) {
+  detail::EventRec r;
+  r.name = std::move(e.name);
+  r.data = std::move(e.data);
+  r.type = detail::EventType::External;
+  std::lock_guard lock(root_->mu);
+  root_->inbox.push_back(std::move(r));
+}
+
+void Interpreter::step(Time now) {
+  detail::Root& r = *root_;
+  detail::Tree& t = r.tree;
+  if (now < t.now) now = t.now;  // time never runs backwards
+  for (;;) {
+    if (r.session->drive()) continue;
+    if (!t.timers.empty() && t.timers.front().due <= now) {
+      detail::Timer timer = std::move(t.timers.front());
+      t.timers.erase(t.timers.begin());
+      t.now = timer.due;
+      detail::Session* owner = timer.owner;
+      if (!owner->deliver(timer.target, timer.target_name, std::move(timer.event), StepCause::Timer)) {
+        // Unreachable target when due: error.communication in the sending session.
+        detail::EventRec e;
+        e.name = "error.communication";
+        e.type = detail::EventType::Platform;
+        e.sendid = timer.sendid;
+        owner->post_internal(std::move(e));
+      }
+      continue;
+    }
+    {
+      std::lock_guard lock(r.mu);
+      r.batch.swap(r.inbox);
+    }
+    if (!r.batch.empty()) {
+      t.now = now;
+      for (auto& e : r.batch) r.session->post_external(std::move(e), StepCause::External);
+      r.batch.clear();
+      continue;
+    }
+    break;
+  }
+  t.now = now;
+}
+
+bool Interpreter::finished() const { return root_->session->finished(); }
+std::optional<std::string> Interpreter::done_state() const { return root_->session->done_state(); }
+std::vector<std::string> Interpreter::configuration() const { return root_->session->configuration(); }
+bool Interpreter::is_active(std::string_view id) const { return root_->session->is_active(id); }
+std::optional<Time> Interpreter::next_timer() const {
+  if (root_->tree.timers.empty()) return std::nullopt;
+  return root_->tree.timers.front().due;
+}
+std::optional<Value> Interpreter::variable(std::string_view name) const { return root_->session->variable(name); }
+const Chart& Interpreter::chart() const { return root_->session->chart(); }
+
+}  // namespace kestrel::hcsm

@@ -1,2 +1,0 @@
-// placeholder translation unit for kestrel::hcsm
-namespace kestrel::hcsm { int module_version() { return 0; } }

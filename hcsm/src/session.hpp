@@ -1,0 +1,161 @@
+// Session: one running SCXML session (the top-level interpreter or an <invoke>d child), implementing
+// the W3C algorithm of spec Appendix D over state indices. Sessions of one tree share a Tree: the
+// clock, the timer list (so delayed sends of all sessions fire in time order), and the session table.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "datamodel.hpp"
+#include "event_rec.hpp"
+#include "kestrel/hcsm/interpreter.hpp"
+#include "model.hpp"
+#include "ring.hpp"
+
+namespace kestrel::hcsm::detail {
+
+class Session;
+
+enum class TargetKind : uint8_t { Self, Internal, Parent, Child, SessionId };
+
+struct Timer {
+  Time due{0};
+  uint64_t seq = 0;
+  Session* owner = nullptr;
+  std::string sendid;
+  TargetKind target = TargetKind::Self;
+  std::string target_name;  // child invoke id or session id
+  EventRec event;
+};
+
+struct Tree {
+  Time now{0};
+  std::vector<Timer> timers;  // sorted by (due, seq)
+  uint64_t seq = 0;
+  std::map<std::string, Session*, std::less<>> sessions;
+  TraceSink* trace = nullptr;
+  std::ostream* log = nullptr;
+  int microstep_limit = 10000;
+  void remove_timers(const Session* owner);
+};
+
+struct QueuedEvent {
+  EventRec ev;
+  StepCause cause = StepCause::External;
+};
+
+class Session {
+ public:
+  Session(std::shared_ptr<const Chart> chart, Tree* tree, Session* parent, std::string sessionid,
+          std::string invokeid, std::string trace_name);
+  ~Session();
+
+  /// Initial macrostep. `overrides` bind <data> ids to values passed by an invoking parent.
+  void start(const std::vector<std::pair<std::string, Value>>* overrides = nullptr);
+  /// Processes this session's queued events and then those of its children; true if anything ran.
+  bool drive();
+  void post_external(EventRec ev, StepCause cause);
+  void post_internal(EventRec ev);
+  /// Delivers a due or undelayed send according to its target; false if the target is unreachable.
+  bool deliver(TargetKind kind, const std::string& name, EventRec ev, StepCause cause);
+
+  bool running() const { return running_; }
+  bool finished() const { return finished_; }
+  const std::optional<std::string>& done_state() const { return done_state_; }
+  std::vector<std::string> configuration() const;
+  bool is_active(std::string_view id) const;
+  std::optional<Value> variable(std::string_view name) const;
+  const Chart& chart() const { return *chart_; }
+  const std::string& sessionid() const { return sessionid_; }
+
+ private:
+  struct Child {
+    std::string invokeid;
+    int state = -1;
+    int invoke_index = 0;
+    bool autoforward = false;
+    const Invoke* inv = nullptr;
+    std::unique_ptr<Session> session;
+  };
+
+  const State& st(int i) const { return m_.states[static_cast<size_t>(i)]; }
+  const Transition& tr(int i) const { return m_.transitions[static_cast<size_t>(i)]; }
+  bool is_desc(int a, int b) const { return b > a && b <= st(a).last_descendant; }
+
+  void run_macrostep();                  // eventless + internal events to quiescence, then invokes
+  void process_external(QueuedEvent& q);
+  void begin_record(const EventRec* ev, StepCause cause);
+  void end_record();
+  void exit_interpreter();
+
+  // Appendix D procedures.
+  void select_transitions(const EventRec* ev);  // -> enabled_
+  bool matches(const Transition& t, const std::string& name) const;
+  bool cond_ok(const Transition& t);
+  void remove_conflicting();
+  void exit_set_of(int t, std::vector<uint8_t>& mark);
+  int domain_of(int t);
+  void effective_targets(int t, std::vector<int>& out);
+  int lcca(int head, const std::vector<int>& rest);
+  void microstep();
+  void exit_states();
+  void enter_states();
+  void add_descendants(int s);
+  void add_ancestors(int s, int ancestor);
+  bool in_final(int s) const;
+  void add_entry(int s);
+  bool entry_contains_desc_of(int s) const;
+
+  // Executable content.
+  bool exec_block(const Block& b);
+  void exec_action(const Action& a);
+  void exec_send(const Action& a);
+  void exec_foreach(const Action& a);
+  void raise_error(const char* name, const std::string& msg, const std::string& sendid = {});
+  Value eval_params(const std::vector<Expr>& namelist, const std::vector<Param>& params, bool* any);
+  Value content_value(const Content& c);
+  Value done_data(int final_state);
+
+  // Invocation.
+  void start_invokes();
+  void start_invoke(const Invoke& inv);
+  void cancel_invokes(int state);
+  Child* find_child(std::string_view invokeid);
+
+  void init_data(int state, const std::vector<std::pair<std::string, Value>>* overrides);
+
+  std::shared_ptr<const Chart> chart_;
+  const Model& m_;
+  Tree* tree_;
+  Session* parent_;
+  std::string sessionid_, invokeid_, trace_name_;
+  std::unique_ptr<DataModel> dm_;
+  std::vector<uint8_t> active_;
+  std::vector<std::vector<int>> history_;
+  std::vector<uint8_t> has_history_;
+  std::vector<uint8_t> data_initialized_;
+  Ring<EventRec> internal_;
+  Ring<QueuedEvent> external_;
+  EventRec current_;
+  bool running_ = false, finished_ = false, started_ = false;
+  std::optional<std::string> done_state_;
+  std::vector<int> states_to_invoke_;
+  std::vector<Child> children_;
+  std::vector<std::string> cancelled_invokes_;
+  uint64_t send_counter_ = 0, invoke_counter_ = 0;
+  int microsteps_ = 0;
+
+  // Scratch, reused so a steady-state step does not allocate.
+  std::vector<int> enabled_, filtered_, targets_, tmp_targets_, entry_, default_entry_, exit_list_;
+  std::vector<int> default_history_;  // per state: history transition whose content runs on entry
+  std::vector<uint8_t> mark_a_, mark_b_, entry_mark_;
+
+  MacrostepRecord rec_;
+  bool tracing_ = false;
+};
+
+}  // namespace kestrel::hcsm::detail
