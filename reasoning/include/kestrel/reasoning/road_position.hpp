@@ -1,0 +1,62 @@
+// The input of the traffic pipeline: one map-matched position of one track, and the static facts about
+// the road network the pipeline needs (lanes, speed limits, crossing positions, turn classes). These are
+// Kestrel-reasoning types on purpose: the adapter from kestrel::gis (traffic_gis.hpp) is the only place
+// that knows the GIS types, so the pipeline can also run on matched positions from a file.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+#include <vector>
+
+#include "kestrel/reasoning/symbols.hpp"
+
+namespace kestrel::reasoning {
+
+enum class TravelDirection : std::uint8_t { kNone, kForward, kBackward };
+
+/// One matched position. `road` is kNoSymbol when off-road; `crossing` is kNoSymbol unless the position
+/// is inside a crossing. s_m/offset_m as in the GIS: along the road's coordinate order from its first
+/// vertex; offset positive to the right of the direction of travel. e_m/n_m: the observed position in
+/// local metres when known (NaN otherwise).
+struct RoadPosition {
+  double t_s = 0;
+  Symbol track = kNoSymbol;
+  Symbol road = kNoSymbol;
+  TravelDirection direction = TravelDirection::kNone;
+  double s_m = 0;
+  double offset_m = 0;
+  int lane = -1;
+  Symbol crossing = kNoSymbol;
+  double p = 0;
+  double e_m = std::numeric_limits<double>::quiet_NaN();
+  double n_m = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct RoadFacts {
+  int lanes_forward = 1;
+  int lanes_backward = 1;
+  double speed_limit_mps = 13.9;
+  double length_m = 0;
+};
+
+struct CrossingFacts {
+  Symbol id = kNoSymbol;
+  double e_m = 0, n_m = 0;  // centre, local metres
+  double radius_m = 0;      // largest distance of the area's corners from the centre
+};
+
+/// Static network facts. `turns` maps a (from road, from direction, to road, to direction) key made by
+/// turn_key to the symbol of "left", "right", "straight" or "u_turn".
+struct RoadContext {
+  std::unordered_map<Symbol, RoadFacts> roads;
+  std::vector<CrossingFacts> crossings;
+  std::unordered_map<std::uint64_t, Symbol> turns;
+
+  static std::uint64_t turn_key(Symbol from, TravelDirection fd, Symbol to, TravelDirection td) {
+    return (static_cast<std::uint64_t>(from) << 34) ^ (static_cast<std::uint64_t>(fd) << 32) ^
+           (static_cast<std::uint64_t>(to) << 2) ^ static_cast<std::uint64_t>(td);
+  }
+};
+
+}  // namespace kestrel::reasoning

@@ -1,0 +1,110 @@
+// The traffic pipeline: matched road positions -> anchoring (car hypotheses checked by MTL) ->
+// qualitative relations with hysteresis -> primitive events -> chronicle recognition. Positions may
+// arrive out of time order by up to `reorder.max_delay_s` (a map matcher decides with a lag); later
+// ones are counted as late and reported. Everything is driven by the positions' own times.
+//
+// Primitive events (the chronicle vocabulary, argument names in brackets):
+//   anchored(car, track)  unlinked(car, track)
+//   on_road_start/on_road_end(car, road, direction)       direction: forward|backward
+//   lane_start/lane_end(car, road, lane)                   lane: 0 = rightmost
+//   opposite_lane_start/opposite_lane_end(car, road)
+//   in_crossing_start/in_crossing_end(car, crossing)
+//   near_crossing_start/near_crossing_end(car, crossing)
+//   turned(car, crossing, direction)                       direction: left|right|straight|u_turn
+//   behind_start/behind_end, beside_start/beside_end, in_front_start/in_front_end(car, other, road)
+//   oncoming_near_start/oncoming_near_end(car, other, road)   (roads with one lane per direction)
+//   stopped_start/stopped_end(car)
+//   over_limit_start/over_limit_end(car, road)
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kestrel/reasoning/chronicle.hpp"
+#include "kestrel/reasoning/chronicle_engine.hpp"
+#include "kestrel/reasoning/road_position.hpp"
+#include "kestrel/reasoning/stream.hpp"
+
+namespace kestrel::reasoning {
+
+/// Thresholds of the pipeline (metres, seconds, metres per second). Defaults are tuned on the SUMO
+/// scenarios of scripts/traffic with the geolocation noise of the original system.
+struct TrafficConfig {
+  StreamPolicy reorder{0.04, 3, 2.0, 1 << 16};
+  // Anchoring: a track becomes a car when `anchor_formula` is satisfied; a car loses its track when
+  // `keep_formula` is violated. Signals: on_network (0/1), speed_mps, match_p.
+  std::string anchor_formula = "eventually (historically[0,0.5] (on_network && speed_mps < 70) && once[0.5,inf] true)";
+  std::string keep_formula = "always (once[0,3] on_network) && always speed_mps < 90";
+  double lost_after_s = 0.3;       // a car whose track is silent this long may be re-linked
+  double relink_max_gap_s = 5;     // ... up to this long
+  double relink_gate_m = 8;        // gate on the predicted along-road position
+  double relink_gate_mps = 3;      // gate growth per second of gap
+  // Filters.
+  double position_sigma_m = 3;     // measurement noise of s
+  double accel_sigma_mps2 = 2;     // process noise of the constant-velocity filter
+  double outlier_gate_m = 12;      // an along-road jump beyond this (after prediction) is an outlier
+  int confirm_samples = 2;         // consecutive samples that confirm a road, lane or crossing change
+  // Relations between cars on the same road and direction (centre to centre along the road).
+  double beside_m = 3;             // |ds| <= beside_m: beside
+  double hysteresis_m = 1;         // a relation changes only beyond its border by this much
+  double pair_range_m = 80;        // pairs farther apart along the road are not related
+  double opposite_lane_m = 0.6;    // offset left of the road geometry (negative) beyond this: opposite lane
+  double oncoming_near_m = 150;
+  double near_crossing_m = 25;     // distance from a crossing's area (approximated by its radius)
+  double stopped_mps = 1.0, moving_mps = 2.0;
+  double over_limit_mps = 2.0;     // tolerance above the speed limit
+};
+
+/// Counts for the end-of-run report.
+struct TrafficStats {
+  std::uint64_t positions = 0;
+  std::uint64_t late = 0;          // behind the reorder buffer's watermark (not processed)
+  std::uint64_t outliers = 0;      // rejected by the along-road gate
+  std::uint64_t off_road = 0;
+  std::uint64_t primitive_events = 0;
+  std::uint64_t cars = 0;
+  std::uint64_t relinks = 0;
+  std::uint64_t unlinks = 0;
+};
+
+/// Argument names and which arguments are cars, for each primitive event.
+struct PrimitiveSpec {
+  std::string name;
+  std::vector<std::string> args;
+  std::vector<bool> is_car;
+};
+const std::vector<PrimitiveSpec>& traffic_primitives();
+Vocabulary traffic_vocabulary();
+
+/// The standard chronicles (examples/chronicles/traffic.chron, compiled in).
+const std::string& standard_traffic_chronicles();
+
+class TrafficPipeline {
+ public:
+  /// `context`, `symbols` and `chronicles` (finalized) must outlive the pipeline.
+  TrafficPipeline(const RoadContext& context, SymbolTable& symbols, const ChronicleSet& chronicles,
+                  TrafficConfig config = {});
+  ~TrafficPipeline();
+
+  /// One matched position; recognised chronicle events (private ones too) are appended to `out`.
+  void push(const RoadPosition& p, std::vector<Event>& out);
+  /// End of input: releases buffered positions and completes what the stream allows.
+  void finish(std::vector<Event>& out);
+  /// Optional observer of every primitive event (tests, --explain debugging).
+  void on_primitive(std::function<void(const Event&)> f);
+  /// Optional observer of late positions (the CLI reports them).
+  void on_late(std::function<void(const RoadPosition&)> f);
+
+  /// Every input track id anchored to `car`, in the order they were linked (empty if not a car).
+  const std::vector<Symbol>& tracks_of(Symbol car) const;
+  const TrafficStats& stats() const;
+  const EngineStats& engine_stats() const;
+  std::size_t live_cars() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kestrel::reasoning

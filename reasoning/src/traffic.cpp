@@ -1,0 +1,745 @@
+// The traffic pipeline (traffic.hpp): reorder buffer, anchoring with MTL monitors, along-road filters,
+// qualitative relations with hysteresis, primitive events into the chronicle engine.
+#include "kestrel/reasoning/traffic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "kestrel/reasoning/mtl.hpp"
+
+namespace kestrel::reasoning {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Constant-velocity Kalman filter along the road, in the direction of travel.
+struct AlongFilter {
+  double x = 0, v = 0;
+  double p00 = 0, p01 = 0, p11 = 0;
+  double t = 0;
+  bool init = false;
+
+  void reset(double t_s, double z, double v0, double r) {
+    x = z;
+    v = v0;
+    p00 = r;
+    p01 = 0;
+    p11 = v0 == 0 ? 100 : 4;
+    t = t_s;
+    init = true;
+  }
+  void predict(double t_s, double q) {
+    double dt = t_s - t;
+    if (dt <= 0) return;
+    x += v * dt;
+    double dt2 = dt * dt;
+    p00 += 2 * dt * p01 + dt2 * p11 + q * dt2 * dt2 / 4;
+    p01 += dt * p11 + q * dt2 * dt / 2;
+    p11 += q * dt2;
+    t = t_s;
+  }
+  double innovation(double z) const { return z - x; }
+  void update(double z, double r) {
+    double y = z - x, s = p00 + r;
+    double k0 = p00 / s, k1 = p01 / s;
+    x += k0 * y;
+    v += k1 * y;
+    double n00 = (1 - k0) * p00, n01 = (1 - k0) * p01, n11 = p11 - k1 * p01;
+    p00 = n00;
+    p01 = n01;
+    p11 = n11;
+  }
+};
+
+// A value that changes only after `n` consecutive samples agree on the new value.
+template <class T>
+struct Confirmed {
+  T value{};
+  T candidate{};
+  int count = 0;
+  bool set = false;
+  /// Returns true when the confirmed value changed.
+  bool observe(const T& raw, int n) {
+    if (!set) {
+      value = raw;
+      set = true;
+      return true;
+    }
+    if (raw == value) {
+      count = 0;
+      return false;
+    }
+    if (raw == candidate) ++count;
+    else {
+      candidate = raw;
+      count = 1;
+    }
+    if (count >= n) {
+      value = raw;
+      count = 0;
+      return true;
+    }
+    return false;
+  }
+};
+
+struct RoadDir {
+  Symbol road = kNoSymbol;
+  TravelDirection dir = TravelDirection::kNone;
+  bool operator==(const RoadDir&) const = default;
+  std::uint64_t key() const { return (static_cast<std::uint64_t>(road) << 2) | static_cast<std::uint64_t>(dir); }
+};
+
+double along(const RoadPosition& p) { return p.direction == TravelDirection::kBackward ? -p.s_m : p.s_m; }
+
+}  // namespace
+
+const std::vector<PrimitiveSpec>& traffic_primitives() {
+  static const std::vector<PrimitiveSpec> specs = [] {
+    std::vector<PrimitiveSpec> s;
+    auto add = [&](std::string name, std::vector<std::string> args) {
+      std::vector<bool> car;
+      for (auto& a : args) car.push_back(a == "car" || a == "other");
+      s.push_back({std::move(name), std::move(args), std::move(car)});
+    };
+    add("anchored", {"car", "track"});
+    add("unlinked", {"car", "track"});
+    for (auto se : {"_start", "_end"}) {
+      std::string e = se;
+      add("on_road" + e, {"car", "road", "direction"});
+      add("lane" + e, {"car", "road", "lane"});
+      add("opposite_lane" + e, {"car", "road"});
+      add("in_crossing" + e, {"car", "crossing"});
+      add("near_crossing" + e, {"car", "crossing"});
+      add("behind" + e, {"car", "other", "road"});
+      add("beside" + e, {"car", "other", "road"});
+      add("in_front" + e, {"car", "other", "road"});
+      add("oncoming_near" + e, {"car", "other", "road"});
+      add("stopped" + e, {"car"});
+      add("over_limit" + e, {"car", "road"});
+    }
+    add("turned", {"car", "crossing", "direction"});
+    return s;
+  }();
+  return specs;
+}
+
+Vocabulary traffic_vocabulary() {
+  Vocabulary v;
+  for (const auto& s : traffic_primitives()) v[s.name] = static_cast<int>(s.args.size());
+  return v;
+}
+
+struct TrafficPipeline::Impl {
+  enum Ev : int {
+    kAnchored, kUnlinked, kOnRoadS, kOnRoadE, kLaneS, kLaneE, kOppS, kOppE, kInXS, kInXE, kNearXS, kNearXE,
+    kBehindS, kBehindE, kBesideS, kBesideE, kFrontS, kFrontE, kOncS, kOncE, kStopS, kStopE, kLimS, kLimE,
+    kTurned, kEvCount
+  };
+
+  struct Track {
+    Symbol id = kNoSymbol;
+    int car = -1;
+    MtlMonitor anchor;
+    double first_t = 0, last_t = 0;
+    Confirmed<RoadDir> road;
+    AlongFilter f;
+    int rejected = 0;
+    explicit Track(MtlMonitor m) : anchor(std::move(m)) {}
+  };
+
+  struct Car {
+    Symbol id = kNoSymbol;
+    Symbol track = kNoSymbol;
+    std::vector<Symbol> tracks;
+    MtlMonitor keep;
+    bool active = true;
+    double last_t = 0, retired_t = 0;
+    RoadDir road;  // confirmed, kNoSymbol when off-road
+    double u = 0, v = 0;  // along-road position in the direction of travel, speed
+    bool have_u = false;
+    Confirmed<int> lane;
+    Confirmed<Symbol> crossing;
+    Symbol near = kNoSymbol;
+    Symbol crossing_prev = kNoSymbol;
+    Symbol limit_road = kNoSymbol;
+    int lane_prev = -1;
+    double offset_ema = 0;
+    bool opposite = false, stopped = false, over_limit = false;
+    double e_m = kNaN, n_m = kNaN;
+    RoadDir entry;                     // road when entering the current/last crossing
+    Symbol turn_crossing = kNoSymbol;  // pending turn decision
+    double turn_leave_t = 0;
+    explicit Car(MtlMonitor m) : keep(std::move(m)) {}
+  };
+
+  struct Pair {
+    int rel = 0;  // of the lower-index car relative to the higher: -1 behind, 0 beside, 1 in front
+    Symbol road = kNoSymbol;
+  };
+
+  Impl(const RoadContext& c, SymbolTable& s, const ChronicleSet& cs, TrafficConfig cfg)
+      : ctx(c), sym(s), engine(cs), config(std::move(cfg)),
+        buffer(config.reorder, [this](const Sample<RoadPosition>& x) { process(x.value); },
+               [this](const Sample<RoadPosition>& x) {
+                 ++stats.late;
+                 if (late_cb) late_cb(x.value);
+               }) {
+    static const std::vector<std::string> signals = {"on_network", "speed_mps", "match_p"};
+    anchor_f = MtlFormula::parse(config.anchor_formula, signals);
+    keep_f = MtlFormula::parse(config.keep_formula, signals);
+    const auto& specs = traffic_primitives();
+    const char* names[kEvCount] = {"anchored", "unlinked", "on_road_start", "on_road_end", "lane_start", "lane_end",
+                                   "opposite_lane_start", "opposite_lane_end", "in_crossing_start", "in_crossing_end",
+                                   "near_crossing_start", "near_crossing_end", "behind_start", "behind_end",
+                                   "beside_start", "beside_end", "in_front_start", "in_front_end",
+                                   "oncoming_near_start", "oncoming_near_end", "stopped_start", "stopped_end",
+                                   "over_limit_start", "over_limit_end", "turned"};
+    for (int i = 0; i < kEvCount; ++i) ev[i] = sym.intern(names[i]);
+    (void)specs;
+    s_forward = sym.intern("forward");
+    s_backward = sym.intern("backward");
+    s_straight = sym.intern("straight");
+    s_uturn = sym.intern("u_turn");
+    for (int i = 0; i < 8; ++i) lane_sym[i] = sym.intern(std::to_string(i));
+    // Grid over crossings for near-crossing queries.
+    for (std::size_t i = 0; i < ctx.crossings.size(); ++i) {
+      const auto& x = ctx.crossings[i];
+      double reach = x.radius_m + config.near_crossing_m;
+      for (long gx = cell(x.e_m - reach); gx <= cell(x.e_m + reach); ++gx)
+        for (long gy = cell(x.n_m - reach); gy <= cell(x.n_m + reach); ++gy) grid[grid_key(gx, gy)].push_back(i);
+    }
+  }
+
+  static long cell(double m) { return static_cast<long>(std::floor(m / 50.0)); }
+  static std::uint64_t grid_key(long x, long y) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) | static_cast<std::uint32_t>(y);
+  }
+
+  // ------------------------------------------------------------------------------------------ events
+  void emit(int kind, double t, std::initializer_list<Symbol> args) {
+    Event e;
+    e.name = ev[kind];
+    e.arity = static_cast<std::uint8_t>(args.size());
+    std::size_t i = 0;
+    for (Symbol a : args) e.args[i++] = a;
+    e.t_start = e.t_end = t;
+    ++stats.primitive_events;
+    if (prim_cb) prim_cb(e);
+    engine.push(e, *out);
+  }
+  Symbol dir_sym(TravelDirection d) const { return d == TravelDirection::kBackward ? s_backward : s_forward; }
+
+  // ---------------------------------------------------------------------------------------- pipeline
+  void push(const RoadPosition& p) {
+    ++stats.positions;
+    buffer.push(Sample<RoadPosition>{p.t_s, p});
+  }
+
+  void process(const RoadPosition& p) {
+    now = p.t_s;
+    engine.advance(now, *out);
+    if (now >= next_sweep) {
+      sweep();
+      next_sweep = now + 1.0;
+    }
+    auto it = tracks.find(p.track);
+    if (it == tracks.end()) {
+      it = tracks.emplace(p.track, Track(MtlMonitor(anchor_f))).first;
+      it->second.id = p.track;
+      it->second.first_t = p.t_s;
+    }
+    Track& tr = it->second;
+    const bool on_road = p.road != kNoSymbol && p.direction != TravelDirection::kNone;
+    if (!on_road) ++stats.off_road;
+    bool usable = true;
+    // Along-road filter of the track, in the frame of its confirmed road.
+    RoadDir rd{on_road ? p.road : kNoSymbol, on_road ? p.direction : TravelDirection::kNone};
+    const double r = config.position_sigma_m * config.position_sigma_m;
+    const double q = config.accel_sigma_mps2 * config.accel_sigma_mps2;
+    if (on_road) {
+      double prev_v = tr.f.init ? tr.f.v : 0;
+      if (tr.road.observe(rd, tr.f.init ? config.confirm_samples : 1)) {
+        double v0 = prev_v;
+        if (tr.car >= 0 && cars[static_cast<std::size_t>(tr.car)].have_u) v0 = cars[static_cast<std::size_t>(tr.car)].v;
+        tr.f.reset(p.t_s, along(p), v0, r);
+      } else if (tr.road.value == rd) {
+        tr.f.predict(p.t_s, q);
+        double y = tr.f.innovation(along(p));
+        if (std::fabs(y) > config.outlier_gate_m + std::fabs(tr.f.v) * 0.2) {
+          ++stats.outliers;
+          usable = false;
+          if (++tr.rejected >= 4) {
+            tr.f.reset(p.t_s, along(p), tr.f.v, r);
+            tr.rejected = 0;
+            usable = true;
+          }
+        } else {
+          tr.rejected = 0;
+          tr.f.update(along(p), r);
+        }
+      } else {
+        tr.f.predict(p.t_s, q);
+      }
+    } else if (tr.f.init) {
+      tr.f.predict(p.t_s, q);
+    }
+    tr.last_t = p.t_s;
+    double speed = tr.f.init ? std::fabs(tr.f.v) : 0;
+    const double sig[3] = {(on_road || p.crossing != kNoSymbol) ? 1.0 : 0.0, speed, p.p};
+
+    if (tr.car < 0) {
+      if (p.t_s - tr.first_t <= 2.0 && try_relink(tr, p)) {
+        // linked to a lost car
+      } else if (tr.anchor.step(p.t_s, sig) == Verdict::kSatisfied) {
+        new_car(tr);
+      }
+    } else {
+      Car& c = cars[static_cast<std::size_t>(tr.car)];
+      if (c.track != tr.id) {
+        tr.car = -1;  // this track was replaced by a re-linked one; treat it as new
+        tr.anchor.reset(true);
+        return;
+      }
+      if (c.keep.step(p.t_s, sig) == Verdict::kViolated) {
+        ++stats.unlinks;
+        emit(kUnlinked, now, {c.id, tr.id});
+        retire(tr.car);
+        tr.car = -1;
+        tr.anchor.reset(true);
+        return;
+      }
+    }
+    if (tr.car >= 0 && usable) update_car(tr.car, tr, p);
+  }
+
+  void new_car(Track& tr) {
+    std::string base = sym.text(tr.id);
+    int& n = car_names[base];
+    ++n;
+    Symbol id = sym.intern(n == 1 ? base : base + "#" + std::to_string(n));
+    Car c{MtlMonitor(keep_f)};
+    c.id = id;
+    c.track = tr.id;
+    c.tracks = {tr.id};
+    c.last_t = now;
+    int idx;
+    if (!free_cars.empty()) {
+      idx = free_cars.back();
+      free_cars.pop_back();
+      cars[static_cast<std::size_t>(idx)] = std::move(c);
+    } else {
+      idx = static_cast<int>(cars.size());
+      cars.push_back(std::move(c));
+    }
+    by_symbol[id] = idx;
+    tr.car = idx;
+    ++stats.cars;
+    ++live;
+    emit(kAnchored, now, {id, tr.id});
+  }
+
+  bool try_relink(Track& tr, const RoadPosition& p) {
+    int best = -1;
+    double best_d = 1e18;
+    for (std::size_t i = 0; i < cars.size(); ++i) {
+      const Car& c = cars[i];
+      if (!c.active) continue;
+      double gap = p.t_s - c.last_t;
+      if (gap < config.lost_after_s || gap > config.relink_max_gap_s) continue;
+      double gate = config.relink_gate_m + config.relink_gate_mps * gap;
+      double d = 1e18;
+      if (c.have_u && tr.road.set && c.road == tr.road.value && tr.road.value.road != kNoSymbol) {
+        d = std::fabs(along(p) - (c.u + c.v * gap));
+      } else if (!std::isnan(p.e_m) && !std::isnan(c.e_m)) {
+        double dist = std::hypot(p.e_m - c.e_m, p.n_m - c.n_m);
+        d = std::max(0.0, dist - std::fabs(c.v) * gap);
+        gate *= 1.5;
+      }
+      if (d <= gate && d < best_d) {
+        best_d = d;
+        best = static_cast<int>(i);
+      }
+    }
+    if (best < 0) return false;
+    Car& c = cars[static_cast<std::size_t>(best)];
+    c.track = tr.id;
+    c.tracks.push_back(tr.id);
+    tr.car = best;
+    if (tr.road.set && c.road == tr.road.value && c.have_u)
+      tr.f.reset(p.t_s, c.u + c.v * (p.t_s - c.last_t), c.v, config.position_sigma_m * config.position_sigma_m);
+    ++stats.relinks;
+    emit(kAnchored, now, {c.id, tr.id});
+    return true;
+  }
+
+  void update_car(int idx, const Track& tr, const RoadPosition& p) {
+    Car& c = cars[static_cast<std::size_t>(idx)];
+    c.last_t = p.t_s;
+    if (!std::isnan(p.e_m)) {
+      c.e_m = p.e_m;
+      c.n_m = p.n_m;
+    }
+    // Road: the track's confirmed road.
+    RoadDir rd = tr.road.set ? tr.road.value : RoadDir{};
+    const bool raw_on_confirmed = p.road == rd.road && p.direction == rd.dir && rd.road != kNoSymbol;
+    if (!(rd == c.road)) change_road(idx, rd);
+    if (rd.road != kNoSymbol && tr.f.init) {
+      c.u = tr.f.x;
+      c.v = tr.f.v;
+      c.have_u = true;
+    }
+    // Crossing.
+    if (c.crossing.observe(p.crossing, config.confirm_samples)) {
+      Symbol old = c.crossing_prev;
+      Symbol cur = c.crossing.value;
+      if (old != kNoSymbol) {
+        emit(kInXE, now, {c.id, old});
+        c.turn_crossing = old;
+        c.turn_leave_t = now;
+      }
+      if (cur != kNoSymbol) {
+        if (c.turn_crossing != kNoSymbol) decide_turn(c);
+        c.entry = c.road;
+        emit(kInXS, now, {c.id, cur});
+      }
+      c.crossing_prev = cur;
+    }
+    if (c.turn_crossing != kNoSymbol && (now - c.turn_leave_t > 1.5 || (!(c.road == c.entry) && c.road.road != kNoSymbol)))
+      decide_turn(c);
+    // Lane and opposite lane (only from samples on the confirmed road).
+    if (raw_on_confirmed) {
+      if (c.lane.observe(p.lane, config.confirm_samples)) {
+        if (c.lane_prev >= 0 && c.lane_prev < 8) emit(kLaneE, now, {c.id, rd.road, lane_sym[c.lane_prev]});
+        if (c.lane.value >= 0 && c.lane.value < 8) emit(kLaneS, now, {c.id, rd.road, lane_sym[c.lane.value]});
+        c.lane_prev = c.lane.value;
+      }
+      c.offset_ema += 0.15 * (p.offset_m - c.offset_ema);
+      const RoadFacts* f = facts(rd.road);
+      bool two_way = f && f->lanes_forward > 0 && f->lanes_backward > 0;
+      bool opp = c.opposite ? c.offset_ema < -config.opposite_lane_m + 0.5 : c.offset_ema < -config.opposite_lane_m;
+      opp = opp && two_way;
+      if (opp != c.opposite) {
+        c.opposite = opp;
+        emit(opp ? kOppS : kOppE, now, {c.id, rd.road});
+      }
+    }
+    // Near a crossing.
+    if (!std::isnan(c.e_m)) {
+      Symbol near = nearest_crossing(c.e_m, c.n_m, c.near);
+      if (near != c.near) {
+        if (c.near != kNoSymbol) emit(kNearXE, now, {c.id, c.near});
+        if (near != kNoSymbol) emit(kNearXS, now, {c.id, near});
+        c.near = near;
+      }
+    }
+    // Speed states.
+    double speed = std::fabs(c.v);
+    if (c.have_u) {
+      bool st = c.stopped ? speed < config.moving_mps : speed < config.stopped_mps;
+      if (st != c.stopped) {
+        c.stopped = st;
+        emit(st ? kStopS : kStopE, now, {c.id});
+      }
+      const RoadFacts* f = c.road.road != kNoSymbol ? facts(c.road.road) : nullptr;
+      bool over = false;
+      if (f) {
+        double lim = f->speed_limit_mps + config.over_limit_mps;
+        over = c.over_limit ? speed > lim - 1.0 : speed > lim;
+      }
+      if (over != c.over_limit) {
+        c.over_limit = over;
+        emit(over ? kLimS : kLimE, now, {c.id, c.road.road != kNoSymbol ? c.road.road : c.limit_road});
+      }
+      if (over) c.limit_road = c.road.road;
+    }
+    if (c.road.road != kNoSymbol && c.have_u) relate(idx);
+  }
+
+  const RoadFacts* facts(Symbol road) const {
+    auto it = ctx.roads.find(road);
+    return it == ctx.roads.end() ? nullptr : &it->second;
+  }
+
+  Symbol nearest_crossing(double e, double n, Symbol current) const {
+    auto it = grid.find(grid_key(cell(e), cell(n)));
+    if (it == grid.end()) return kNoSymbol;
+    Symbol best = kNoSymbol;
+    double best_d = 1e18;
+    for (std::size_t i : it->second) {
+      const auto& x = ctx.crossings[i];
+      double d = std::hypot(e - x.e_m, n - x.n_m) - x.radius_m;
+      double limit = config.near_crossing_m + (x.id == current ? 5.0 : 0.0);
+      if (d <= limit && d < best_d) {
+        best_d = d;
+        best = x.id;
+      }
+    }
+    return best;
+  }
+
+  void decide_turn(Car& c) {
+    Symbol x = c.turn_crossing;
+    c.turn_crossing = kNoSymbol;
+    if (c.entry.road == kNoSymbol || c.road.road == kNoSymbol) return;
+    Symbol dir = kNoSymbol;
+    if (c.entry.road == c.road.road) {
+      dir = c.entry.dir == c.road.dir ? s_straight : s_uturn;
+    } else {
+      auto it = ctx.turns.find(RoadContext::turn_key(c.entry.road, c.entry.dir, c.road.road, c.road.dir));
+      if (it != ctx.turns.end()) dir = it->second;
+    }
+    if (dir == kNoSymbol) {
+      ++turn_unknown;
+      return;
+    }
+    emit(kTurned, now, {c.id, x, dir});
+  }
+
+  void change_road(int idx, RoadDir rd) {
+    Car& c = cars[static_cast<std::size_t>(idx)];
+    if (c.road.road != kNoSymbol) {
+      dissolve_all(idx);
+      auto& g = groups[c.road.key()];
+      g.erase(std::remove(g.begin(), g.end(), idx), g.end());
+      if (c.lane_prev >= 0 && c.lane_prev < 8) emit(kLaneE, now, {c.id, c.road.road, lane_sym[c.lane_prev]});
+      c.lane_prev = -1;
+      c.lane = {};
+      if (c.opposite) {
+        c.opposite = false;
+        emit(kOppE, now, {c.id, c.road.road});
+      }
+      if (c.over_limit) {
+        c.over_limit = false;
+        emit(kLimE, now, {c.id, c.road.road});
+      }
+      emit(kOnRoadE, now, {c.id, c.road.road, dir_sym(c.road.dir)});
+    }
+    c.road = rd;
+    c.have_u = false;
+    c.offset_ema = 0;
+    if (rd.road != kNoSymbol) {
+      groups[rd.key()].push_back(idx);
+      emit(kOnRoadS, now, {c.id, rd.road, dir_sym(rd.dir)});
+    }
+  }
+
+  static std::uint64_t pair_key(int a, int b) {
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+  }
+
+  void rel_events(int low, int high, int rel, bool start, Symbol road) {
+    static constexpr int kStart[3] = {kBehindS, kBesideS, kFrontS};
+    static constexpr int kEnd[3] = {kBehindE, kBesideE, kFrontE};
+    const Symbol a = cars[static_cast<std::size_t>(low)].id, b = cars[static_cast<std::size_t>(high)].id;
+    const int* k = start ? kStart : kEnd;
+    emit(k[rel + 1], now, {a, b, road});
+    emit(k[-rel + 1], now, {b, a, road});
+  }
+
+  void set_rel(int low, int high, Pair& pr, int target) {
+    while (pr.rel != target) {
+      int next = pr.rel + (target > pr.rel ? 1 : -1);
+      rel_events(low, high, pr.rel, false, pr.road);
+      pr.rel = next;
+      rel_events(low, high, pr.rel, true, pr.road);
+    }
+  }
+
+  void relate(int idx) {
+    Car& c = cars[static_cast<std::size_t>(idx)];
+    const double B = config.beside_m, H = config.hysteresis_m;
+    for (int o : groups[c.road.key()]) {
+      if (o == idx) continue;
+      const Car& oc = cars[static_cast<std::size_t>(o)];
+      if (!oc.have_u) continue;
+      double dt = now - oc.last_t;
+      if (dt > 1.0) continue;
+      double uo = oc.u + oc.v * dt;
+      int low = std::min(idx, o), high = std::max(idx, o);
+      double d = idx == low ? c.u - uo : uo - c.u;  // low relative to high, + = in front
+      auto key = pair_key(low, high);
+      auto it = pairs.find(key);
+      if (it == pairs.end()) {
+        if (std::fabs(d) > config.pair_range_m) continue;
+        Pair pr;
+        pr.road = c.road.road;
+        pr.rel = d < -B ? -1 : (d > B ? 1 : 0);
+        pairs.emplace(key, pr);
+        rel_events(low, high, pr.rel, true, pr.road);
+        continue;
+      }
+      Pair& pr = it->second;
+      if (std::fabs(d) > config.pair_range_m + 10) {
+        rel_events(low, high, pr.rel, false, pr.road);
+        pairs.erase(it);
+        continue;
+      }
+      int target = pr.rel;
+      if (pr.rel == -1) {
+        if (d > B + H) target = 1;
+        else if (d > -(B - H)) target = 0;
+      } else if (pr.rel == 0) {
+        if (d < -(B + H)) target = -1;
+        else if (d > B + H) target = 1;
+      } else {
+        if (d < -(B + H)) target = -1;
+        else if (d < B - H) target = 0;
+      }
+      set_rel(low, high, pr, target);
+    }
+    // Oncoming cars on roads with one lane per direction.
+    const RoadFacts* f = facts(c.road.road);
+    if (!f || f->lanes_forward != 1 || f->lanes_backward != 1) return;
+    RoadDir opp{c.road.road, c.road.dir == TravelDirection::kForward ? TravelDirection::kBackward : TravelDirection::kForward};
+    auto g = groups.find(opp.key());
+    if (g == groups.end()) return;
+    double sc = c.road.dir == TravelDirection::kForward ? c.u : -c.u;
+    for (int o : g->second) {
+      const Car& oc = cars[static_cast<std::size_t>(o)];
+      if (!oc.have_u || now - oc.last_t > 1.0) continue;
+      double so = oc.road.dir == TravelDirection::kForward ? oc.u + oc.v * (now - oc.last_t) : -(oc.u + oc.v * (now - oc.last_t));
+      double gap = c.road.dir == TravelDirection::kForward ? so - sc : sc - so;  // > 0: approaching
+      auto key = pair_key(idx, o);
+      bool was = oncoming.count(key) > 0;
+      bool near = gap > 0 && gap < config.oncoming_near_m + (was ? 20 : 0);
+      if (near == was) continue;
+      if (near) oncoming.insert(key);
+      else oncoming.erase(key);
+      emit(near ? kOncS : kOncE, now, {c.id, oc.id, c.road.road});
+      emit(near ? kOncS : kOncE, now, {oc.id, c.id, c.road.road});
+    }
+  }
+
+  void dissolve_all(int idx) {
+    Car& c = cars[static_cast<std::size_t>(idx)];
+    if (c.road.road == kNoSymbol) return;
+    auto& g = groups[c.road.key()];
+    for (int o : g) {
+      if (o == idx) continue;
+      auto it = pairs.find(pair_key(idx, o));
+      if (it == pairs.end()) continue;
+      rel_events(std::min(idx, o), std::max(idx, o), it->second.rel, false, it->second.road);
+      pairs.erase(it);
+    }
+    RoadDir opp{c.road.road, c.road.dir == TravelDirection::kForward ? TravelDirection::kBackward : TravelDirection::kForward};
+    auto og = groups.find(opp.key());
+    if (og != groups.end()) {
+      for (int o : og->second) {
+        if (oncoming.erase(pair_key(idx, o))) {
+          emit(kOncE, now, {c.id, cars[static_cast<std::size_t>(o)].id, c.road.road});
+          emit(kOncE, now, {cars[static_cast<std::size_t>(o)].id, c.id, c.road.road});
+        }
+      }
+    }
+  }
+
+  void retire(int idx) {
+    Car& c = cars[static_cast<std::size_t>(idx)];
+    if (!c.active) return;
+    if (c.turn_crossing != kNoSymbol) decide_turn(c);
+    if (c.crossing_prev != kNoSymbol) emit(kInXE, now, {c.id, c.crossing_prev});
+    if (c.near != kNoSymbol) emit(kNearXE, now, {c.id, c.near});
+    if (c.stopped) emit(kStopE, now, {c.id});
+    change_road(idx, RoadDir{});
+    c.active = false;
+    c.retired_t = now;
+    --live;
+    retired.push_back(idx);
+  }
+
+  void sweep() {
+    for (std::size_t i = 0; i < cars.size(); ++i) {
+      Car& c = cars[i];
+      if (c.active && now - c.last_t > config.relink_max_gap_s) retire(static_cast<int>(i));
+    }
+    for (auto it = tracks.begin(); it != tracks.end();) {
+      bool linked = it->second.car >= 0 && cars[static_cast<std::size_t>(it->second.car)].active &&
+                    cars[static_cast<std::size_t>(it->second.car)].track == it->first;
+      if (!linked && now - it->second.last_t > config.relink_max_gap_s + 5) it = tracks.erase(it);
+      else ++it;
+    }
+    // Forget retired cars after a while (their recognitions are reported long before).
+    while (!retired.empty() && now - cars[static_cast<std::size_t>(retired.front())].retired_t > 300) {
+      int idx = retired.front();
+      retired.pop_front();
+      Car& c = cars[static_cast<std::size_t>(idx)];
+      if (c.active) continue;
+      forgotten_tracks[c.id] = c.tracks;
+      if (forgotten_tracks.size() > 100000) forgotten_tracks.clear();
+      by_symbol.erase(c.id);
+      c.tracks.clear();
+      c.tracks.shrink_to_fit();
+      free_cars.push_back(idx);
+    }
+  }
+
+  const RoadContext& ctx;
+  SymbolTable& sym;
+  ChronicleEngine engine;
+  TrafficConfig config;
+  ReorderBuffer<RoadPosition> buffer;
+  MtlFormula anchor_f, keep_f;
+  std::vector<Event>* out = nullptr;
+  std::function<void(const Event&)> prim_cb;
+  std::function<void(const RoadPosition&)> late_cb;
+  Symbol ev[kEvCount]{};
+  Symbol s_forward, s_backward, s_straight, s_uturn;
+  Symbol lane_sym[8]{};
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> grid;
+  std::unordered_map<Symbol, Track> tracks;
+  std::vector<Car> cars;
+  std::vector<int> free_cars;
+  std::deque<int> retired;
+  std::unordered_map<Symbol, int> by_symbol;
+  std::unordered_map<std::string, int> car_names;
+  std::unordered_map<Symbol, std::vector<Symbol>> forgotten_tracks;
+  std::unordered_map<std::uint64_t, std::vector<int>> groups;
+  std::unordered_map<std::uint64_t, Pair> pairs;
+  std::unordered_set<std::uint64_t> oncoming;
+  double now = -1e300, next_sweep = -1e300;
+  std::size_t live = 0;
+  std::uint64_t turn_unknown = 0;
+  TrafficStats stats;
+};
+
+TrafficPipeline::TrafficPipeline(const RoadContext& context, SymbolTable& symbols, const ChronicleSet& chronicles,
+                                 TrafficConfig config)
+    : impl_(std::make_unique<Impl>(context, symbols, chronicles, std::move(config))) {}
+TrafficPipeline::~TrafficPipeline() = default;
+
+void TrafficPipeline::push(const RoadPosition& p, std::vector<Event>& out) {
+  impl_->out = &out;
+  impl_->push(p);
+}
+
+void TrafficPipeline::finish(std::vector<Event>& out) {
+  impl_->out = &out;
+  impl_->buffer.flush();
+  for (std::size_t i = 0; i < impl_->cars.size(); ++i)
+    if (impl_->cars[i].active) impl_->retire(static_cast<int>(i));
+  impl_->engine.finish(out);
+}
+
+void TrafficPipeline::on_primitive(std::function<void(const Event&)> f) { impl_->prim_cb = std::move(f); }
+void TrafficPipeline::on_late(std::function<void(const RoadPosition&)> f) { impl_->late_cb = std::move(f); }
+
+const std::vector<Symbol>& TrafficPipeline::tracks_of(Symbol car) const {
+  static const std::vector<Symbol> none;
+  auto it = impl_->by_symbol.find(car);
+  if (it != impl_->by_symbol.end()) return impl_->cars[static_cast<std::size_t>(it->second)].tracks;
+  auto f = impl_->forgotten_tracks.find(car);
+  return f == impl_->forgotten_tracks.end() ? none : f->second;
+}
+
+const TrafficStats& TrafficPipeline::stats() const {
+  impl_->stats.late = impl_->buffer.stats().late;
+  return impl_->stats;
+}
+const EngineStats& TrafficPipeline::engine_stats() const { return impl_->engine.stats(); }
+std::size_t TrafficPipeline::live_cars() const { return impl_->live; }
+
+}  // namespace kestrel::reasoning
