@@ -1,0 +1,65 @@
+// Event scripts in the SCION test-framework layout, and the virtual-time runner shared by
+// `kestrel hcsm run|test|bench`, the conformance tests and the benchmarks:
+//   {"initialConfiguration":[ids]?, "events":[{"event":{"name":N,"data":D?},"after":MS?,
+//     "nextConfiguration":[ids]?}]}
+// `after` advances the virtual clock by MS milliseconds (firing what falls due) before the event is sent.
+#pragma once
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "kestrel/hcsm/chart.hpp"
+#include "kestrel/hcsm/interpreter.hpp"
+
+namespace kestrel::hcsm {
+
+struct ScriptedEvent {
+  Event event;
+  Time after{0};
+  std::optional<std::vector<std::string>> expected;  // nextConfiguration, sorted
+};
+
+struct EventScript {
+  std::optional<std::vector<std::string>> initial;  // initialConfiguration, sorted
+  std::vector<ScriptedEvent> events;
+};
+
+/// Throws LoadError naming file:line:col for bad JSON or a bad layout.
+EventScript load_event_script(const std::filesystem::path& file);
+EventScript parse_event_script(std::string_view json, const std::string& source_name);
+
+/// One macrostep of the top session as the runner reports it.
+struct RunStep {
+  int step = 0;
+  Time t{0};
+  std::optional<std::string> event;
+  bool scripted = false;
+  std::vector<std::string> configuration;
+};
+
+struct RunOptions {
+  Time max_time = std::chrono::seconds(60);  // virtual time limit after the script
+  TraceSink* trace = nullptr;                // every record, child sessions included
+  std::ostream* log = nullptr;
+  int microstep_limit = 10000;
+};
+
+struct RunResult {
+  bool finished = false;
+  std::optional<std::string> done_state;
+  Time t{0};
+  int steps = 0;
+};
+
+/// Runs the script on a fresh interpreter; `on_step` sees the initial macrostep (step 0), every
+/// scripted event after its macrostep, and every macrostep caused by timers or sends.
+RunResult run_script(std::shared_ptr<const Chart> chart, const EventScript& script, const RunOptions& options,
+                     const std::function<void(const RunStep&)>& on_step = {});
+
+}  // namespace kestrel::hcsm
