@@ -16,7 +16,10 @@
 namespace kestrel::hcsm::detail {
 
 struct ExecError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit ExecError(const std::string& m, const char* event_ = "error.execution", std::string sendid_ = {})
+      : std::runtime_error(m), event(event_), sendid(std::move(sendid_)) {}
+  const char* event;   // error.execution or error.communication
+  std::string sendid;  // the failing <send>'s id, if any
 };
 
 /// What a datamodel may ask of its session.
@@ -46,6 +49,8 @@ class DataModel {
   /// The value of <content> text (JSON when it parses, else the text).
   virtual Value content_value(const std::string& text) = 0;
   virtual bool is_location(const Expr& location) = 0;
+  /// <foreach>: declares `location` when it is a plain name not yet declared (ecmascript).
+  virtual void ensure_variable(const Expr&) {}
   virtual std::optional<Value> variable(std::string_view name) const = 0;
 };
 

@@ -175,6 +175,22 @@ class EcmaDataModel final : public DataModel {
     }
   }
 
+  void ensure_variable(const Expr& location) override {
+    std::string t = location.text;
+    size_t b = t.find_first_not_of(" \t\r\n"), e = t.find_last_not_of(" \t\r\n");
+    if (b == std::string::npos) return;
+    t = t.substr(b, e - b + 1);
+    for (char c : t)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '$') return;
+    if (std::isdigit(static_cast<unsigned char>(t[0]))) return;
+    duk_push_global_object(ctx_);
+    if (!duk_has_prop_string(ctx_, -1, t.c_str())) {
+      duk_push_undefined(ctx_);
+      duk_put_prop_string(ctx_, -2, t.c_str());
+    }
+    duk_pop(ctx_);
+  }
+
   std::optional<Value> variable(std::string_view name) const override {
     duk_push_global_object(ctx_);
     std::string n(name);
@@ -280,6 +296,8 @@ class EcmaDataModel final : public DataModel {
     while (e < t.size() && (std::isalnum(static_cast<unsigned char>(t[e])) || t[e] == '_' || t[e] == '$')) ++e;
     std::string root(t.substr(b, e - b));
     if (root.empty()) throw ExecError("bad location '" + location.text + "'");
+    if (root == "_sessionid" || root == "_event" || root == "_ioprocessors" || root == "_name")
+      throw ExecError("'" + root + "' is a read-only system variable");
     duk_push_global_object(ctx_);
     bool has = duk_has_prop_string(ctx_, -1, root.c_str()) != 0;
     duk_pop(ctx_);

@@ -336,6 +336,7 @@ class Builder {
     tr.event_text = t.attribute("event").value();
     for (auto& d : split_ws(tr.event_text)) {
       std::string x = d;
+      if (x == ".*") x = "*";
       if (x.size() >= 2 && x.compare(x.size() - 2, 2, ".*") == 0) x.resize(x.size() - 2);
       if (x.size() > 1 && x.back() == '.') x.pop_back();
       if (x.empty()) fail(t, "bad event descriptor '" + d + "'");

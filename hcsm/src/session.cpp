@@ -14,7 +14,8 @@ namespace {
 constexpr const char* kScxmlType = "http://www.w3.org/TR/scxml/#SCXMLEventProcessor";
 
 bool is_scxml_type(std::string_view t) {
-  return t.empty() || t == kScxmlType || t == "scxml" || t == "http://www.w3.org/TR/scxml/";
+  return t.empty() || t == kScxmlType || t == "scxml" || t == "http://www.w3.org/TR/scxml/" ||
+         t == "http://www.w3.org/TR/scxml";
 }
 
 /// CSS2 time: "1.5s", "200ms", also "2min", "1h"; a bare number is milliseconds.
@@ -595,8 +596,8 @@ bool Session::exec_block(const Block& b) {
     try {
       exec_action(a);
     } catch (const ExecError& e) {
-      raise_error("error.execution", std::string(e.what()) + " (" + m_.source_name + ":" +
-                                         std::to_string(a.line) + ")");
+      raise_error(e.event, std::string(e.what()) + " (" + m_.source_name + ":" + std::to_string(a.line) + ")",
+                  e.sendid);
       return false;
     }
   }
@@ -679,6 +680,8 @@ void Session::exec_action(const Action& a) {
 
 void Session::exec_foreach(const Action& a) {
   std::vector<Value> items = dm_->iterate(a.expr);
+  dm_->ensure_variable(a.location);
+  if (a.index) dm_->ensure_variable(a.index);
   if (!dm_->is_location(a.location)) throw ExecError("<foreach> item '" + a.location.text + "' is not a variable");
   if (a.index && !dm_->is_location(a.index)) throw ExecError("<foreach> index '" + a.index.text + "' is not a variable");
   for (size_t i = 0; i < items.size(); ++i) {
@@ -718,10 +721,7 @@ void Session::exec_send(const Action& a) {
     bool any = false;
     e.data = eval_params(s.namelist, s.params, &any);
   }
-  if (!is_scxml_type(type)) {
-    raise_error("error.execution", "unsupported send type '" + type + "'", sendid);
-    return;
-  }
+  if (!is_scxml_type(type)) throw ExecError("unsupported send type '" + type + "'", "error.execution", sendid);
   TargetKind kind = TargetKind::Self;
   std::string name;
   if (target.empty()) kind = TargetKind::Self;
@@ -734,8 +734,7 @@ void Session::exec_send(const Action& a) {
     kind = TargetKind::Child;
     name = target.substr(2);
   } else {
-    raise_error("error.execution", "unsupported send target '" + target + "'", sendid);
-    return;
+    throw ExecError("unsupported send target '" + target + "'", "error.execution", sendid);
   }
   e.type = EventType::External;
   e.sendid = sendid;
@@ -839,7 +838,7 @@ void Session::start_invoke(const Invoke& inv) {
 void Session::cancel_invokes(int state) {
   for (Child& c : children_) {
     if (c.state != state || !c.session) continue;
-    cancelled_invokes_.push_back(c.invokeid);
+    if (c.session->running()) cancelled_invokes_.push_back(c.invokeid);  // finished: its done.invoke stands
     c.session.reset();
   }
 }
