@@ -15,6 +15,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 #include "route_cache.hpp"
@@ -40,6 +41,8 @@ struct Column {
   double t_s = 0;
   Enu p;
   std::vector<State> states;
+  bool outlier = false;  // not linked into the chain: decided on its own emission
+  int back_cols = 1;     // distance (in columns) to the chain column its states' `back` refers to
 };
 
 struct Track {
@@ -47,6 +50,7 @@ struct Track {
   double last_t = 0;
   bool has_last = false;
   std::uint64_t order = 0;  // for flush ordering
+  int outliers_in_row = 0;
 };
 
 }  // namespace
@@ -73,6 +77,8 @@ struct OnlineMatcher::Impl {
     Column c = std::move(spare.back());
     spare.pop_back();
     c.states.clear();
+    c.outlier = false;
+    c.back_cols = 1;
     return c;
   }
 
@@ -89,7 +95,7 @@ struct OnlineMatcher::Impl {
   }
 
   void candidates(const Enu& p, std::vector<State>& out) {
-    net.roads_within(p, cfg.search_radius_m, hits);
+    net.edges_within(p, cfg.search_radius_m, hits);
     const size_t n = std::min(hits.size(), static_cast<size_t>(cfg.max_candidates));
     for (size_t i = 0; i < n; ++i) {
       const RoadHit& h = hits[i];
@@ -97,13 +103,14 @@ struct OnlineMatcher::Impl {
     }
   }
 
-  // Route distance from state a to state b, or negative when impossible within bound_m.
-  double route(const State& a, const State& b, double bound_m) {
+  // Signed route distance from state a to state b along the network (negative: b lies a little
+  // behind a, within the backward tolerance), or nullopt when there is none within bound_m.
+  std::optional<double> route(const State& a, const State& b, double bound_m) {
     const auto edges = net.edges();
     const bool fa = a.dir == Direction::forward;
     if (a.edge == b.edge && a.dir == b.dir) {
       const double progress = fa ? b.s_m - a.s_m : a.s_m - b.s_m;
-      if (progress >= -cfg.backward_tolerance_m) return std::abs(progress);
+      if (progress >= -cfg.backward_tolerance_m) return progress;
     }
     const Edge& ea = edges[a.edge];
     const Edge& eb = edges[b.edge];
@@ -112,11 +119,15 @@ struct OnlineMatcher::Impl {
     const bool fb = b.dir == Direction::forward;
     const std::uint32_t entry_b = fb ? eb.from_node : eb.to_node;
     const double prog_b = fb ? b.s_m - eb.s_begin_m : eb.s_end_m - b.s_m;
+    double best = 0;
+    bool have = false;
     const double budget = bound_m - rem_a - prog_b;
-    if (budget < 0) return -1;
-    const double mid = routes.distance(exit_a, entry_b, budget);
-    if (mid < 0) return -1;
-    return rem_a + mid + prog_b;
+    if (budget >= 0) {
+      const double mid = routes.distance(exit_a, entry_b, budget);
+      if (mid >= 0) { best = rem_a + mid + prog_b; have = true; }
+    }
+    if (!have) return std::nullopt;
+    return best;
   }
 
   // Forward step: scores of `cur` from `prev`. Returns false when no state is reachable.
@@ -133,9 +144,9 @@ struct OnlineMatcher::Impl {
       const State& a = prev.states[i];
       if (a.score == kNegInf) continue;
       for (auto& b : cur.states) {
-        const double r = route(a, b, bound);
-        if (r < 0) continue;
-        const double s = a.score - std::abs(r - d_gc) / cfg.beta_m + b.log_emission;
+        const auto r = route(a, b, bound);
+        if (!r || std::abs(*r) > bound) continue;
+        const double s = a.score - std::abs(*r - d_gc) / cfg.beta_m + b.log_emission;
         if (s > b.score) {
           b.score = s;
           b.back = static_cast<int>(i);
@@ -184,40 +195,65 @@ struct OnlineMatcher::Impl {
     return m;
   }
 
+  // Index of the newest chain (non-outlier) column, or -1.
+  static int newest_chain(const std::deque<Column>& cols) {
+    for (int k = static_cast<int>(cols.size()) - 1; k >= 0; --k)
+      if (!cols[static_cast<size_t>(k)].outlier) return k;
+    return -1;
+  }
+
+  void pop_front(Track& tr) {
+    spare.push_back(std::move(tr.columns.front()));
+    tr.columns.pop_front();
+    --pending;
+  }
+
+  // Emit leading outlier columns (their result depends on nothing else) and make the first chain
+  // column a chain start.
+  void emit_leading_outliers(const std::string& id, Track& tr, std::vector<MatchResult>& out) {
+    auto& cols = tr.columns;
+    while (!cols.empty() && cols.front().outlier) {
+      out.push_back(result(id, cols.front(), best_state(cols.front())));
+      pop_front(tr);
+    }
+    if (!cols.empty())
+      for (auto& st : cols.front().states) st.back = -1;
+  }
+
   // Decide the oldest column of a track and drop it.
   void emit_front(const std::string& id, Track& tr, std::vector<MatchResult>& out) {
     auto& cols = tr.columns;
-    int chosen = -1;
-    if (!cols.front().states.empty()) {
-      // backtrack from the newest column of the same chain (chains never span an empty column)
-      size_t last = 0;
-      while (last + 1 < cols.size() && !cols[last + 1].states.empty() && cols[last + 1].states[0].back != -2) ++last;
-      int b = best_state(cols[last]);
-      for (size_t k = last; k > 0 && b >= 0; --k) b = cols[k].states[b].back;
-      chosen = b;
-      if (chosen < 0) chosen = best_state(cols.front());
+    emit_leading_outliers(id, tr, out);
+    if (cols.empty()) return;
+    // backtrack from the newest chain column's best state to the front
+    int k = newest_chain(cols);
+    int b = best_state(cols[static_cast<size_t>(k)]);
+    while (k > 0 && b >= 0) {
+      const Column& c = cols[static_cast<size_t>(k)];
+      b = c.states[static_cast<size_t>(b)].back;
+      k -= c.back_cols;
     }
+    const int chosen = (k == 0 && b >= 0) ? b : best_state(cols.front());
     out.push_back(result(id, cols.front(), chosen));
-    // prune states that do not descend from the decision
-    if (chosen >= 0 && cols.size() > 1 && !cols[1].states.empty() && cols[1].states[0].back != -2) {
+    // prune states that do not descend from the decision, so later decisions stay consistent
+    if (chosen >= 0) {
       for (size_t i = 0; i < cols.front().states.size(); ++i)
         if (static_cast<int>(i) != chosen) cols.front().states[i].score = kNegInf;
-      for (size_t k = 1; k < cols.size(); ++k) {
-        if (cols[k].states.empty() || cols[k].states[0].back == -2) break;
-        for (auto& s : cols[k].states)
-          if (s.back < 0 || cols[k - 1].states[s.back].score == kNegInf) s.score = kNegInf;
+      for (size_t j = 1; j < cols.size(); ++j) {
+        Column& c = cols[j];
+        if (c.outlier) continue;
+        const Column& pc = cols[j - static_cast<size_t>(c.back_cols)];
+        for (auto& st : c.states)
+          if (st.back < 0 || pc.states[static_cast<size_t>(st.back)].score == kNegInf) st.score = kNegInf;
       }
     }
-    spare.push_back(std::move(cols.front()));
-    cols.pop_front();
-    // the new front starts its chain
-    if (!cols.empty())
-      for (auto& s : cols.front().states) s.back = -1;
-    --pending;
+    pop_front(tr);
+    emit_leading_outliers(id, tr, out);
   }
 
   void flush_track(const std::string& id, Track& tr, std::vector<MatchResult>& out) {
     while (!tr.columns.empty()) emit_front(id, tr, out);
+    tr.outliers_in_row = 0;
   }
 
   void push(const Observation& o, std::vector<MatchResult>& out) {
@@ -230,27 +266,35 @@ struct OnlineMatcher::Impl {
     const bool valid = is_valid(ll) && std::isfinite(o.t_s);
     col.p = valid ? net.to_local(ll) : Enu{std::nan(""), std::nan(""), 0};
     if (valid) candidates(col.p, col.states);
-    const bool gap = !tr.has_last || !(o.t_s > tr.last_t) || o.t_s - tr.last_t > cfg.max_gap_s;
-    tr.has_last = std::isfinite(o.t_s) ? true : tr.has_last;
-    if (std::isfinite(o.t_s)) tr.last_t = o.t_s;
+    for (auto& st : col.states) { st.score = st.log_emission; st.back = -1; }
+    const bool out_of_order = tr.has_last && !(o.t_s > tr.last_t);
+    if (std::isfinite(o.t_s)) { tr.last_t = o.t_s; tr.has_last = true; }
 
-    const Column* prev = tr.columns.empty() ? nullptr : &tr.columns.back();
+    const int pk = newest_chain(tr.columns);
+    const Column* prev = pk >= 0 ? &tr.columns[static_cast<size_t>(pk)] : nullptr;
+    const bool brk = out_of_order || !valid || (prev && !(o.t_s - prev->t_s <= cfg.max_gap_s));
     bool linked = false;
-    if (!col.states.empty() && prev && !prev->states.empty() && !gap) linked = step(*prev, col);
-    if (!linked) {
-      // new chain: decide everything before it, then start from the emissions alone
+    if (!col.states.empty() && prev && !brk) {
+      linked = step(*prev, col);
+      col.back_cols = static_cast<int>(tr.columns.size()) - pk;
+    }
+    if (linked) {
+      tr.outliers_in_row = 0;
+    } else if (prev && !brk && tr.outliers_in_row < cfg.max_outliers) {
+      // an outlier (or an off-road position): keep the chain, skip this one
+      for (auto& st : col.states) { st.score = st.log_emission; st.back = -1; }
+      col.outlier = true;
+      ++tr.outliers_in_row;
+    } else {
+      // a new chain: decide everything before it, then start from the emissions alone
       flush_track(o.track_id, tr, out);
-      for (auto& s : col.states) {
-        s.score = s.log_emission;
-        s.back = -1;
-      }
+      for (auto& st : col.states) { st.score = st.log_emission; st.back = -1; }
+      col.outlier = col.states.empty();
+      col.back_cols = 1;
     }
     tr.columns.push_back(std::move(col));
     ++pending;
-    if (tr.columns.back().states.empty()) {
-      flush_track(o.track_id, tr, out);  // off-road: nothing to wait for
-      return;
-    }
+    emit_leading_outliers(o.track_id, tr, out);
     while (tr.columns.size() > static_cast<size_t>(cfg.lag)) emit_front(o.track_id, tr, out);
   }
 };

@@ -203,8 +203,8 @@ inline void segment_hit(const RoadNetwork::Index::Segment& s, double x, double y
 
 }  // namespace
 
-void RoadNetwork::roads_within(const Enu& p, double radius_m, std::vector<RoadHit>& out,
-                               std::optional<HeadingFilter> filter) const {
+void RoadNetwork::hits_within(const Enu& p, double radius_m, std::vector<RoadHit>& out,
+                              std::optional<HeadingFilter> filter, bool per_edge) const {
   out.clear();
   if (!index_ || !(radius_m > 0) || !std::isfinite(p.e_m) || !std::isfinite(p.n_m)) return;
   const auto& g = index_->segment_grid;
@@ -223,7 +223,8 @@ void RoadNetwork::roads_within(const Enu& p, double radius_m, std::vector<RoadHi
         double d2, sm, off;
         segment_hit(s, x, y, d2, sm, off);
         if (d2 > r2) continue;
-        auto it = std::find_if(out.begin(), out.end(), [&](const RoadHit& h) { return h.road == s.road; });
+        auto it = per_edge ? std::find_if(out.begin(), out.end(), [&](const RoadHit& h) { return h.edge == s.edge; })
+                           : std::find_if(out.begin(), out.end(), [&](const RoadHit& h) { return h.road == s.road; });
         if (it == out.end()) {
           out.push_back(RoadHit{s.road, s.edge, Direction::forward, sm, off, d2, s.heading_deg});
         } else if (d2 < it->distance_m) {
@@ -253,9 +254,19 @@ void RoadNetwork::roads_within(const Enu& p, double radius_m, std::vector<RoadHi
   out.erase(std::remove_if(out.begin(), out.end(), [](const RoadHit& h) { return h.distance_m < 0; }), out.end());
   std::sort(out.begin(), out.end(), [](const RoadHit& a, const RoadHit& b) {
     if (a.distance_m != b.distance_m) return a.distance_m < b.distance_m;
-    if (a.road != b.road) return a.road < b.road;
+    if (a.edge != b.edge) return a.edge < b.edge;
     return a.direction < b.direction;
   });
+}
+
+void RoadNetwork::roads_within(const Enu& p, double radius_m, std::vector<RoadHit>& out,
+                               std::optional<HeadingFilter> filter) const {
+  hits_within(p, radius_m, out, filter, false);
+}
+
+void RoadNetwork::edges_within(const Enu& p, double radius_m, std::vector<RoadHit>& out,
+                               std::optional<HeadingFilter> filter) const {
+  hits_within(p, radius_m, out, filter, true);
 }
 
 std::optional<RoadHit> RoadNetwork::nearest_road(const Enu& p, double radius_m,

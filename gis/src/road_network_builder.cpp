@@ -230,9 +230,22 @@ RoadNetwork RoadNetworkBuilder::build(ImportReport& report) && {
   report.roads = net.roads_.size();
 
   // ---- junction nodes: road ends and vertices used more than once
+  // A vertex shared by several roads is a junction unless they all run through it between the
+  // same two neighbours (a two-way street given as two one-way roads with opposite geometry).
   std::unordered_map<std::int64_t, std::uint32_t> uses;
+  std::unordered_map<std::int64_t, std::vector<std::int64_t>> neighbours;
   for (const auto& keys : road_keys)
-    for (auto k : keys) ++uses[k];
+    for (size_t i = 0; i < keys.size(); ++i) {
+      ++uses[keys[i]];
+      auto& nb = neighbours[keys[i]];
+      for (size_t j : {i - 1, i + 1}) {
+        if (j >= keys.size()) continue;  // i - 1 wraps for i == 0
+        if (std::find(nb.begin(), nb.end(), keys[j]) == nb.end()) nb.push_back(keys[j]);
+      }
+    }
+  auto is_junction_vertex = [&](std::int64_t k) {
+    return uses[k] > 1 && neighbours[k].size() != 2;
+  };
   std::unordered_map<std::int64_t, std::uint32_t> node_of;
   auto node_for = [&](std::int64_t key, const LatLonAlt& p, const Enu& e) {
     auto [it, fresh] = node_of.emplace(key, static_cast<std::uint32_t>(net.nodes_.size()));
@@ -246,7 +259,7 @@ RoadNetwork RoadNetworkBuilder::build(ImportReport& report) && {
     std::uint32_t start_v = 0;
     std::uint32_t start_node = node_for(keys[0], road.geometry_wgs84[0], road.geometry[0]);
     for (std::uint32_t v = 1; v < keys.size(); ++v) {
-      const bool junction = v + 1 == keys.size() || uses[keys[v]] > 1;
+      const bool junction = v + 1 == keys.size() || is_junction_vertex(keys[v]);
       if (!junction) continue;
       std::uint32_t end_node = node_for(keys[v], road.geometry_wgs84[v], road.geometry[v]);
       net.edges_.push_back(Edge{r, start_node, end_node, start_v, v, road.s_m[start_v], road.s_m[v]});
@@ -319,9 +332,21 @@ RoadNetwork RoadNetworkBuilder::build(ImportReport& report) && {
     for (const auto& l : legs[n]) w = std::max(w, net.roads_[net.edges_[l.edge].road].width_m / 2);
     return w;
   };
+  // road ends meeting at a node, counting roads that leave towards the same neighbour once
+  std::vector<std::uint32_t> ends(net.nodes_.size(), 0);
+  for (std::uint32_t n = 0; n < net.nodes_.size(); ++n) {
+    std::vector<std::int64_t> seen;
+    for (const auto& l : legs[n]) {
+      const Edge& ed = net.edges_[l.edge];
+      const auto& keys = road_keys[ed.road];
+      const std::int64_t nb = l.at_start ? keys[ed.first_vertex + 1] : keys[ed.last_vertex - 1];
+      if (std::find(seen.begin(), seen.end(), nb) == seen.end()) seen.push_back(nb);
+    }
+    ends[n] = static_cast<std::uint32_t>(seen.size());
+  }
   std::vector<std::uint32_t> junctions;
   for (std::uint32_t n = 0; n < net.nodes_.size(); ++n)
-    if (legs[n].size() >= 3 && net.nodes_[n].crossing < 0) junctions.push_back(n);
+    if (ends[n] >= 3 && net.nodes_[n].crossing < 0) junctions.push_back(n);
   UnionFind uf(net.nodes_.size());
   std::vector<char> is_junction(net.nodes_.size(), 0);
   for (auto n : junctions) is_junction[n] = 1;
@@ -366,7 +391,7 @@ RoadNetwork RoadNetworkBuilder::build(ImportReport& report) && {
     const auto& g = groups[root];
     // a group must contain a real junction (>= 3 ends); plain roundabout vertices alone are not
     bool real = false;
-    for (auto n : g) real = real || legs[n].size() >= 3;
+    for (auto n : g) real = real || ends[n] >= 3;
     if (!real) continue;
     std::vector<Enu> pts;
     for (auto n : g) {

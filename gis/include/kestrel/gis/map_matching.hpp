@@ -1,8 +1,9 @@
 // Online map matching: a hidden Markov model over road candidates (Newson & Krumm 2009, as in
 // Valhalla Meili and FMM) decoded by Viterbi with a bounded lag. Feed time-ordered observations of
 // any number of tracks; each result is final when emitted, at most `lag` observations (per track)
-// after its own. Off-road positions (no road within the search radius) and gaps (time jumps, no
-// route between consecutive candidates) break a track's chain and start a new one.
+// after its own. A position with no road within the search radius is off-road; a position that no
+// route links to the chain is an outlier, decided on its own; after `max_outliers` of them in a
+// row, a time gap, or time going backwards, a track's chain restarts.
 #pragma once
 
 #include <cstdint>
@@ -50,6 +51,7 @@ struct MatcherConfig {
   double max_speed_mps = 70;    ///< a transition needing a faster route is impossible
   double backward_tolerance_m = 15;  ///< jitter backwards along the same road piece allowed
   double max_route_factor = 3;  ///< route search bound: factor * straight distance + 2 * radius
+  int max_outliers = 3;         ///< unlinkable positions skipped before the chain is restarted
 };
 
 class OnlineMatcher {

@@ -192,6 +192,10 @@ class RoadNetwork {
   /// sorted by distance. `out` is cleared first.
   void roads_within(const Enu& p, double radius_m, std::vector<RoadHit>& out,
                     std::optional<HeadingFilter> filter = std::nullopt) const;
+  /// The same with one hit per routing edge (road piece between junctions) and allowed direction:
+  /// a road passing a junction gives a hit on each side of it.
+  void edges_within(const Enu& p, double radius_m, std::vector<RoadHit>& out,
+                    std::optional<HeadingFilter> filter = std::nullopt) const;
   /// The nearest road with a lane estimate (see lane_estimate).
   std::optional<LaneHit> nearest_lane(const Enu& p, double radius_m,
                                       std::optional<HeadingFilter> filter = std::nullopt) const;
@@ -211,6 +215,8 @@ class RoadNetwork {
 
  private:
   friend class RoadNetworkBuilder;
+  void hits_within(const Enu& p, double radius_m, std::vector<RoadHit>& out, std::optional<HeadingFilter> filter,
+                   bool per_edge) const;
   std::unique_ptr<LocalFrame> frame_;
   std::vector<Road> roads_;
   std::vector<Lane> lanes_;
