@@ -20,6 +20,8 @@ struct ExecError : std::runtime_error {
       : std::runtime_error(m), event(event_), sendid(std::move(sendid_)) {}
   const char* event;   // error.execution or error.communication
   std::string sendid;  // the failing <send>'s id, if any
+  const char* tag = nullptr;  // innermost failing element, filled in on the way out
+  int line = 0, col = 0;
 };
 
 /// What a datamodel may ask of its session.

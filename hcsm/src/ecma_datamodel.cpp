@@ -21,7 +21,21 @@ duk_ret_t js_in(duk_context* ctx);
 
 class EcmaDataModel final : public DataModel {
  public:
-  explicit EcmaDataModel(const SessionView& v) : view_(v) {
+  explicit EcmaDataModel(const SessionView& v) : view_(v) {}
+  ~EcmaDataModel() override {
+    if (ctx_) duk_destroy_heap(ctx_);
+  }
+
+  /// The heap is created on first use, so charts that never evaluate anything cost no heap.
+  void ensure() {
+    if (!ctx_) create_heap();
+    if (event_dirty_) {
+      event_dirty_ = false;
+      push_event(event_);
+    }
+  }
+
+  void create_heap() {
     ctx_ = duk_create_heap_default();
     if (!ctx_) throw ExecError("cannot create the ECMAScript heap");
     duk_push_heap_stash(ctx_);
@@ -46,7 +60,6 @@ class EcmaDataModel final : public DataModel {
       }
     });
   }
-  ~EcmaDataModel() override { duk_destroy_heap(ctx_); }
 
   bool in_state(std::string_view id) const {
     const Model& m = *view_.model;
@@ -56,6 +69,7 @@ class EcmaDataModel final : public DataModel {
   }
 
   void declare(const DataDecl& d) override {
+    ensure();
     duk_push_global_object(ctx_);
     if (!duk_has_prop_string(ctx_, -1, d.id.c_str())) {
       duk_push_undefined(ctx_);
@@ -65,6 +79,7 @@ class EcmaDataModel final : public DataModel {
   }
 
   void initialize(const DataDecl& d, const Value* override) override {
+    ensure();
     if (override) {
       push_value(*override);
     } else if (d.expr) {
@@ -87,6 +102,11 @@ class EcmaDataModel final : public DataModel {
   }
 
   void set_event(const EventRec* e) override {
+    event_ = e;
+    event_dirty_ = true;
+  }
+
+  void push_event(const EventRec* e) {
     duk_push_global_object(ctx_);
     duk_push_string(ctx_, "_event");
     if (!e) {
@@ -110,6 +130,7 @@ class EcmaDataModel final : public DataModel {
   }
 
   Value evaluate(const Expr& e) override {
+    ensure();
     eval_push(e);
     Value v = to_value(-1, 0);
     duk_pop(ctx_);
@@ -117,6 +138,7 @@ class EcmaDataModel final : public DataModel {
   }
 
   bool condition(const Expr& e) override {
+    ensure();
     eval_push(e);
     bool b = duk_to_boolean(ctx_, -1) != 0;
     duk_pop(ctx_);
@@ -124,24 +146,28 @@ class EcmaDataModel final : public DataModel {
   }
 
   void assign(const Expr& location, const Expr& expr) override {
+    ensure();
     check_location(location);
     eval_push(expr);
     store_top(location);
   }
 
   void assign_value(const Expr& location, const Value& v) override {
+    ensure();
     check_location(location);
     push_value(v);
     store_top(location);
   }
 
   void script(const Expr& body) override {
+    ensure();
     push_compiled(body, Code::Program);
     if (duk_pcall(ctx_, 0) != 0) throw_top("script");
     duk_pop(ctx_);
   }
 
   std::vector<Value> iterate(const Expr& array) override {
+    ensure();
     eval_push(array);
     if (!duk_is_array(ctx_, -1)) {
       duk_pop(ctx_);
@@ -159,6 +185,7 @@ class EcmaDataModel final : public DataModel {
   }
 
   Value content_value(const std::string& text) override {
+    ensure();
     push_content(text);
     Value v = to_value(-1, 0);
     duk_pop(ctx_);
@@ -166,6 +193,7 @@ class EcmaDataModel final : public DataModel {
   }
 
   bool is_location(const Expr& location) override {
+    ensure();
     try {
       push_compiled(location, Code::Setter);
       duk_pop(ctx_);
@@ -176,6 +204,7 @@ class EcmaDataModel final : public DataModel {
   }
 
   void ensure_variable(const Expr& location) override {
+    ensure();
     std::string t = location.text;
     size_t b = t.find_first_not_of(" \t\r\n"), e = t.find_last_not_of(" \t\r\n");
     if (b == std::string::npos) return;
@@ -192,6 +221,7 @@ class EcmaDataModel final : public DataModel {
   }
 
   std::optional<Value> variable(std::string_view name) const override {
+    if (!ctx_) return std::nullopt;
     duk_push_global_object(ctx_);
     std::string n(name);
     if (!duk_has_prop_string(ctx_, -1, n.c_str())) {
@@ -247,10 +277,14 @@ class EcmaDataModel final : public DataModel {
     std::string src;
     duk_uint_t flags = 0;
     switch (kind) {
-      case Code::Expression:
-        src = "(" + e.text + "\n)";
+      case Code::Expression: {
+        std::string body = e.text;  // "new testobject();" is an expression statement: drop the ';'
+        while (!body.empty() && (std::isspace(static_cast<unsigned char>(body.back())) || body.back() == ';'))
+          body.pop_back();
+        src = "(" + body + "\n)";
         flags = DUK_COMPILE_EVAL;
         break;
+      }
       case Code::Program: src = e.text; break;
       case Code::Setter:
         src = "(function(__v){" + e.text + "\n=__v;})";
@@ -422,6 +456,8 @@ class EcmaDataModel final : public DataModel {
 
   SessionView view_;
   duk_context* ctx_ = nullptr;
+  const EventRec* event_ = nullptr;
+  bool event_dirty_ = false;
   std::unordered_map<std::pair<const Expr*, Code>, duk_uarridx_t, KeyHash> cache_;
   size_t next_code_ = 0;
 };

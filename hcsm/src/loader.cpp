@@ -110,7 +110,7 @@ class Builder {
     check_attrs(root, {"initial", "name", "version", "datamodel", "binding", "exmode"});
     m_->name = root.attribute("name").value();
     std::string dm = root.attribute("datamodel").value();
-    if (dm.empty()) dm = "null";
+    if (dm.empty()) dm = "ecmascript";  // the platform default (as SCION and uSCXML)
     m_->datamodel_name = dm;
     if (dm == "null") m_->datamodel = DatamodelKind::Null;
     else if (dm == "ecmascript") m_->datamodel = DatamodelKind::Ecmascript;
@@ -248,7 +248,9 @@ class Builder {
           m_->states[static_cast<size_t>(idx)].initial = ti;
         }
         if (n_tr == 0) fail(c, "<initial> must contain exactly one <transition>");
-      } else if (ln == "transition" && !is_root && k != StateKind::Final) {
+      } else if (ln == "transition" && k != StateKind::Final) {
+        // Under <scxml> this is an extension (SCION accepts it): a transition of the root, always a
+        // candidate, never exiting anything unless it has targets.
         int ti = add_transition(idx, c);
         m_->states[static_cast<size_t>(idx)].transitions.push_back(ti);
       } else if ((ln == "onentry" || ln == "onexit") && !is_root) {
@@ -674,12 +676,9 @@ class Builder {
       if (is_history(s)) {
         const Transition& t = m_->transitions[static_cast<size_t>(s.initial)];
         for (int x : t.targets) {
-          bool ok = s.kind == StateKind::HistoryDeep ? is_desc(s.parent, x)
-                                                     : m_->states[static_cast<size_t>(x)].parent == s.parent;
-          if (!ok)
+          if (!is_desc(s.parent, x))
             fail_at(t.line, t.col, "history default target '" + m_->states[static_cast<size_t>(x)].id +
-                                       "' must be a " + (s.kind == StateKind::HistoryDeep ? "descendant" : "child") +
-                                       " of the history's parent");
+                                       "' must be a descendant of the history's parent");
         }
       }
     }

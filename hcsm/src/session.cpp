@@ -266,13 +266,13 @@ void Session::process_external(QueuedEvent& q) {
 }
 
 void Session::exit_interpreter() {
-  // Exit the remaining configuration in exit order (reverse document order).
+  // Run the remaining configuration's onexit handlers in exit order (reverse document order) and
+  // cancel its invocations. The configuration itself is kept, so that finished() sessions still
+  // report the final state they stopped in (as SCION and Qt SCXML do).
   for (int s = static_cast<int>(m_.states.size()) - 1; s > 0; --s) {
     if (!active_[static_cast<size_t>(s)]) continue;
     for (const Block& b : st(s).onexit) exec_block(b);
     cancel_invokes(s);
-    active_[static_cast<size_t>(s)] = 0;
-    if (tracing_) rec_.exited.push_back(st(s).id);
   }
   tree_->remove_timers(this);
   if (finished_ && parent_ && !invokeid_.empty()) {
@@ -307,7 +307,7 @@ bool Session::cond_ok(const Transition& t) {
   try {
     return dm_->condition(t.cond);
   } catch (const ExecError& e) {
-    raise_error("error.execution", "cond '" + t.cond.text + "': " + e.what());
+    raise_error("error.execution", "cond '" + t.cond.text + "': " + e.what(), {}, "transition", t.line, t.col);
     return false;
   }
 }
@@ -317,7 +317,7 @@ void Session::select_transitions(const EventRec* ev) {
   int n = static_cast<int>(m_.states.size());
   for (int s = 1; s < n; ++s) {
     if (!active_[static_cast<size_t>(s)] || !is_atomic(st(s))) continue;
-    for (int a = s; a > 0; a = st(a).parent) {
+    for (int a = s; a >= 0; a = st(a).parent) {
       bool found = false;
       for (int ti : st(a).transitions) {
         const Transition& t = tr(ti);
@@ -581,12 +581,21 @@ void Session::enter_states() {
 
 // ---------------------------------------------------------------- executable content
 
-void Session::raise_error(const char* name, const std::string& msg, const std::string& sendid) {
+void Session::raise_error(const char* name, const std::string& msg, const std::string& sendid, const char* tag,
+                          int line, int col) {
   EventRec e;
   e.name = name;
   e.type = EventType::Platform;
   e.sendid = sendid;
-  e.data = Value(msg);
+  // Error data names the element and where it is, as SCION does: {tagname, line, column, reason}.
+  ValueMap data;
+  if (tag) data.emplace_back("tagname", Value(tag));
+  if (line > 0) {
+    data.emplace_back("line", Value(line));
+    data.emplace_back("column", Value(col));
+  }
+  data.emplace_back("reason", Value(msg));
+  e.data = Value(std::move(data));
   internal_.push(std::move(e));
   if (tracing_) rec_.errors.push_back(std::string(name) + ": " + msg);
 }
@@ -596,8 +605,9 @@ bool Session::exec_block(const Block& b) {
     try {
       exec_action(a);
     } catch (const ExecError& e) {
-      raise_error(e.event, std::string(e.what()) + " (" + m_.source_name + ":" + std::to_string(a.line) + ")",
-                  e.sendid);
+      int line = e.tag ? e.line : a.line, col = e.tag ? e.col : a.col;
+      raise_error(e.event, std::string(e.what()) + " (" + m_.source_name + ":" + std::to_string(line) + ")",
+                  e.sendid, e.tag, line, col);
       return false;
     }
   }
@@ -637,7 +647,36 @@ Value Session::done_data(int s) {
   }
 }
 
+namespace {
+const char* tag_of(ActionKind k) {
+  switch (k) {
+    case ActionKind::Raise: return "raise";
+    case ActionKind::Send: return "send";
+    case ActionKind::Cancel: return "cancel";
+    case ActionKind::Log: return "log";
+    case ActionKind::Assign: return "assign";
+    case ActionKind::If: return "if";
+    case ActionKind::Foreach: return "foreach";
+    case ActionKind::Script: return "script";
+  }
+  return "?";
+}
+}  // namespace
+
 void Session::exec_action(const Action& a) {
+  try {
+    exec_action_inner(a);
+  } catch (ExecError& e) {
+    if (!e.tag) {
+      e.tag = tag_of(a.kind);
+      e.line = a.line;
+      e.col = a.col;
+    }
+    throw;
+  }
+}
+
+void Session::exec_action_inner(const Action& a) {
   switch (a.kind) {
     case ActionKind::Raise: {
       EventRec e;

@@ -113,9 +113,11 @@ class Session {
   // Executable content.
   bool exec_block(const Block& b);
   void exec_action(const Action& a);
+  void exec_action_inner(const Action& a);
   void exec_send(const Action& a);
   void exec_foreach(const Action& a);
-  void raise_error(const char* name, const std::string& msg, const std::string& sendid = {});
+  void raise_error(const char* name, const std::string& msg, const std::string& sendid = {},
+                   const char* tag = nullptr, int line = 0, int col = 0);
   Value eval_params(const std::vector<Expr>& namelist, const std::vector<Param>& params, bool* any);
   Value content_value(const Content& c);
   Value done_data(int final_state);

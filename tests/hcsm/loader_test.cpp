@@ -24,7 +24,7 @@ TEST(HcsmLoader, AcceptsAValidChartAndListsStates) {
     <state id="a"><state id="a1"/><history id="h" type="deep"><transition target="a1"/></history></state>
     <parallel id="p"><state id="r1"/><state id="r2"/></parallel><final id="f"/></scxml>)", "ok.scxml");
   EXPECT_EQ(c->name(), "n");
-  EXPECT_EQ(c->datamodel(), "null");
+  EXPECT_EQ(c->datamodel(), "ecmascript") << "the default datamodel";
   EXPECT_EQ(c->state_ids(), (std::vector<std::string>{"a", "a1", "h", "p", "r1", "r2", "f"}));
 }
 
@@ -47,7 +47,7 @@ TEST(HcsmLoader, RejectsStructuralMistakes) {
             std::string::npos);
   EXPECT_NE(error_of("<state id=\"a\" colour=\"red\"/>").find("no attribute 'colour'"), std::string::npos);
   EXPECT_NE(error_of("<state id=\"a\"><state id=\"b\"/><history id=\"h\"><transition target=\"x\"/></history></state>"
-                     "<state id=\"x\"/>").find("must be a child"), std::string::npos);
+                     "<state id=\"x\"/>").find("must be a descendant of the history's parent"), std::string::npos);
   EXPECT_NE(error_of("<state id=\"a\"><transition type=\"sideways\"/></state>").find("internal' or 'external"),
             std::string::npos);
   EXPECT_NE(error_of("<state id=\"a\"><onentry><send/></onentry></state>").find("needs event"), std::string::npos);
