@@ -185,7 +185,6 @@ void validate_area(const Area& area, double max_extent_m) {
     for (size_t j = i + 1; j < en.size(); ++j)
       if ((en[i] - en[j]).norm() > max_extent_m)
         throw AreaError("area: wider than " + std::to_string(static_cast<int>(max_extent_m)) + " m");
-  if (polygon_area_m2(en) < 1.0) throw AreaError("area: the polygon has no area (degenerate vertices)");
   // Self-intersection: any two non-adjacent edges crossing.
   auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
     return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
@@ -200,6 +199,7 @@ void validate_area(const Area& area, double max_extent_m) {
         throw AreaError("area: edges " + std::to_string(i + 1) + " and " + std::to_string(j + 1) + " cross");
     }
   }
+  if (polygon_area_m2(en) < 1.0) throw AreaError("area: the polygon has no area (degenerate vertices)");
 }
 
 }  // namespace kestrel::tasks

@@ -22,7 +22,7 @@ want = ["takeoff", "transit", "scan", "return", "land"]
 seen = [s for s in entered if s in want]
 assert seen == want, f"modes {seen}"
 last = json.loads(open(d + "/trace.jsonl").readlines()[-1])
-assert last["configuration"] == ["landed"], last
+assert "landed" in last["entered"] and last.get("finished") is True, last
 s = json.load(open(d + "/summary.json"))
 assert s["landed"] and s["finished"], s
 assert s["landing_error_m"] < 0.5, s
