@@ -191,6 +191,8 @@ void read_geojson_text(std::string_view text, const std::string& source, RoadNet
     doc = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
     throw GisError(source + ":" + line_of(text, e.byte) + ": malformed JSON: " + e.what());
+  } catch (const json::exception& e) {
+    throw GisError(source + ": malformed JSON: " + e.what());
   }
   if (!doc.is_object() || !doc.contains("type") || !doc["type"].is_string())
     throw GisError(source + ": expected a GeoJSON object with a \"type\"");

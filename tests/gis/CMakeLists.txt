@@ -1,1 +1,55 @@
+# gis tests: unit tests (GoogleTest, label unit) and CLI golden tests on fixtures and shared data.
 kestrel_test(NAME gis_geodesy_test SRCS geodesy_test.cpp DEPS kestrel::gis)
+kestrel_test(NAME gis_road_network_test SRCS road_network_test.cpp DEPS kestrel::gis)
+kestrel_test(NAME gis_import_test SRCS import_test.cpp DEPS kestrel::gis)
+kestrel_test(NAME gis_store_test SRCS store_test.cpp DEPS kestrel::gis SQLite::SQLite3)
+kestrel_test(NAME gis_map_matching_test SRCS map_matching_test.cpp DEPS kestrel::gis)
+kestrel_test(NAME gis_tracks_csv_test SRCS tracks_csv_test.cpp DEPS kestrel::gis)
+kestrel_test(NAME gis_elevation_test SRCS elevation_test.cpp DEPS kestrel::gis)
+# the import test reads OSM with libosmium itself (an independent count)
+find_package(ZLIB REQUIRED)
+find_package(BZip2 REQUIRED)
+find_package(EXPAT REQUIRED)
+target_include_directories(gis_import_test SYSTEM PRIVATE ${OSMIUM_INCLUDE_DIR} ${PROTOZERO_INCLUDE_DIR})
+target_link_libraries(gis_import_test PRIVATE ZLIB::ZLIB BZip2::BZip2 EXPAT::EXPAT Threads::Threads)
+
+if(TARGET kestrel)
+  set(G ${CMAKE_CURRENT_BINARY_DIR}/cli)
+  file(MAKE_DIRECTORY ${G})
+  set(OSM ${KESTREL_SHARED_DATA}/osm)
+  add_test(NAME gis_cli_import_pbf
+    COMMAND kestrel gis import ${OSM}/monaco.osm.pbf --db ${G}/monaco.sqlite)
+  set_tests_properties(gis_cli_import_pbf PROPERTIES LABELS cli FIXTURES_SETUP gis_monaco_db
+    PASS_REGULAR_EXPRESSION "\"crossings\":1242,.*\"lanes\":3214,.*\"roads\":1823")
+  add_test(NAME gis_cli_info COMMAND kestrel gis info --db ${G}/monaco.sqlite)
+  set_tests_properties(gis_cli_info PROPERTIES LABELS cli FIXTURES_REQUIRED gis_monaco_db
+    PASS_REGULAR_EXPRESSION "^\\{\"connections\":[0-9]+,\"crossings\":1242,\"edges\":[0-9]+,\"lanes\":3214,\"length_km\":[0-9.]+,\"nodes\":[0-9]+,\"roads\":1823\\}")
+  add_test(NAME gis_cli_export COMMAND kestrel gis export --db ${G}/monaco.sqlite --geojson ${G}/monaco.geojson)
+  set_tests_properties(gis_cli_export PROPERTIES LABELS cli FIXTURES_REQUIRED gis_monaco_db FIXTURES_SETUP gis_monaco_geojson)
+  add_test(NAME gis_cli_reimport_export COMMAND kestrel gis import ${G}/monaco.geojson --db ${G}/monaco2.sqlite)
+  set_tests_properties(gis_cli_reimport_export PROPERTIES LABELS cli FIXTURES_REQUIRED gis_monaco_geojson
+    PASS_REGULAR_EXPRESSION "\"roads\":1823")
+  add_test(NAME gis_cli_render COMMAND kestrel gis render --roads ${OSM}/monaco-condamine-roads.osm --png ${G}/condamine.png --size 800)
+  set_tests_properties(gis_cli_render PROPERTIES LABELS cli)
+  add_test(NAME gis_cli_match
+    COMMAND kestrel gis match --roads ${CMAKE_CURRENT_SOURCE_DIR}/data/tjunction.geojson
+            --tracks ${CMAKE_CURRENT_SOURCE_DIR}/data/tracks_tjunction.csv --out ${G}/matched.csv)
+  set_tests_properties(gis_cli_match PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "\\{\"on_road\":5,\"positions\":6,\"tracks\":2\\}")
+  add_test(NAME gis_cli_match_golden
+    COMMAND ${CMAKE_COMMAND} -E compare_files ${G}/matched.csv ${CMAKE_CURRENT_SOURCE_DIR}/data/matched_tjunction.csv)
+  set_tests_properties(gis_cli_match_golden PROPERTIES LABELS cli DEPENDS gis_cli_match)
+  # bad input exits 2 with file:line; bad usage exits 2
+  add_test(NAME gis_cli_bad_tracks
+    COMMAND sh -c "$<TARGET_FILE:kestrel> gis match --roads ${CMAKE_CURRENT_SOURCE_DIR}/data/tjunction.geojson --tracks ${CMAKE_CURRENT_SOURCE_DIR}/data/tracks_bad.csv --out ${G}/bad.csv 2>&1; echo rc=$?")
+  set_tests_properties(gis_cli_bad_tracks PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "tracks_bad.csv:3: column lon: expected a finite number, got 'east'.*rc=2")
+  add_test(NAME gis_cli_bad_geojson
+    COMMAND sh -c "$<TARGET_FILE:kestrel> gis import ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_coordinate.geojson --db ${G}/bad.sqlite 2>&1; echo rc=$?")
+  set_tests_properties(gis_cli_bad_geojson PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "feature #1 \\(id r7\\): coordinate 1: coordinate out of range.*rc=2")
+  add_test(NAME gis_cli_usage COMMAND sh -c "$<TARGET_FILE:kestrel> gis info 2>&1; echo rc=$?")
+  set_tests_properties(gis_cli_usage PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "needs --db.*rc=2")
+  add_test(NAME gis_cli_missing_db COMMAND sh -c "$<TARGET_FILE:kestrel> gis info --db ${G}/nope.sqlite 2>&1; echo rc=$?")
+  set_tests_properties(gis_cli_missing_db PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "nope.sqlite: no such file.*rc=2")
+endif()

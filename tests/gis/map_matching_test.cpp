@@ -1,0 +1,165 @@
+// Online HMM matcher on synthetic tracks over the T-junction fixture (deterministic noise): right
+// road and direction, turns, off-road, outliers, lag bound, several tracks interleaved.
+#include "kestrel/gis/map_matching.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "test_util.hpp"
+
+namespace kestrel::gis {
+namespace {
+
+class Matching : public ::testing::Test {
+ protected:
+  void SetUp() override { net = test::geojson_network("tjunction.geojson", rep); }
+  // Observation at local (e, n) plus noise, as WGS84.
+  Observation obs(double t, const std::string& id, double e, double n, double sigma = 0) {
+    std::normal_distribution<double> g(0, sigma > 0 ? sigma : 1);
+    double de = sigma > 0 ? g(rng) : 0, dn = sigma > 0 ? g(rng) : 0;
+    auto ll = net.to_wgs84({e + de, n + dn, 0});
+    return {t, id, ll.lat_deg, ll.lon_deg};
+  }
+  Enu node(double lat, double lon) { return net.to_local({lat, lon, 0}); }
+  ImportReport rep;
+  RoadNetwork net;
+  std::mt19937 rng{7};
+};
+
+TEST_F(Matching, EastboundOnMainThenLeftIntoSide) {
+  OnlineMatcher m(net);
+  std::vector<MatchResult> out;
+  Enu w = node(58.4, 15.6), j = node(58.4, 15.602);
+  std::vector<std::pair<std::string, Direction>> truth;
+  double t = 0;
+  for (double e = w.e_m + 5; e < j.e_m - 8; e += 8, t += 1) {
+    m.push(obs(t, "car", e, w.n_m - 1.7, 2.5), out);
+    truth.push_back({"main", Direction::forward});
+  }
+  for (double n = j.n_m + 10; n < j.n_m + 200; n += 8, t += 1) {
+    m.push(obs(t, "car", j.e_m + 0.5, n, 2.5), out);
+    truth.push_back({"side", Direction::forward});
+  }
+  m.flush(out);
+  ASSERT_EQ(out.size(), truth.size());
+  int right = 0;
+  for (size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].t_s, static_cast<double>(i));
+    right += out[i].road_id == truth[i].first && out[i].direction == truth[i].second;
+    EXPECT_GT(out[i].p, 0);
+    EXPECT_LE(out[i].p, 1.0 + 1e-12);
+  }
+  EXPECT_GE(right, static_cast<int>(out.size()) - 1);
+  // along-road position increases on main; lane 0 (the only forward lane)
+  EXPECT_LT(out[1].s_m, out[5].s_m);
+  EXPECT_EQ(out[3].lane, 0);
+}
+
+TEST_F(Matching, WestboundIsBackwardWithPositiveOffsetOnTheRight) {
+  OnlineMatcher m(net);
+  std::vector<MatchResult> out;
+  Enu e0 = node(58.4, 15.6038);
+  for (int k = 0; k < 50; ++k) m.push(obs(k, "w", e0.e_m - 4.0 * k, e0.n_m + 1.7), out);
+  m.flush(out);
+  ASSERT_EQ(out.size(), 50u);
+  for (const auto& r : out) {
+    EXPECT_EQ(r.road_id, "main");
+    EXPECT_EQ(r.direction, Direction::backward);
+    EXPECT_NEAR(r.offset_m, 1.7, 0.05);  // north of the road is right of westward travel
+  }
+  EXPECT_GT(out.front().s_m, out.back().s_m);
+  // the positions near x = 15.602 are in the crossing
+  bool crossing = false;
+  for (const auto& r : out) crossing = crossing || (r.in_crossing && r.crossing_id == "x0");
+  EXPECT_TRUE(crossing);
+}
+
+TEST_F(Matching, OffRoadPositionsAndBadInputAreReportedNotThrown) {
+  OnlineMatcher m(net);
+  std::vector<MatchResult> out;
+  Enu w = node(58.4, 15.6);
+  m.push(obs(0, "a", w.e_m + 10, w.n_m), out);
+  m.push(obs(1, "a", w.e_m + 20, w.n_m + 300), out);  // far from any road
+  m.push({2, "a", std::nan(""), 15.6}, out);
+  m.push({3, "a", 95.0, 15.6}, out);
+  m.push(obs(2.5, "a", w.e_m + 30, w.n_m), out);  // time going backwards
+  m.flush(out);
+  ASSERT_EQ(out.size(), 5u);
+  EXPECT_EQ(out[0].road_id, "main");
+  EXPECT_TRUE(out[1].road_id.empty());
+  EXPECT_FALSE(out[1].on_road());
+  EXPECT_EQ(out[1].lane, -1);
+  EXPECT_EQ(out[1].p, 0);
+  EXPECT_TRUE(out[2].road_id.empty());
+  EXPECT_TRUE(out[3].road_id.empty());
+  EXPECT_EQ(out[4].road_id, "main");
+}
+
+TEST_F(Matching, AnOutlierDoesNotBreakTheTrack) {
+  OnlineMatcher m(net);
+  std::vector<MatchResult> out;
+  Enu w = node(58.4, 15.6);
+  for (int k = 0; k < 12; ++k) {
+    double e = w.e_m + 5 + 9 * k;
+    double n = w.n_m - 1.7 + (k == 6 ? 26.0 : 0.0);  // one wild fix
+    m.push(obs(k, "o", e, n), out);
+  }
+  m.flush(out);
+  ASSERT_EQ(out.size(), 12u);
+  for (int k = 0; k < 12; ++k)
+    if (k != 6) {
+      EXPECT_EQ(out[k].road_id, "main") << k;
+      EXPECT_EQ(out[k].direction, Direction::forward) << k;
+    }
+}
+
+TEST_F(Matching, ResultsComeWithinTheLagAndTracksInterleave) {
+  MatcherConfig cfg;
+  cfg.lag = 3;
+  OnlineMatcher m(net, cfg);
+  std::vector<MatchResult> out;
+  Enu w = node(58.4, 15.6), x = node(58.4, 15.6038);
+  for (int k = 0; k < 10; ++k) {
+    m.push(obs(k, "east", w.e_m + 5 + 9 * k, w.n_m - 1.7), out);
+    m.push(obs(k, "west", x.e_m - 9 * k, x.n_m + 1.7), out);
+    EXPECT_LE(m.pending(), 2u * 3u);
+  }
+  EXPECT_EQ(out.size() + m.pending(), 20u);
+  m.flush("east", out);
+  m.flush(out);
+  EXPECT_EQ(m.pending(), 0u);
+  ASSERT_EQ(out.size(), 20u);
+  double last_east = -1, last_west = -1;
+  for (const auto& r : out) {
+    EXPECT_EQ(r.road_id, "main");
+    if (r.track_id == "east") {
+      EXPECT_EQ(r.direction, Direction::forward);
+      EXPECT_GT(r.t_s, last_east);
+      last_east = r.t_s;
+    } else {
+      EXPECT_EQ(r.direction, Direction::backward);
+      EXPECT_GT(r.t_s, last_west);
+      last_west = r.t_s;
+    }
+  }
+}
+
+TEST_F(Matching, StoppedVehicleKeepsItsDirection) {
+  OnlineMatcher m(net);
+  std::vector<MatchResult> out;
+  Enu w = node(58.4, 15.6);
+  double e = w.e_m + 10;
+  int t = 0;
+  for (; t < 6; ++t, e += 8) m.push(obs(t, "s", e, w.n_m - 1.7, 1.5), out);
+  for (int k = 0; k < 30; ++k, ++t) m.push(obs(t, "s", e, w.n_m - 1.7, 3.0), out);  // waiting, noisy
+  for (int k = 0; k < 4; ++k, ++t, e += 8) m.push(obs(t, "s", e, w.n_m - 1.7, 1.5), out);
+  m.flush(out);
+  int forward = 0;
+  for (const auto& r : out) forward += r.road_id == "main" && r.direction == Direction::forward;
+  EXPECT_GE(forward, static_cast<int>(out.size()) - 2);
+}
+
+}  // namespace
+}  // namespace kestrel::gis
