@@ -7,6 +7,6 @@ else()
 endif()
 kestrel_module(NAME hcsm
   SRCS src/value.cpp src/loader.cpp src/chart.cpp src/session.cpp src/interpreter.cpp src/trace.cpp
-       src/native/compiler.cpp src/native/eval.cpp src/native_datamodel.cpp src/ecma_datamodel.cpp src/script.cpp
+       src/native/compiler.cpp src/native/eval.cpp src/native_datamodel.cpp src/ecma_datamodel.cpp src/script.cpp src/golden.cpp
        src/dot.cpp
   PRIVATE_DEPS ${KESTREL_PUGIXML} Duktape::duktape nlohmann_json::nlohmann_json)

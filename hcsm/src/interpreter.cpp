@@ -15,10 +15,7 @@ class Root {
     tree.trace = o.trace;
     tree.log = o.log;
     tree.microstep_limit = o.microstep_limit > 0 ? o.microstep_limit : 1;
-    tree.timers.reserve(16);
     session = std::make_unique<Session>(std::move(chart), &tree, nullptr, "1", "", "");
-    inbox.reserve(16);
-    batch.reserve(16);
   }
   Tree tree;
   std::unique_ptr<Session> session;

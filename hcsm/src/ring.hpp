@@ -43,7 +43,7 @@ class Ring {
     --size_;
   }
   void grow() {
-    std::vector<T> nb(buf_.empty() ? 8 : buf_.size() * 2);
+    std::vector<T> nb(buf_.empty() ? 4 : buf_.size() * 2);
     for (size_t i = 0; i < size_; ++i) nb[i] = std::move(buf_[(head_ + i) % buf_.size()]);
     buf_ = std::move(nb);
     head_ = 0;

@@ -48,24 +48,20 @@ Session::Session(std::shared_ptr<const Chart> chart, Tree* tree, Session* parent
     : chart_(std::move(chart)), m_(chart_->model()), tree_(tree), parent_(parent),
       sessionid_(std::move(sessionid)), invokeid_(std::move(invokeid)), trace_name_(std::move(trace_name)) {
   size_t n = m_.states.size();
+  bool any_history = false;
+  for (const State& x : m_.states) any_history = any_history || is_history(x);
+  // Per-state flags; history bookkeeping only when the chart has history states. Scratch vectors and
+  // queues grow on first use and then keep their capacity (no allocation in steady state).
   active_.assign(n, 0);
-  history_.resize(n);
-  has_history_.assign(n, 0);
+  if (any_history) {
+    history_.resize(n);
+    has_history_.assign(n, 0);
+  }
   data_initialized_.assign(n, 0);
-  default_history_.assign(n, -1);
+  default_history_.assign(any_history ? n : 0, -1);
   mark_a_.assign(n, 0);
   mark_b_.assign(n, 0);
   entry_mark_.assign(n, 0);
-  enabled_.reserve(n);
-  filtered_.reserve(n);
-  targets_.reserve(n);
-  tmp_targets_.reserve(n);
-  entry_.reserve(n);
-  default_entry_.reserve(n);
-  exit_list_.reserve(n);
-  states_to_invoke_.reserve(n);
-  internal_.reserve(16);
-  external_.reserve(16);
   SessionView view;
   view.model = &m_;
   view.active = active_.data();
@@ -546,7 +542,7 @@ void Session::enter_states() {
     for (const Block& b : S.onentry) exec_block(b);
     if (std::find(default_entry_.begin(), default_entry_.end(), s) != default_entry_.end())
       exec_block(tr(S.initial).actions);
-    if (int h = default_history_[static_cast<size_t>(s)]; h >= 0) {
+    if (int h = default_history_.empty() ? -1 : default_history_[static_cast<size_t>(s)]; h >= 0) {
       default_history_[static_cast<size_t>(s)] = -1;
       exec_block(tr(h).actions);
     }

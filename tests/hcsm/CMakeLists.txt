@@ -7,3 +7,5 @@ kestrel_test(NAME hcsm_interpreter_test SRCS interpreter_test.cpp DEPS kestrel::
 kestrel_test(NAME hcsm_mission_test SRCS mission_test.cpp DEPS kestrel::hcsm)
 kestrel_test(NAME hcsm_w3c_test SRCS conformance/w3c_test.cpp DEPS kestrel::hcsm LABELS conformance)
 kestrel_test(NAME hcsm_scion_test SRCS conformance/scion_test.cpp DEPS kestrel::hcsm LABELS conformance)
+kestrel_test(NAME hcsm_allocation_test SRCS allocation_test.cpp DEPS kestrel::hcsm)
+target_include_directories(hcsm_allocation_test PRIVATE ${CMAKE_SOURCE_DIR}/bench/hcsm)
