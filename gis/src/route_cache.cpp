@@ -7,7 +7,7 @@
 namespace kestrel::gis {
 
 namespace {
-constexpr size_t kCacheSize = 256;
+constexpr size_t kCacheSize = 4096;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
