@@ -114,7 +114,9 @@ int main(int argc, char** argv) {
   } else {
     std::printf("\nQt 6 SCXML not found at configure time: no peer figures (apt-get install qt6-scxml-dev)\n");
   }
+  std::fflush(stdout);
   std::filesystem::remove_all(g_dir);
   benchmark::Shutdown();
+  hb::shutdown_qt();
   return 0;
 }

@@ -17,6 +17,8 @@ class Peer {
 
 /// argc/argv for the Qt application object; called once from main.
 void init_qt(int& argc, char** argv);
+/// Destroys the Qt application object (before main returns: it refers to main's argc).
+void shutdown_qt();
 std::unique_ptr<Peer> make_qt_peer(const std::string& file);
 const char* qt_version();
 

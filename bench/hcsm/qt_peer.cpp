@@ -36,6 +36,7 @@ class QtPeer : public Peer {
 }  // namespace
 
 void init_qt(int& argc, char** argv) { g_app = std::make_unique<QCoreApplication>(argc, argv); }
+void shutdown_qt() { g_app.reset(); }
 
 std::unique_ptr<Peer> make_qt_peer(const std::string& file) {
   QScxmlStateMachine* m = QScxmlStateMachine::fromFile(QString::fromStdString(file));

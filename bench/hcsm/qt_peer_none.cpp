@@ -3,6 +3,7 @@
 
 namespace kestrel::hcsm::bench {
 void init_qt(int&, char**) {}
+void shutdown_qt() {}
 std::unique_ptr<Peer> make_qt_peer(const std::string&) { return nullptr; }
 const char* qt_version() { return nullptr; }
 }  // namespace kestrel::hcsm::bench

@@ -683,6 +683,10 @@ class Builder {
       }
     }
     for (const auto& t : m_->transitions) check_consistent(t);
+    for (auto& t : m_->transitions) t.domain = static_domain(*m_, t);
+    for (const auto& s : m_->states)
+      for (int ti : s.transitions)
+        if (m_->transitions[static_cast<size_t>(ti)].events.empty()) m_->any_eventless = true;
   }
 
   /// Several targets must be compatible: no two in exclusive regions of one compound state.

@@ -95,6 +95,7 @@ struct Transition {
   Expr cond;
   std::vector<int> targets;
   bool internal = false;
+  int domain = -2;  // transition domain when it does not depend on history (-1 targetless), else -2
   Block actions;
   int line = 0, col = 0;
 };
@@ -133,6 +134,7 @@ struct Model {
   Block script;  // top-level <script>
   native::Module native;  // compiled native expressions and variable table
   const HostBindings* bindings = nullptr;  // for charts invoked at run time from this one
+  bool any_eventless = false;  // some transition (not initial/history default) has no event
 };
 
 inline bool is_atomic(const State& s) {
@@ -143,6 +145,31 @@ inline bool is_history(const State& s) {
 }
 inline bool is_compound_or_root(const State& s) {
   return s.kind == StateKind::Compound || s.kind == StateKind::Root;
+}
+
+inline bool is_descendant(const Model& m, int a, int b) {
+  return b > a && b <= m.states[static_cast<size_t>(a)].last_descendant;
+}
+
+/// Appendix D getTransitionDomain for transitions whose targets are not history states (-1 when
+/// targetless, -2 when a target is a history state and the domain depends on the run).
+inline int static_domain(const Model& m, const Transition& t) {
+  if (t.targets.empty()) return -1;
+  for (int s : t.targets)
+    if (is_history(m.states[static_cast<size_t>(s)])) return -2;
+  if (t.source == 0) return 0;
+  if (t.internal && m.states[static_cast<size_t>(t.source)].kind == StateKind::Compound) {
+    bool all = true;
+    for (int s : t.targets) all = all && is_descendant(m, t.source, s);
+    if (all) return t.source;
+  }
+  for (int anc = m.states[static_cast<size_t>(t.source)].parent; anc >= 0; anc = m.states[static_cast<size_t>(anc)].parent) {
+    if (!is_compound_or_root(m.states[static_cast<size_t>(anc)])) continue;
+    bool all = true;
+    for (int s : t.targets) all = all && is_descendant(m, anc, s);
+    if (all) return anc;
+  }
+  return 0;
 }
 
 }  // namespace kestrel::hcsm::detail

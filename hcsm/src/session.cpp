@@ -59,8 +59,6 @@ Session::Session(std::shared_ptr<const Chart> chart, Tree* tree, Session* parent
   }
   data_initialized_.assign(n, 0);
   default_history_.assign(any_history ? n : 0, -1);
-  mark_a_.assign(n, 0);
-  mark_b_.assign(n, 0);
   entry_mark_.assign(n, 0);
   SessionView view;
   view.model = &m_;
@@ -310,6 +308,7 @@ bool Session::cond_ok(const Transition& t) {
 
 void Session::select_transitions(const EventRec* ev) {
   enabled_.clear();
+  if (!ev && !m_.any_eventless) return;
   int n = static_cast<int>(m_.states.size());
   for (int s = 1; s < n; ++s) {
     if (!active_[static_cast<size_t>(s)] || !is_atomic(st(s))) continue;
@@ -360,6 +359,7 @@ int Session::lcca(int head, const std::vector<int>& rest) {
 
 int Session::domain_of(int ti) {
   const Transition& t = tr(ti);
+  if (t.domain != -2) return t.domain;
   tmp_targets_.clear();
   effective_targets(ti, tmp_targets_);
   if (tmp_targets_.empty()) return -1;
@@ -372,26 +372,19 @@ int Session::domain_of(int ti) {
   return lcca(t.source, tmp_targets_);
 }
 
-void Session::exit_set_of(int ti, std::vector<uint8_t>& mark) {
-  int d = domain_of(ti);
-  if (d < 0) return;
-  for (int s = d + 1; s <= st(d).last_descendant; ++s)
-    if (active_[static_cast<size_t>(s)]) mark[static_cast<size_t>(s)] = 1;
-}
-
 void Session::remove_conflicting() {
+  // Two exit sets intersect iff one domain is the other or its ancestor: the exit set of a
+  // transition is the active part of its domain's subtree, never empty (the source is an active
+  // proper descendant, or the active compound domain itself for an internal transition), and
+  // subtrees are nested or disjoint. So no set is ever materialised here.
   filtered_.clear();
-  size_t n = m_.states.size();
   for (int t1 : enabled_) {
+    int d1 = domain_of(t1);
     bool preempted = false;
-    std::fill(mark_a_.begin(), mark_a_.end(), 0);
-    exit_set_of(t1, mark_a_);
     for (size_t k = 0; k < filtered_.size();) {
       int t2 = filtered_[k];
-      std::fill(mark_b_.begin(), mark_b_.end(), 0);
-      exit_set_of(t2, mark_b_);
-      bool intersect = false;
-      for (size_t i = 0; i < n && !intersect; ++i) intersect = mark_a_[i] && mark_b_[i];
+      int d2 = domain_of(t2);
+      bool intersect = d1 >= 0 && d2 >= 0 && (d1 == d2 || is_desc(d1, d2) || is_desc(d2, d1));
       if (intersect) {
         if (is_desc(tr(t2).source, tr(t1).source)) {
           filtered_.erase(filtered_.begin() + static_cast<ptrdiff_t>(k));
@@ -425,15 +418,27 @@ void Session::microstep() {
 }
 
 void Session::exit_states() {
-  std::fill(mark_a_.begin(), mark_a_.end(), 0);
-  for (int ti : enabled_) exit_set_of(ti, mark_a_);
+  // Exit sets of the (conflict-free) enabled transitions are disjoint subtrees: collect each in
+  // reverse document order, then merge.
   exit_list_.clear();
-  for (int s = static_cast<int>(m_.states.size()) - 1; s > 0; --s)
-    if (mark_a_[static_cast<size_t>(s)]) exit_list_.push_back(s);
+  for (int ti : enabled_) {
+    int d = domain_of(ti);
+    if (d < 0) continue;
+    for (int s = st(d).last_descendant; s > d; --s)
+      if (active_[static_cast<size_t>(s)]) exit_list_.push_back(s);
+  }
   if (exit_list_.empty()) return;
-  states_to_invoke_.erase(std::remove_if(states_to_invoke_.begin(), states_to_invoke_.end(),
-                                         [&](int s) { return mark_a_[static_cast<size_t>(s)] != 0; }),
-                          states_to_invoke_.end());
+  if (enabled_.size() > 1) {
+    std::sort(exit_list_.begin(), exit_list_.end(), std::greater<int>());
+    exit_list_.erase(std::unique(exit_list_.begin(), exit_list_.end()), exit_list_.end());
+  }
+  if (!states_to_invoke_.empty())
+    states_to_invoke_.erase(std::remove_if(states_to_invoke_.begin(), states_to_invoke_.end(),
+                                           [&](int s) {
+                                             return std::find(exit_list_.begin(), exit_list_.end(), s) !=
+                                                    exit_list_.end();
+                                           }),
+                            states_to_invoke_.end());
   for (int s : exit_list_) {
     for (int h : st(s).history) {
       std::vector<int>& hv = history_[static_cast<size_t>(h)];

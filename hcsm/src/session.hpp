@@ -97,7 +97,6 @@ class Session {
   bool matches(const Transition& t, const std::string& name) const;
   bool cond_ok(const Transition& t);
   void remove_conflicting();
-  void exit_set_of(int t, std::vector<uint8_t>& mark);
   int domain_of(int t);
   void effective_targets(int t, std::vector<int>& out);
   int lcca(int head, const std::vector<int>& rest);
@@ -154,7 +153,7 @@ class Session {
   // Scratch, reused so a steady-state step does not allocate.
   std::vector<int> enabled_, filtered_, targets_, tmp_targets_, entry_, default_entry_, exit_list_;
   std::vector<int> default_history_;  // per state: history transition whose content runs on entry
-  std::vector<uint8_t> mark_a_, mark_b_, entry_mark_;
+  std::vector<uint8_t> entry_mark_;
 
   MacrostepRecord rec_;
   bool tracing_ = false;
