@@ -1,14 +1,133 @@
-// kestrel sim: not built yet — see issue 6. Replaced by the real command when that issue lands.
+// kestrel sim serve: one simulated vehicle (rigid body, EKF, flight-mode chart, failsafes) behind the
+// flight command server (JSON lines over TCP, kernel/include/kestrel/kernel/server/protocol.hpp).
+#include <csignal>
 #include <cstdio>
+#include <fstream>
+#include <memory>
+#include <random>
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "kestrel/hcsm/chart.hpp"
+#include "kestrel/hcsm/trace.hpp"
+#include "kestrel/kernel/flight_node.hpp"
+#include "kestrel/kernel/sim_server.hpp"
+
+#ifndef KESTREL_CHART_DIR
+#define KESTREL_CHART_DIR "kernel/charts"
+#endif
 
 namespace kestrel::cli {
 
-int cmd_sim(const Words&) {
-  std::fprintf(stderr, "kestrel sim: not available in this build yet (issue 6)\n");
-  return kExitJobFailed;
+namespace {
+
+constexpr const char* kHelp = R"(usage: kestrel sim serve [options]
+
+Runs one simulated vehicle — rigid-body model, sensors, EKF, the flight-mode chart, failsafes —
+and serves it over the flight command protocol (JSON lines over TCP; see docs/KERNEL.md). Prints
+one line {"listening":ADDR,"port":P,"token":T} when ready; stops on SIGINT/SIGTERM.
+
+options:
+  --port P          TCP port (default 0: any free port, printed)
+  --bind ADDR       address to listen on (default 127.0.0.1; anything else exposes the vehicle)
+  --token T         token clients must send first (default: a random one, printed)
+  --speed X         run X times faster than real time (default 1)
+  --lockstep        virtual time advances only on {"id":N,"cmd":"step","seconds":S}
+  --vehicle FILE    vehicle parameters (default: built-in RMAX; examples/vehicles/*.json)
+  --home LAT,LON    take-off point (default 58.3950,15.5780)
+  --geofence FILE   {"polygon":[[lat,lon],...],"max_alt_m":M} (default: 1 km circle, 120 m)
+  --chart FILE      flight-mode chart (default: kernel/charts/flight_modes.scxml)
+  --trace FILE      write the chart's trace (JSONL)
+  --no-link-failsafe  do not treat "no client connected" as a lost ground link
+)";
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop = true; }
+
+gis::LatLonAlt parse_latlon(const std::string& s) {
+  auto comma = s.find(',');
+  try {
+    if (comma == std::string::npos) throw std::invalid_argument("no comma");
+    size_t u1 = 0, u2 = 0;
+    double lat = std::stod(s.substr(0, comma), &u1), lon = std::stod(s.substr(comma + 1), &u2);
+    gis::LatLonAlt h{lat, lon, 0};
+    if (u1 != comma || u2 != s.size() - comma - 1 || !gis::is_valid(h)) throw std::invalid_argument("range");
+    return h;
+  } catch (const std::exception&) {
+    throw UsageError("--home expects LAT,LON in degrees, got '" + s + "'");
+  }
+}
+
+std::string random_token() {
+  std::random_device rd;
+  char buf[33];
+  for (int i = 0; i < 32; i += 8) std::snprintf(buf + i, 9, "%08x", rd());
+  return buf;
+}
+
+int sim_serve(const Words& words) {
+  Args args(words, {"port", "bind", "token", "speed", "vehicle", "home", "geofence", "chart", "trace"},
+            {"lockstep", "no-link-failsafe"});
+  if (args.help()) {
+    std::fputs(kHelp, stdout);
+    return kExitOk;
+  }
+  if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals().front() + "'");
+  kernel::SimServerOptions o;
+  double port = args.number("port", 0);
+  if (port < 0 || port > 65535 || port != static_cast<int>(port)) throw UsageError("--port must be 0..65535");
+  o.port = static_cast<uint16_t>(port);
+  o.address = args.get_or("bind", "127.0.0.1");
+  o.token = args.get_or("token", random_token());
+  if (o.token.empty()) throw UsageError("--token must not be empty");
+  o.speed = args.number("speed", 1);
+  if (o.speed <= 0 || o.speed > 1000) throw UsageError("--speed must be in (0, 1000]");
+  o.lockstep = args.flag("lockstep");
+  o.ground_link_failsafe = !args.flag("no-link-failsafe");
+  if (auto h = args.get("home")) o.home = parse_latlon(*h);
+  try {
+    if (auto v = args.get("vehicle")) o.vehicle = kernel::sim::load_vehicle_params(*v);
+    if (auto g = args.get("geofence")) o.geofence = kernel::Geofence::load(*g, gis::LocalFrame(o.home));
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+  o.chart = args.get_or("chart", std::string(KESTREL_CHART_DIR) + "/flight_modes.scxml");
+
+  std::unique_ptr<std::ofstream> trace_file;
+  std::unique_ptr<hcsm::JsonlTraceSink> trace;
+  if (auto t = args.get("trace")) {
+    trace_file = std::make_unique<std::ofstream>(*t, std::ios::binary);
+    if (!*trace_file) throw std::runtime_error(*t + ": cannot write");
+    trace = std::make_unique<hcsm::JsonlTraceSink>(*trace_file);
+  }
+  std::unique_ptr<kernel::SimServer> server;
+  try {
+    server = std::make_unique<kernel::SimServer>(o, trace.get());
+  } catch (const hcsm::LoadError& e) {
+    throw InputError(e.what());
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::printf("{\"listening\":\"%s\",\"port\":%u,\"token\":\"%s\",\"vehicle\":\"%s\",\"lockstep\":%s}\n",
+              o.address.c_str(), server->port(), o.token.c_str(), o.vehicle.name.c_str(), o.lockstep ? "true" : "false");
+  std::fflush(stdout);
+  server->run(g_stop);
+  const auto& st = server->loop_stats();
+  std::fprintf(stderr, "kestrel sim: stopped; control loop %llu periods, jitter p50 %.0f us p99 %.0f us max %.0f us, %llu overruns\n",
+               static_cast<unsigned long long>(st.count()), st.quantile_us(0.5), st.quantile_us(0.99), st.max_us(),
+               static_cast<unsigned long long>(st.overruns()));
+  return kExitOk;
+}
+
+}  // namespace
+
+int cmd_sim(const Words& words) {
+  if (words.empty() || words[0] == "--help" || words[0] == "-h") {
+    std::fputs(kHelp, words.empty() ? stderr : stdout);
+    return words.empty() ? kExitBadInput : kExitOk;
+  }
+  if (words[0] != "serve") throw UsageError("unknown verb '" + words[0] + "' (expected: serve)");
+  return sim_serve(Words(words.begin() + 1, words.end()));
 }
 
 }  // namespace kestrel::cli

@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+
+#include "kestrel/kernel/control/path.hpp"
 
 namespace kestrel::kernel {
 
@@ -160,7 +163,89 @@ class Land final : public ControlMode {
   ControlGains g_;
 };
 
+class FollowSpline final : public ControlMode {
+ public:
+  FollowSpline(std::vector<Eigen::Vector3d> pts, double speed, const ControlGains& g) : g_(g) {
+    PathLimits lim;
+    lim.cruise_speed_mps = speed;
+    lim.lateral_accel_mps2 = g.lateral_accel_mps2;
+    lim.long_accel_mps2 = g.path_accel_mps2;
+    lim.corner_blend_m = g.corner_blend_m;
+    try {
+      path_.emplace(pts, lim);
+    } catch (const std::invalid_argument&) {
+    }
+  }
+  const char* name() const override { return "follow_path"; }
+
+  ModeStatus update(const VehicleState& s, double, Setpoint& sp) override {
+    if (!path_) return ModeStatus::kFailed;
+    const auto& smp = path_->samples();
+    idx_ = path_->closest(s.pos_ned_m, idx_);
+    const PathSample& c = smp[idx_];
+    double remaining = path_->length_m() - c.s_m;
+    if (remaining < g_.arrive_radius_m || idx_ + 1 == smp.size()) {
+      sp.vel_ned_mps = position_hold(s, smp.back().pos, 1.0, g_);
+      sp.yaw_rad = s.yaw_rad;
+      bool stopped = (smp.back().pos - s.pos_ned_m).norm() < g_.arrive_radius_m &&
+                     s.vel_ned_mps.norm() < g_.arrive_speed_mps;
+      return stopped ? ModeStatus::kDone : ModeStatus::kRunning;
+    }
+    // Look ahead along the speed profile by the distance covered in the velocity loop's lag.
+    double v = c.speed_mps;
+    for (size_t i = idx_; i < smp.size() && smp[i].s_m < c.s_m + 0.6 * c.speed_mps + 1.0; ++i)
+      v = std::min(v, smp[i].speed_mps + 0.5);
+    v = std::max(v, std::min(0.5, c.speed_mps));
+    Eigen::Vector3d off = c.pos - s.pos_ned_m;
+    Eigen::Vector3d cross = off - c.tangent * c.tangent.dot(off);
+    Eigen::Vector3d corr = cross * g_.cross_track_gain_per_s;
+    if (corr.norm() > g_.max_cross_correction_mps) corr *= g_.max_cross_correction_mps / corr.norm();
+    sp.vel_ned_mps = c.tangent * v + corr;
+    sp.accel_ned_mps2 = c.curvature * v * v;
+    sp.yaw_rad = heading_of(c.tangent.head<2>(), s.yaw_rad);
+    return ModeStatus::kRunning;
+  }
+
+ private:
+  std::optional<SplinePath> path_;
+  ControlGains g_;
+  size_t idx_ = 0;
+};
+
+class VisionLand final : public ControlMode {
+ public:
+  VisionLand(const LandingTargetSource* src, const ControlGains& g, double lost_after_s)
+      : src_(src), g_(g), lost_after_s_(lost_after_s) {}
+  const char* name() const override { return "vision_land"; }
+  ModeStatus update(const VehicleState& s, double dt, Setpoint& sp) override {
+    t_ += dt;
+    if (s.on_ground) return ModeStatus::kDone;
+    double seen = 0;
+    auto pad = src_ ? src_->pad_ned_m(seen) : std::nullopt;
+    if (pad) last_pad_ = pad, last_seen_mode_t_ = t_;
+    if (!last_pad_ || t_ - last_seen_mode_t_ > lost_after_s_) return ModeStatus::kFailed;
+    Land inner(last_pad_->head<2>(), g_);
+    return inner.update(s, dt, sp);
+  }
+
+ private:
+  const LandingTargetSource* src_;
+  ControlGains g_;
+  double lost_after_s_;
+  double t_ = 0, last_seen_mode_t_ = 0;
+  std::optional<Eigen::Vector3d> last_pad_;
+};
+
 }  // namespace
+
+std::unique_ptr<ControlMode> make_follow_spline(std::vector<Eigen::Vector3d> points_ned_m, double speed_mps,
+                                                const ControlGains& g) {
+  return std::make_unique<FollowSpline>(std::move(points_ned_m), speed_mps, g);
+}
+std::unique_ptr<ControlMode> make_vision_land(const LandingTargetSource* source, const ControlGains& g,
+                                              double lost_after_s) {
+  return std::make_unique<VisionLand>(source, g, lost_after_s);
+}
 
 std::unique_ptr<ControlMode> make_takeoff(const VehicleState& s, double alt_m, const ControlGains& g) {
   return std::make_unique<Takeoff>(s, alt_m, g);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,9 @@ struct ControlGains {
   double cross_track_gain_per_s = 0.8;
   double path_accel_mps2 = 1.5;       ///< deceleration budget of the speed profile
   double corner_speed_mps = 1.0;      ///< speed at a sharp (90 deg or more) corner
+  double lateral_accel_mps2 = 2.0;    ///< spline following: curvature limit of the speed profile
+  double corner_blend_m = 6.0;        ///< spline following: how far from a waypoint corners are rounded
+  double max_cross_correction_mps = 3.0;
 };
 
 /// Climb vertically from the current position to `alt_m` above home; done within alt tolerance.
@@ -49,7 +53,24 @@ std::unique_ptr<ControlMode> make_goto(const Eigen::Vector3d& target_ned_m, doub
 /// corners and the end; done at the last point.
 std::unique_ptr<ControlMode> make_follow_path(std::vector<Eigen::Vector3d> points_ned_m, double speed_mps,
                                               const ControlGains& g = {});
+/// Follow the spline through `points_ned_m` (corners blended, see control/path.hpp) at up to
+/// `speed_mps` with a curvature- and deceleration-limited speed profile and curvature feed-forward;
+/// done when stopped at the last point; fails for fewer than two distinct points.
+std::unique_ptr<ControlMode> make_follow_spline(std::vector<Eigen::Vector3d> points_ned_m, double speed_mps,
+                                                const ControlGains& g = {});
 /// Descend onto the ground point (north, east) in metres from home; done on touchdown.
 std::unique_ptr<ControlMode> make_land(const Eigen::Vector2d& point_ne_m, const ControlGains& g = {});
+
+/// The slot for vision-based landing (the vision node fills it): where the landing pad is, in the
+/// local NED frame, as last seen by the camera, and when (seconds). Empty while the pad is not seen.
+class LandingTargetSource {
+ public:
+  virtual ~LandingTargetSource() = default;
+  virtual std::optional<Eigen::Vector3d> pad_ned_m(double& seen_at_s) const = 0;
+};
+/// Land on the pad reported by `source`. Fails (so the chart falls back to hover) when there is no
+/// source or the pad has not been seen for `lost_after_s` seconds of mode time.
+std::unique_ptr<ControlMode> make_vision_land(const LandingTargetSource* source, const ControlGains& g = {},
+                                              double lost_after_s = 2.0);
 
 }  // namespace kestrel::kernel

@@ -1,25 +1,41 @@
 // The flight node: one HCSM chart (loaded at run time) that switches control modes, the control law
-// of the active mode, and the vehicle it flies. The chart drives everything through host bindings
-// of the native ("kestrel") datamodel:
+// of the active mode, and the vehicle it flies — the skeleton's point mass, or the rigid-body
+// simulator flown through the EKF and the flight controller (FlightNodeConfig::rigid_body). The chart
+// drives everything through host bindings of the native ("kestrel") datamodel:
 //
 //   functions  takeoff(alt_m)  hover()  goto_path_start(path, speed_mps)  follow_path(path, speed_mps)
-//              return_home(speed_mps)  land_home()  land_here()
-//              land_at(north_m, east_m)
-//   signals    state.alt_m  state.speed_mps  state.on_ground  state.dist_home_m
+//              follow_spline(path, speed_mps)  return_home(speed_mps)  land_home()  land_here()
+//              land_at(north_m, east_m)  vision_land()  idle()
+//              commands (see submit): begin_command()  command_done()  command_failed(reason)
+//              reject_command(reason)  takeoff_cmd()  goto_cmd()  follow_cmd()  land_cmd()
+//              return_home_cmd()
+//   signals    state.alt_m  state.speed_mps  state.on_ground  state.dist_home_m  battery.pct
+//              gps.ok  link.ground_up  link.node_up  fence.inside
 //              mission.<name> for every parameter in FlightNodeConfig::parameters
-//   events     mode.done (data: the mode's name) when a mode completes, mode.failed when it fails
+//   events     mode.done (data: the mode's name) when a mode completes, mode.failed when it fails;
+//              cmd.<name> for a validated command (submit); failsafe events from the monitor
+//              (failsafe.hpp): battery.low battery.critical gps.lost gps.restored geofence.breach
+//              link.ground_lost link.ground_restored link.node_lost link.node_restored
 //
 // Named paths (e.g. "scan") are set by the task that plans them before start().
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "kestrel/gis/geodesy.hpp"
 #include "kestrel/kernel/clock.hpp"
 #include "kestrel/kernel/control_modes.hpp"
+#include "kestrel/kernel/estimation/ekf.hpp"
+#include "kestrel/kernel/failsafe/failsafe.hpp"
+#include "kestrel/kernel/failsafe/geofence.hpp"
+#include "kestrel/kernel/server/protocol.hpp"
+#include "kestrel/kernel/sim/vehicle_params.hpp"
 #include "kestrel/kernel/vehicle.hpp"
 
 namespace kestrel::hcsm {
@@ -28,12 +44,26 @@ class TraceSink;
 
 namespace kestrel::kernel {
 
+namespace sim {
+class SimulatedVehicle;
+}
+
 struct FlightNodeConfig {
   std::filesystem::path chart;
   PointMassParams vehicle;
+  /// When set, the node flies the rigid-body simulator through the EKF instead of the point mass.
+  std::optional<sim::VehicleParams> rigid_body;
+  EkfParams ekf;
   ControlGains gains;
   std::map<std::string, double> parameters;  ///< exposed to the chart as signals mission.<name>
+  gis::LatLonAlt home;                      ///< origin of the local frame (commands give lat/lon)
+  Geofence geofence;                        ///< disabled by default
+  FailsafeConfig failsafe;
+  double default_speed_mps = 5.0;           ///< goto/follow_path/return_home without speed_mps
 };
+
+/// Sends one reply line (JSON, no newline) to whoever submitted a command.
+using ReplyFn = std::function<void(const std::string& line)>;
 
 class FlightNode {
  public:
@@ -46,16 +76,39 @@ class FlightNode {
   void set_path(const std::string& name, std::vector<Eigen::Vector3d> points_ned_m);
 
   void start(Time now);
-  /// One control period ending at `now`: deliver pending events to the chart, run the active control
-  /// law, advance the vehicle by dt_s.
+  /// One control period ending at `now`: deliver pending events to the chart, run the failsafe
+  /// monitor and the active control law, advance the vehicle by dt_s.
   void tick(Time now, double dt_s);
 
+  /// A command from the flight command protocol. Checked at once against the vehicle's envelope, its
+  /// state and the geofence (whole path); a valid one becomes the chart event cmd.<name> at the next
+  /// tick. Replies (accepted/done/rejected/failed) go to `reply`, from tick().
+  void submit(const server::Command& command, ReplyFn reply);
+  /// Delivers submitted commands to the chart at `now` without advancing the vehicle (tick() does
+  /// this too); replies "accepted" or "rejected" come out of it.
+  void process_commands(Time now);
+  /// Link states seen by the node's host: the ground (command server clients) and node links.
+  void set_ground_link(bool up);
+  void set_node_link(bool up);
+  /// Queues any event for the chart (e.g. from a node link).
+  void inject(const std::string& event);
+
   bool finished() const;
+  /// Where the vehicle really is (truth of the simulator).
   const VehicleState& state() const;
+  /// What the control laws see (the EKF estimate for the rigid body; the truth for the point mass).
+  const VehicleState& estimate() const;
   /// The chart's active atomic state(s), joined with '+' when several are active.
   std::string mode() const;
   /// Name of the running control law ("idle" before the first).
   std::string control_law() const;
+  server::Telemetry telemetry(Time now) const;
+  /// The rigid-body simulator (null with the point mass): wind, battery, GPS outages for scenarios.
+  sim::SimulatedVehicle* simulated();
+  /// Set the pan-tilt unit (no-op with the point mass); false when clamped to its limits.
+  bool set_ptu(double pan_deg, double tilt_deg);
+  void set_landing_target_source(const LandingTargetSource* source);
+  const FailsafeMonitor& failsafes() const;
 
  private:
   struct Impl;

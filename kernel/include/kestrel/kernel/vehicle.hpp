@@ -1,6 +1,7 @@
 // The skeleton's vehicle model: a point mass in a local NED frame around home that follows velocity
 // set-points through a first-order lag with acceleration limits, with ground contact at home height.
-// Issue 6 replaces it with a rigid-body helicopter model behind the same VehicleState/Setpoint types.
+// The rigid-body simulator (sim/simulated_vehicle.hpp) flies behind the same VehicleState/Setpoint
+// types; the point mass stays for fast unit tests of the control laws.
 #pragma once
 
 #include <Eigen/Core>
@@ -12,6 +13,8 @@ struct VehicleState {
   Eigen::Vector3d pos_ned_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d vel_ned_mps = Eigen::Vector3d::Zero();
   double yaw_rad = 0;
+  double roll_rad = 0;   ///< zero for the point-mass model
+  double pitch_rad = 0;
   bool on_ground = true;
 
   double alt_m() const { return -pos_ned_m.z(); }  ///< height above home
@@ -21,6 +24,7 @@ struct VehicleState {
 /// What a control law asks of the vehicle.
 struct Setpoint {
   Eigen::Vector3d vel_ned_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_ned_mps2 = Eigen::Vector3d::Zero();  ///< feed-forward (path curvature); may be zero
   double yaw_rad = 0;
 };
 

@@ -1,0 +1,28 @@
+// The inner loops under every control mode: a velocity set-point (with optional acceleration
+// feed-forward) and a heading become rotor thrust and body torques. Velocity error goes through a
+// PI law (the integral absorbs steady wind and drag) to a desired acceleration, which with gravity
+// fixes the thrust vector; its direction and the heading give the desired attitude (tilt limited),
+// tracked by an attitude P loop over a body-rate P loop with gyroscopic compensation. Works for
+// single-rotor helicopters and multirotors alike at this level of abstraction.
+#pragma once
+
+#include "kestrel/kernel/estimation/ekf.hpp"
+#include "kestrel/kernel/sim/rigid_body.hpp"
+#include "kestrel/kernel/vehicle.hpp"
+
+namespace kestrel::kernel {
+
+class FlightController {
+ public:
+  explicit FlightController(const sim::VehicleParams& p) : a_(p.airframe), c_(p.controller) {}
+  /// One control period. `on_ground` freezes the integrator and idles the rotor unless a climb is asked.
+  sim::ActuatorCommand update(const Setpoint& sp, const NavEstimate& x, bool on_ground, double dt_s);
+  void reset_integrator() { integral_.setZero(); }
+
+ private:
+  sim::AirframeParams a_;
+  sim::ControllerParams c_;
+  Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace kestrel::kernel

@@ -1,0 +1,71 @@
+// The flight command server (the thesis' "Helicopter Server" for task procedures): JSON lines over
+// TCP (protocol.hpp), Boost.Asio on its own I/O thread. It binds 127.0.0.1 unless told otherwise and
+// requires a token. It defends itself: lines over 64 KiB are answered with an error and skipped,
+// unauthenticated connections are closed after `auth_timeout_s`, reading pauses while a client has
+// more than `pause_reading_bytes` of replies unread (a flood is throttled by the flooder's own
+// backlog), telemetry is dropped for a slow reader and a client whose backlog exceeds
+// `max_backlog_bytes` or whose writes stall for `write_stall_s` is disconnected; at most
+// `max_clients` connections. Memory is bounded by these limits per client.
+//
+// Commands go to a CommandSink on the I/O thread (it must be thread-safe); replies and telemetry
+// come back through reply() and publish() from any thread.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "kestrel/kernel/server/protocol.hpp"
+
+namespace kestrel::kernel::server {
+
+using ClientId = uint64_t;
+
+class CommandSink {
+ public:
+  virtual ~CommandSink() = default;
+  /// Returns false when the sink is full; the server then rejects the command as busy.
+  virtual bool submit(ClientId client, Command command) = 0;
+};
+
+struct ServerOptions {
+  std::string address = "127.0.0.1";
+  uint16_t port = 0;  ///< 0 = ephemeral (see CommandServer::port)
+  std::string token;
+  size_t max_clients = 8;
+  double auth_timeout_s = 5.0;
+  double write_stall_s = 10.0;
+  size_t pause_reading_bytes = 64 * 1024;
+  size_t telemetry_drop_bytes = 32 * 1024;
+  size_t max_backlog_bytes = 512 * 1024;
+};
+
+struct ServerStats {
+  uint64_t connections = 0, authenticated = 0, auth_failures = 0, lines = 0, errors = 0, commands = 0,
+           telemetry_sent = 0, telemetry_dropped = 0, disconnected_slow = 0, refused_full = 0;
+};
+
+class CommandServer {
+ public:
+  /// Binds and starts serving; throws std::runtime_error when the address cannot be bound.
+  CommandServer(ServerOptions options, CommandSink& sink);
+  ~CommandServer();
+  CommandServer(const CommandServer&) = delete;
+  CommandServer& operator=(const CommandServer&) = delete;
+
+  uint16_t port() const;
+  /// Sends one line (without newline) to a client, if it is still connected.
+  void reply(ClientId client, std::string line);
+  /// Offers a telemetry sample at virtual time t_s to every subscriber whose rate makes one due.
+  void publish(const Telemetry& t);
+  /// Authenticated clients connected now.
+  size_t authenticated_clients() const;
+  ServerStats stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kestrel::kernel::server

@@ -1,0 +1,60 @@
+// One simulated vehicle served over the flight command protocol: the flight node (rigid body, EKF,
+// flight-mode chart, failsafes) on a 100 Hz loop of the periodic executive, and the command server
+// (Boost.Asio thread) feeding it. Time runs as a multiple of real time (`speed`), or in lockstep,
+// where it advances only when a client sends {"id":N,"cmd":"step","seconds":S} — then runs are
+// deterministic. This is what `kestrel sim serve` runs; tests drive it in-process the same way.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "kestrel/gis/geodesy.hpp"
+#include "kestrel/kernel/exec/executive.hpp"
+#include "kestrel/kernel/failsafe/geofence.hpp"
+#include "kestrel/kernel/sim/vehicle_params.hpp"
+
+namespace kestrel::hcsm {
+class TraceSink;
+}
+
+namespace kestrel::kernel {
+
+class FlightNode;
+
+struct SimServerOptions {
+  std::string address = "127.0.0.1";
+  uint16_t port = 0;
+  std::string token;
+  double speed = 1.0;          ///< multiple of real time (ignored in lockstep)
+  bool lockstep = false;
+  double control_rate_hz = 100;
+  sim::VehicleParams vehicle = sim::rmax_params();
+  gis::LatLonAlt home{58.3950, 15.5780, 0};  ///< Linköping: the UASTechLab's home
+  std::optional<Geofence> geofence;          ///< default: 1 km circle, 120 m ceiling
+  std::filesystem::path chart;               ///< flight_modes.scxml
+  double ground_lost_rth_s = 20, gps_hold_s = 10, node_lost_land_s = 5, rth_speed_mps = 5;
+  bool ground_link_failsafe = true;
+};
+
+class SimServer {
+ public:
+  /// Loads the chart, binds the server; throws on a bad chart (hcsm::LoadError) or a busy port.
+  SimServer(SimServerOptions options, hcsm::TraceSink* trace = nullptr);
+  ~SimServer();
+  uint16_t port() const;
+  /// Serves until `stop` is set (from another thread or a signal handler).
+  void run(const std::atomic<bool>& stop);
+  /// Called after every control period with the virtual time (for logging; may be empty).
+  void on_tick(std::function<void(Time, const FlightNode&)> fn);
+  const JitterStats& loop_stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kestrel::kernel

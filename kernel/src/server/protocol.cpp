@@ -1,0 +1,192 @@
+// Parsing and formatting of command-protocol lines (see protocol.hpp).
+#include "kestrel/kernel/server/protocol.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+namespace kestrel::kernel::server {
+
+namespace {
+using nlohmann::json;
+
+struct Reject {
+  std::string msg;
+};
+
+std::optional<double> number(const json& o, const char* key, bool required, double lo, double hi) {
+  auto it = o.find(key);
+  if (it == o.end()) {
+    if (required) throw Reject{std::string("missing field '") + key + "'"};
+    return std::nullopt;
+  }
+  if (!it->is_number()) throw Reject{std::string("'") + key + "' must be a number"};
+  double v = it->get<double>();
+  if (!std::isfinite(v) || v < lo || v > hi) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "'%s' out of range [%g, %g]", key, lo, hi);
+    throw Reject{buf};
+  }
+  return v;
+}
+
+void only(const json& o, std::initializer_list<const char*> allowed) {
+  for (auto it = o.begin(); it != o.end(); ++it) {
+    bool ok = it.key() == "id" || it.key() == "cmd";
+    for (const char* a : allowed) ok = ok || it.key() == a;
+    if (!ok) throw Reject{"unknown field '" + it.key().substr(0, 64) + "'"};
+  }
+}
+
+void parse_command(const json& o, Command& c) {
+  const std::string& n = c.name;
+  if (n == "takeoff") {
+    only(o, {"alt_m"});
+    c.alt_m = number(o, "alt_m", true, 0.5, 10000);
+  } else if (n == "goto") {
+    only(o, {"lat", "lon", "alt_m", "speed_mps"});
+    c.lat = number(o, "lat", true, -90, 90);
+    c.lon = number(o, "lon", true, -180, 180);
+    c.alt_m = number(o, "alt_m", true, 0.5, 10000);
+    c.speed_mps = number(o, "speed_mps", false, 0.1, 100);
+  } else if (n == "follow_path") {
+    only(o, {"points", "speed_mps"});
+    auto it = o.find("points");
+    if (it == o.end()) throw Reject{"missing field 'points'"};
+    if (!it->is_array() || it->size() < 1 || it->size() > kMaxPathPoints)
+      throw Reject{"'points' must be an array of 1.." + std::to_string(kMaxPathPoints) + " [lat,lon,alt_m] triples"};
+    for (size_t i = 0; i < it->size(); ++i) {
+      const json& p = (*it)[i];
+      if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
+        throw Reject{"points[" + std::to_string(i) + "] must be [lat,lon,alt_m]"};
+      std::array<double, 3> v{p[0].get<double>(), p[1].get<double>(), p[2].get<double>()};
+      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) || std::abs(v[0]) > 90 ||
+          std::abs(v[1]) > 180 || v[2] < 0.5 || v[2] > 10000)
+        throw Reject{"points[" + std::to_string(i) + "] out of range (lat in [-90,90], lon in [-180,180], alt_m in [0.5,10000])"};
+      c.points.push_back(v);
+    }
+    c.speed_mps = number(o, "speed_mps", false, 0.1, 100);
+  } else if (n == "land") {
+    only(o, {"lat", "lon"});
+    c.lat = number(o, "lat", false, -90, 90);
+    c.lon = number(o, "lon", false, -180, 180);
+    if (c.lat.has_value() != c.lon.has_value()) throw Reject{"'land' takes both 'lat' and 'lon' or neither"};
+  } else if (n == "return_home") {
+    only(o, {"speed_mps"});
+    c.speed_mps = number(o, "speed_mps", false, 0.1, 100);
+  } else if (n == "set_ptu") {
+    only(o, {"pan_deg", "tilt_deg"});
+    c.pan_deg = number(o, "pan_deg", true, -360, 360);
+    c.tilt_deg = number(o, "tilt_deg", true, -180, 180);
+  } else if (n == "hover" || n == "abort") {
+    only(o, {});
+  } else if (n == "step") {
+    only(o, {"seconds"});
+    c.seconds = number(o, "seconds", true, 0.001, 3600);
+  } else {
+    throw Reject{"unknown command '" + n.substr(0, 64) + "'"};
+  }
+}
+}  // namespace
+
+ParsedLine parse_line(std::string_view line) {
+  ParsedLine r;
+  while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.remove_suffix(1);
+  if (line.size() > kMaxLineBytes) {
+    r.error = "line too long";
+    return r;
+  }
+  json o = json::parse(line.begin(), line.end(), nullptr, false);
+  if (o.is_discarded()) {
+    r.error = "malformed JSON";
+    return r;
+  }
+  if (!o.is_object()) {
+    r.error = "expected a JSON object";
+    return r;
+  }
+  if (auto a = o.find("auth"); a != o.end()) {
+    if (!a->is_string() || o.size() != 1) {
+      r.error = "auth expects {\"auth\":\"TOKEN\"}";
+      return r;
+    }
+    r.kind = ParsedLine::Kind::kAuth;
+    r.token = a->get<std::string>();
+    return r;
+  }
+  auto cmd = o.find("cmd");
+  if (cmd == o.end() || !cmd->is_string()) {
+    r.error = "expected a string field 'cmd'";
+    return r;
+  }
+  std::string name = cmd->get<std::string>();
+  if (name == "subscribe" || name == "unsubscribe") {
+    try {
+      if (name == "subscribe") {
+        only(o, {"rate_hz"});
+        r.rate_hz = *number(o, "rate_hz", true, 0.1, 50);
+        r.kind = ParsedLine::Kind::kSubscribe;
+      } else {
+        only(o, {});
+        r.kind = ParsedLine::Kind::kUnsubscribe;
+      }
+    } catch (const Reject& e) {
+      r.kind = ParsedLine::Kind::kError;
+      r.error = e.msg;
+    }
+    return r;
+  }
+  auto id = o.find("id");
+  if (id == o.end() || !id->is_number_integer()) {
+    r.error = "a command needs an integer 'id'";
+    return r;
+  }
+  int64_t idv = id->is_number_unsigned() ? static_cast<int64_t>(std::min<uint64_t>(id->get<uint64_t>(), INT64_MAX))
+                                         : id->get<int64_t>();
+  r.id = idv;
+  r.command.id = idv;
+  r.command.name = name;
+  try {
+    parse_command(o, r.command);
+    r.kind = ParsedLine::Kind::kCommand;
+  } catch (const Reject& e) {
+    r.kind = ParsedLine::Kind::kReject;
+    r.error = e.msg;
+  }
+  return r;
+}
+
+std::string reply_ok() { return R"({"ok":true})"; }
+
+std::string reply_status(int64_t id, std::string_view status, std::string_view error) {
+  nlohmann::ordered_json j;  // keys in the contract's order: id, status, error
+  j["id"] = id;
+  j["status"] = status;
+  if (!error.empty()) j["error"] = error;
+  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
+std::string reply_error(std::string_view error) {
+  nlohmann::ordered_json j;
+  j["status"] = "error";
+  j["error"] = error;
+  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
+std::string telemetry_line(const Telemetry& t) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "{\"type\":\"telemetry\",\"t\":%.3f,\"lat\":%.8f,\"lon\":%.8f,\"alt_m\":%.3f,\"vn\":%.3f,"
+                "\"ve\":%.3f,\"vd\":%.3f,\"roll_deg\":%.2f,\"pitch_deg\":%.2f,\"yaw_deg\":%.2f,\"mode\":",
+                t.t_s, t.lat_deg, t.lon_deg, t.alt_m, t.vn, t.ve, t.vd, t.roll_deg, t.pitch_deg, t.yaw_deg);
+  std::string s = buf;
+  s += json(t.mode).dump();
+  std::snprintf(buf, sizeof buf, ",\"battery_pct\":%.2f,\"on_ground\":%s,\"pan_deg\":%.2f,\"tilt_deg\":%.2f}",
+                t.battery_pct, t.on_ground ? "true" : "false", t.pan_deg, t.tilt_deg);
+  s += buf;
+  return s;
+}
+
+}  // namespace kestrel::kernel::server

@@ -1,0 +1,121 @@
+// SimServer: flight node + command server on the executive (see sim_server.hpp).
+#include "kestrel/kernel/sim_server.hpp"
+
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <utility>
+
+#include "kestrel/kernel/flight_node.hpp"
+#include "kestrel/kernel/server/command_server.hpp"
+
+namespace kestrel::kernel {
+
+namespace {
+/// Thread-safe inbox between the server's I/O thread and the control loop.
+class Inbox final : public server::CommandSink {
+ public:
+  bool submit(server::ClientId c, server::Command cmd) override {
+    std::lock_guard lk(mu_);
+    if (q_.size() >= 256) return false;
+    q_.emplace_back(c, std::move(cmd));
+    cv_.notify_one();
+    return true;
+  }
+  std::deque<std::pair<server::ClientId, server::Command>> take() {
+    std::lock_guard lk(mu_);
+    return std::exchange(q_, {});
+  }
+  /// Waits up to `ms` for something to arrive.
+  void wait(int ms) {
+    std::unique_lock lk(mu_);
+    cv_.wait_for(lk, std::chrono::milliseconds(ms), [this] { return !q_.empty(); });
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::pair<server::ClientId, server::Command>> q_;
+};
+}  // namespace
+
+struct SimServer::Impl {
+  SimServerOptions opt;
+  Inbox inbox;
+  std::unique_ptr<FlightNode> node;
+  std::unique_ptr<server::CommandServer> server;
+  std::function<void(Time, const FlightNode&)> tick_fn;
+  Executive exec;
+  std::mutex node_mu;  // real-time mode: the loop thread owns the node; held per tick
+
+  void handle_commands(Time now, VirtualClock* lockstep_clock, const std::atomic<bool>& stop) {
+    for (auto& [client, cmd] : inbox.take()) {
+      auto reply = [this, c = client](const std::string& line) { server->reply(c, line); };
+      if (cmd.name == "step" && lockstep_clock) {
+        reply(server::reply_status(cmd.id, "accepted"));
+        Time until = lockstep_clock->now() + from_seconds(*cmd.seconds);
+        exec.run_lockstep(*lockstep_clock, until, [&] { return stop.load(); });
+        reply(server::reply_status(cmd.id, "done"));
+        continue;
+      }
+      node->submit(cmd, reply);
+    }
+    node->process_commands(now);
+  }
+};
+
+SimServer::SimServer(SimServerOptions options, hcsm::TraceSink* trace) : impl_(std::make_unique<Impl>()) {
+  auto& m = *impl_;
+  m.opt = std::move(options);
+  FlightNodeConfig fc;
+  fc.chart = m.opt.chart;
+  fc.rigid_body = m.opt.vehicle;
+  fc.home = m.opt.home;
+  fc.geofence = m.opt.geofence ? *m.opt.geofence : Geofence::circle(1000, 120);
+  fc.failsafe.ground_link = m.opt.ground_link_failsafe;
+  fc.parameters = {{"rth_speed_mps", m.opt.rth_speed_mps},
+                   {"ground_lost_rth_s", m.opt.ground_lost_rth_s},
+                   {"gps_hold_s", m.opt.gps_hold_s},
+                   {"node_lost_land_s", m.opt.node_lost_land_s}};
+  m.node = std::make_unique<FlightNode>(fc, trace);
+  server::ServerOptions so;
+  so.address = m.opt.address;
+  so.port = m.opt.port;
+  so.token = m.opt.token;
+  m.server = std::make_unique<server::CommandServer>(so, m.inbox);
+}
+
+SimServer::~SimServer() = default;
+uint16_t SimServer::port() const { return impl_->server->port(); }
+void SimServer::on_tick(std::function<void(Time, const FlightNode&)> fn) { impl_->tick_fn = std::move(fn); }
+const JitterStats& SimServer::loop_stats() const { return impl_->exec.stats(0); }
+
+void SimServer::run(const std::atomic<bool>& stop) {
+  auto& m = *impl_;
+  auto tick = [&m](Time now, double dt) {
+    m.node->set_ground_link(m.server->authenticated_clients() > 0);
+    m.node->tick(now, dt);
+    m.server->publish(m.node->telemetry(now));
+    if (m.tick_fn) m.tick_fn(now, *m.node);
+  };
+  if (m.opt.lockstep) {
+    // Time moves only inside "step" commands; other commands are delivered at the current instant.
+    m.exec.add_loop({"flight", m.opt.control_rate_hz, tick});
+    VirtualClock clock;
+    m.node->start(clock.now());
+    while (!stop.load()) {
+      m.inbox.wait(50);
+      m.handle_commands(clock.now(), &clock, stop);
+    }
+    return;
+  }
+  m.exec.add_loop({"flight", m.opt.control_rate_hz, [&m, &stop, tick](Time now, double dt) {
+                     m.handle_commands(now, nullptr, stop);
+                     tick(now, dt);
+                   }});
+  ScaledClock clock(m.opt.speed);
+  m.node->start(clock.now());
+  m.exec.run_realtime(clock, stop);
+}
+
+}  // namespace kestrel::kernel
