@@ -114,7 +114,9 @@ class FollowPath final : public ControlMode {
       double c = next.norm() > 1e-9 ? dir.dot(next / next.norm()) : 1.0;  // cos of turn angle
       v_end = c >= 0.999 ? speed_ : std::max(g_.corner_speed_mps, speed_ * std::max(0.0, c));
     }
-    double v = std::min(speed_, std::sqrt(v_end * v_end + 2 * g_.path_accel_mps2 * remaining));
+    // Brake early by the distance covered during the velocity response lag.
+    double braking = std::max(0.0, remaining - s.ground_speed_mps() * g_.lag_lookahead_s);
+    double v = std::min(speed_, std::sqrt(v_end * v_end + 2 * g_.path_accel_mps2 * braking));
     if (seg_ + 2 == pts_.size() && remaining < g_.arrive_radius_m) return finish(s, sp);
 
     Eigen::Vector3d cross = closest - s.pos_ned_m;  // cross-track correction towards the path

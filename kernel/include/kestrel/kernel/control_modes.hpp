@@ -37,6 +37,7 @@ struct ControlGains {
   double cross_track_gain_per_s = 0.8;
   double path_accel_mps2 = 1.5;       ///< deceleration budget of the speed profile
   double corner_speed_mps = 1.0;      ///< speed at a sharp (90 deg or more) corner
+  double lag_lookahead_s = 0.6;       ///< polyline following brakes this much earlier (vehicle lag)
   double lateral_accel_mps2 = 2.0;    ///< spline following: curvature limit of the speed profile
   double corner_blend_m = 6.0;        ///< spline following: how far from a waypoint corners are rounded
   double max_cross_correction_mps = 3.0;
