@@ -15,6 +15,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <cstdlib>
 #include <optional>
 #include <unordered_map>
 
@@ -51,6 +52,7 @@ struct Track {
   bool has_last = false;
   std::uint64_t order = 0;  // for flush ordering
   int outliers_in_row = 0;
+  std::deque<std::pair<double, Enu>> recent;  // last valid positions, for the speed estimate
 };
 
 }  // namespace
@@ -131,9 +133,9 @@ struct OnlineMatcher::Impl {
   }
 
   // Forward step: scores of `cur` from `prev`. Returns false when no state is reachable.
-  bool step(const Column& prev, Column& cur) {
+  bool step(const Column& prev, Column& cur, double d_ref) {
     const double dt = cur.t_s - prev.t_s;
-    const double d_gc = std::hypot(cur.p.e_m - prev.p.e_m, cur.p.n_m - prev.p.n_m);
+    const double d_gc = d_ref >= 0 ? d_ref : std::hypot(cur.p.e_m - prev.p.e_m, cur.p.n_m - prev.p.n_m);
     const double bound = std::min(cfg.max_route_factor * d_gc + 2 * cfg.search_radius_m, cfg.max_speed_mps * dt);
     bool any = false;
     for (auto& b : cur.states) {
@@ -193,6 +195,19 @@ struct OnlineMatcher::Impl {
       if (st.score != kNegInf) sum += std::exp(st.score - mx);
     m.p = sum > 0 && s.score != kNegInf ? std::exp(s.score - mx) / sum : 0;
     return m;
+  }
+
+  // The distance the vehicle is expected to have travelled since `prev`: the straight distance
+  // between the two fixes, blended with speed * dt where the speed comes from a longer baseline
+  // (speed_window fixes back), which is far less noisy than one step. Negative: use the straight one.
+  double expected_distance(const Track& tr, const Column& cur, const Column& prev) const {
+    if (cfg.speed_window < 2 || tr.recent.size() < static_cast<size_t>(cfg.speed_window)) return -1;
+    const auto& [t0, p0] = tr.recent.front();
+    const double span = cur.t_s - t0;
+    if (!(span > 0) || span > cfg.max_gap_s) return -1;
+    const double v = std::hypot(cur.p.e_m - p0.e_m, cur.p.n_m - p0.n_m) / span;
+    const double d_gc = std::hypot(cur.p.e_m - prev.p.e_m, cur.p.n_m - prev.p.n_m);
+    return cfg.speed_weight * v * (cur.t_s - prev.t_s) + (1 - cfg.speed_weight) * d_gc;
   }
 
   // Index of the newest chain (non-outlier) column, or -1.
@@ -275,7 +290,7 @@ struct OnlineMatcher::Impl {
     const bool brk = out_of_order || !valid || (prev && !(o.t_s - prev->t_s <= cfg.max_gap_s));
     bool linked = false;
     if (!col.states.empty() && prev && !brk) {
-      linked = step(*prev, col);
+      linked = step(*prev, col, expected_distance(tr, col, *prev));
       col.back_cols = static_cast<int>(tr.columns.size()) - pk;
     }
     if (linked) {
@@ -291,6 +306,10 @@ struct OnlineMatcher::Impl {
       for (auto& st : col.states) { st.score = st.log_emission; st.back = -1; }
       col.outlier = col.states.empty();
       col.back_cols = 1;
+    }
+    if (valid) {
+      tr.recent.emplace_back(col.t_s, col.p);
+      while (tr.recent.size() > static_cast<size_t>(std::max(1, cfg.speed_window)) + 1) tr.recent.pop_front();
     }
     tr.columns.push_back(std::move(col));
     ++pending;

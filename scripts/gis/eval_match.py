@@ -3,18 +3,43 @@
 
 Right = same road id and same direction. Rows inside SUMO junctions are scored separately
 (there the vehicle is between two roads; right = the road it came from or the one it goes to).
+With --network NET.geojson (kestrel gis export) a second, junction-tolerant figure is printed:
+a wrong row also counts when the matched road shares a vertex with the true road and the true
+position is within --tolerance-m of that vertex (SUMO draws junction areas and absorbs very short
+OSM ways into them, so near a junction the SUMO edge and the OSM way disagree by metres).
+
+usage: eval_match.py MATCHED.csv TRUTH.csv [--network NET.geojson] [--tolerance-m 10]
 """
+import argparse
 import csv
-import sys
+import json
+import math
 
 
 def main():
-    if len(sys.argv) != 3:
-        sys.exit("usage: eval_match.py MATCHED.csv TRUTH.csv")
-    with open(sys.argv[1]) as f:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("matched")
+    ap.add_argument("truth")
+    ap.add_argument("--network")
+    ap.add_argument("--tolerance-m", type=float, default=10.0)
+    args = ap.parse_args()
+    with open(args.matched) as f:
         m = list(csv.DictReader(f))
-    with open(sys.argv[2]) as f:
+    with open(args.truth) as f:
         t = list(csv.DictReader(f))
+    verts = {}
+    if args.network:
+        for feat in json.load(open(args.network))["features"]:
+            if feat["geometry"]["type"] == "LineString":
+                verts[str(feat["properties"]["id"])] = {(round(x, 7), round(y, 7)) for x, y in feat["geometry"]["coordinates"]}
+
+    def near_shared_vertex(a, b, lat, lon):
+        if a == b:  # same road, wrong direction: never excused
+            return False
+        shared = verts.get(a, set()) & verts.get(b, set())
+        k = 111320.0 * math.cos(math.radians(lat))
+        return any(math.hypot((x - lon) * k, (y - lat) * 111320.0) <= args.tolerance_m for x, y in shared)
+    tolerant = 0
     if len(m) != len(t):
         sys.exit(f"row counts differ: {len(m)} matched vs {len(t)} truth")
     # next normal road per track (for junction rows)
@@ -36,6 +61,8 @@ def main():
             continue
         n += 1
         right += got == want
+        if verts and (got == want or near_shared_vertex(got[0], want[0], float(b["true_lat"]), float(b["true_lon"]))):
+            tolerant += 1
         road_only += a["road_id"] == b["road_id"]
         off += a["road_id"] == ""
     print(f"positions on roads: {n}; right road+direction: {right} ({100.0 * right / max(n, 1):.2f}%); "
@@ -43,6 +70,8 @@ def main():
     print(f"positions in junctions: {nj}; right (incoming or outgoing road+direction): "
           f"{100.0 * right_j / max(nj, 1):.2f}%")
     print(f"all positions: {n + nj}; right: {100.0 * (right + right_j) / max(n + nj, 1):.2f}%")
+    if verts:
+        print(f"positions on roads, junction-tolerant ({args.tolerance_m:g} m): {100.0 * tolerant / max(n, 1):.2f}%")
 
 
 if __name__ == "__main__":

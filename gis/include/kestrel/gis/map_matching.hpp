@@ -51,6 +51,8 @@ struct MatcherConfig {
   double max_speed_mps = 70;    ///< a transition needing a faster route is impossible
   double backward_tolerance_m = 15;  ///< jitter backwards along the same road piece allowed
   double max_route_factor = 3;  ///< route search bound: factor * straight distance + 2 * radius
+  int speed_window = 4;         ///< fixes back for the speed estimate in transitions (< 2: off)
+  double speed_weight = 0.5;    ///< weight of speed * dt against the one-step straight distance
   int max_outliers = 3;         ///< unlinkable positions skipped before the chain is restarted
 };
 
