@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <thread>
 
 #include "kestrel/kernel/link/frame.hpp"
@@ -176,4 +177,17 @@ TEST(TcpLink, CrossesLoopbackAndDetectsAKilledPeer) {
   pump(3, [&] { return server->state() == LinkState::kLost; });
   EXPECT_EQ(server->state(), LinkState::kLost);
   EXPECT_LE(to_seconds(clock.now() - gone), 0.3);
+}
+
+TEST(Frame, DecodesFramesWrittenByAnotherImplementation) {
+  // fuzz/kernel/corpus_frame/all was written by Python (struct + zlib.crc32): heartbeat, event, sample.
+  std::ifstream in(std::string(KESTREL_SOURCE_DIR) + "/fuzz/kernel/corpus_frame/all", std::ios::binary);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_FALSE(bytes.empty());
+  FrameDecoder d;
+  std::vector<Frame> out;
+  d.feed(bytes, out);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(std::get<EventMsg>(out[1].msg).name, "cmd.goto");
+  EXPECT_EQ(std::get<SampleMsg>(out[2].msg).values.size(), 3u);
 }
