@@ -31,6 +31,7 @@ constexpr const char* kUsage =
     "  render --roads R --png OUT.png [--size PX] [--labels]   render any network file\n"
     "  match --roads R --tracks T.csv --out M.csv   map-match tracks (t,track_id,lat,lon)\n"
     "        [--radius-m 30] [--sigma-m 5] [--beta-m 10] [--lag 8] [--max-candidates 8] [--max-gap-s 60]\n"
+    "        [--speed-window 4]  (fixes back for the speed estimate; 0 = off)\n"
     "  R is a .sqlite store, .osm, .osm.pbf or .geojson file.\n";
 
 void print_warnings(const gis::ImportReport& rep) {
@@ -162,7 +163,7 @@ int cmd_render(const Words& w) {
 }
 
 int cmd_match(const Words& w) {
-  Args a(w, {"roads", "tracks", "out", "radius-m", "sigma-m", "beta-m", "lag", "max-candidates", "max-gap-s"}, {});
+  Args a(w, {"roads", "tracks", "out", "radius-m", "sigma-m", "beta-m", "lag", "max-candidates", "max-gap-s", "speed-window"}, {});
   if (a.help()) { std::fputs(kUsage, stdout); return kExitOk; }
   auto roads = a.get("roads"), tracks = a.get("tracks"), out = a.get("out");
   if (!roads || !tracks || !out) throw UsageError("match needs --roads R --tracks T.csv --out M.csv");
@@ -173,6 +174,7 @@ int cmd_match(const Words& w) {
   cfg.lag = static_cast<int>(a.number("lag", cfg.lag));
   cfg.max_candidates = static_cast<int>(a.number("max-candidates", cfg.max_candidates));
   cfg.max_gap_s = a.number("max-gap-s", cfg.max_gap_s);
+  cfg.speed_window = static_cast<int>(a.number("speed-window", cfg.speed_window));
   if (!(cfg.search_radius_m > 0) || !(cfg.sigma_m > 0) || !(cfg.beta_m > 0) || cfg.lag < 0 || cfg.max_candidates < 1)
     throw UsageError("match: radius, sigma and beta must be positive, lag >= 0, max-candidates >= 1");
   gis::ImportReport rep;

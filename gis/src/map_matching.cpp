@@ -202,6 +202,7 @@ struct OnlineMatcher::Impl {
   // (speed_window fixes back), which is far less noisy than one step. Negative: use the straight one.
   double expected_distance(const Track& tr, const Column& cur, const Column& prev) const {
     if (cfg.speed_window < 2 || tr.recent.size() < static_cast<size_t>(cfg.speed_window)) return -1;
+    if (cur.t_s - prev.t_s > cfg.speed_max_step_s) return -1;  // sparse fixes: routes curve between them
     const auto& [t0, p0] = tr.recent.front();
     const double span = cur.t_s - t0;
     if (!(span > 0) || span > cfg.max_gap_s) return -1;

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Agreement of MATCHED.csv (kestrel gis match on FMM's trips) with FMM's published mr.txt:
-per GPS point, is our road_id FMM's opath edge?   usage: eval_fmm.py MATCHED.csv mr.txt"""
+per GPS point, is our road_id FMM's opath edge?   usage: eval_fmm.py MATCHED.csv mr.txt [MIN_PERCENT]"""
 import csv
 import sys
 
@@ -23,3 +23,5 @@ for tid, ours in by_track.items():
         agree += ok
         print(f"trip {tid} point {k}: kestrel {rid or '-'} fmm {theirs[k] if k < len(theirs) else '-'} {'' if ok else 'DIFF'}")
 print(f"agreement: {agree}/{n} points ({100.0 * agree / max(n, 1):.1f}%)")
+if len(sys.argv) > 3 and 100.0 * agree / max(n, 1) < float(sys.argv[3]):
+    sys.exit(f"FAIL: agreement below {sys.argv[3]}%")

@@ -14,6 +14,7 @@ import argparse
 import csv
 import json
 import math
+import sys
 
 
 def main():
@@ -22,6 +23,8 @@ def main():
     ap.add_argument("truth")
     ap.add_argument("--network")
     ap.add_argument("--tolerance-m", type=float, default=10.0)
+    ap.add_argument("--min-percent", type=float, help="exit 1 when right road+direction on roads is below this")
+    ap.add_argument("--min-tolerant-percent", type=float, help="exit 1 when the junction-tolerant figure is below this")
     args = ap.parse_args()
     with open(args.matched) as f:
         m = list(csv.DictReader(f))
@@ -72,6 +75,10 @@ def main():
     print(f"all positions: {n + nj}; right: {100.0 * (right + right_j) / max(n + nj, 1):.2f}%")
     if verts:
         print(f"positions on roads, junction-tolerant ({args.tolerance_m:g} m): {100.0 * tolerant / max(n, 1):.2f}%")
+    if args.min_percent is not None and 100.0 * right / max(n, 1) < args.min_percent:
+        sys.exit(f"FAIL: right road+direction below {args.min_percent}%")
+    if args.min_tolerant_percent is not None and 100.0 * tolerant / max(n, 1) < args.min_tolerant_percent:
+        sys.exit(f"FAIL: junction-tolerant figure below {args.min_tolerant_percent}%")
 
 
 if __name__ == "__main__":

@@ -53,3 +53,18 @@ if(TARGET kestrel)
   add_test(NAME gis_cli_missing_db COMMAND sh -c "$<TARGET_FILE:kestrel> gis info --db ${G}/nope.sqlite 2>&1; echo rc=$?")
   set_tests_properties(gis_cli_missing_db PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "nope.sqlite: no such file.*rc=2")
 endif()
+
+# Scenario checks on real data (label scenario): FMM's Stockholm example against FMM's published
+# match, and a short SUMO simulation of La Condamine traffic with noise (bias <= 3 m, sigma 2 m).
+find_program(KESTREL_SUMO sumo)
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(TARGET kestrel AND Python3_FOUND)
+  add_test(NAME gis_fmm_stockholm
+    COMMAND ${CMAKE_SOURCE_DIR}/scripts/gis/check_fmm.sh $<TARGET_FILE:kestrel> ${G}/fmm 92)
+  set_tests_properties(gis_fmm_stockholm PROPERTIES LABELS scenario PASS_REGULAR_EXPRESSION "agreement: 1[34]/14")
+  if(KESTREL_SUMO)
+    add_test(NAME gis_sumo_scenario
+      COMMAND ${CMAKE_SOURCE_DIR}/scripts/gis/check_sumo.sh $<TARGET_FILE:kestrel> ${G}/sumo 150 2 97 99)
+    set_tests_properties(gis_sumo_scenario PROPERTIES LABELS scenario TIMEOUT 300)
+  endif()
+endif()

@@ -53,6 +53,7 @@ struct MatcherConfig {
   double max_route_factor = 3;  ///< route search bound: factor * straight distance + 2 * radius
   int speed_window = 4;         ///< fixes back for the speed estimate in transitions (< 2: off)
   double speed_weight = 0.5;    ///< weight of speed * dt against the one-step straight distance
+  double speed_max_step_s = 5;  ///< the speed estimate is used only for steps up to this long
   int max_outliers = 3;         ///< unlinkable positions skipped before the chain is restarted
 };
 
