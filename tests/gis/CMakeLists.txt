@@ -60,11 +60,11 @@ find_program(KESTREL_SUMO sumo)
 find_package(Python3 COMPONENTS Interpreter QUIET)
 if(TARGET kestrel AND Python3_FOUND)
   add_test(NAME gis_fmm_stockholm
-    COMMAND ${CMAKE_SOURCE_DIR}/scripts/gis/check_fmm.sh $<TARGET_FILE:kestrel> ${G}/fmm 92)
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../../scripts/gis/check_fmm.sh $<TARGET_FILE:kestrel> ${G}/fmm 92)
   set_tests_properties(gis_fmm_stockholm PROPERTIES LABELS scenario PASS_REGULAR_EXPRESSION "agreement: 1[34]/14")
   if(KESTREL_SUMO)
     add_test(NAME gis_sumo_scenario
-      COMMAND ${CMAKE_SOURCE_DIR}/scripts/gis/check_sumo.sh $<TARGET_FILE:kestrel> ${G}/sumo 150 2 97 99)
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/../../scripts/gis/check_sumo.sh $<TARGET_FILE:kestrel> ${G}/sumo 150 2 97 99)
     set_tests_properties(gis_sumo_scenario PROPERTIES LABELS scenario TIMEOUT 300)
   endif()
 endif()
