@@ -2,7 +2,7 @@
 # running HCSM charts, flight command server, failsafes. Boost.Asio stays inside src/ (pimpl).
 kestrel_module(NAME kernel
   SRCS
-    src/clock.cpp src/vehicle.cpp src/control_modes.cpp src/flight_node.cpp src/sim_server.cpp
+    src/clock.cpp src/vehicle.cpp src/control_modes.cpp src/flight_node.cpp src/sim_server.cpp src/nodes.cpp
     src/sim/vehicle_params.cpp src/sim/rigid_body.cpp src/sim/sensors.cpp src/sim/simulated_vehicle.cpp
     src/estimation/ekf.cpp src/exec/executive.cpp
     src/control/flight_controller.cpp src/control/path.cpp

@@ -67,7 +67,7 @@ void BM_LockstepFlight(benchmark::State& state) {
   state.counters["sim_s_per_flight"] = sim_s / static_cast<double>(state.iterations());
   state.counters["x_realtime"] = benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_LockstepFlight)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_LockstepFlight)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 
 void BM_RealtimeLoopJitter(benchmark::State& state) {
   for (auto _ : state) {

@@ -158,6 +158,28 @@ ParsedLine parse_line(std::string_view line) {
   return r;
 }
 
+std::string command_line(const Command& c) {
+  nlohmann::ordered_json j;
+  j["id"] = c.id;
+  j["cmd"] = c.name;
+  auto put = [&](const char* k, const std::optional<double>& v) {
+    if (v) j[k] = *v;
+  };
+  put("alt_m", c.alt_m);
+  put("lat", c.lat);
+  put("lon", c.lon);
+  put("speed_mps", c.speed_mps);
+  put("pan_deg", c.pan_deg);
+  put("tilt_deg", c.tilt_deg);
+  put("seconds", c.seconds);
+  if (c.name == "follow_path") {
+    j["points"] = nlohmann::ordered_json::array();
+    for (const auto& p : c.points) j["points"].push_back({p[0], p[1], p[2]});
+  }
+  if (c.name == "takeoff") j.erase("lat"), j.erase("lon");
+  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
 std::string reply_ok() { return R"({"ok":true})"; }
 
 std::string reply_status(int64_t id, std::string_view status, std::string_view error) {

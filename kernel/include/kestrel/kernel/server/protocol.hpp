@@ -45,6 +45,10 @@ struct ParsedLine {
 /// Never throws; any input gives a kind.
 ParsedLine parse_line(std::string_view line);
 
+/// The command as a protocol line again (parse_line(command_line(c)) gives c back); used to relay
+/// commands over node links.
+std::string command_line(const Command& c);
+
 std::string reply_ok();
 std::string reply_status(int64_t id, std::string_view status, std::string_view error = {});
 std::string reply_error(std::string_view error);
