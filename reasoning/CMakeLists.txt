@@ -10,6 +10,8 @@ kestrel_module(NAME reasoning
     src/chronicle_engine.cpp
     src/traffic.cpp
     src/event_json.cpp
+    src/csv_input.cpp
+    src/traffic_gis.cpp
   DEPS kestrel::gis)
 
 # The standard chronicles are compiled in from examples/chronicles/traffic.chron (one source of truth).

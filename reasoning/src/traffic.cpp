@@ -60,9 +60,11 @@ struct Confirmed {
   T value{};
   T candidate{};
   int count = 0;
+  double since = 0;
   bool set = false;
-  /// Returns true when the confirmed value changed.
-  bool observe(const T& raw, int n) {
+  /// Returns true when the confirmed value changed: the new value was seen in `n` consecutive samples
+  /// spanning at least `min_s` seconds.
+  bool observe(const T& raw, int n, double t_s = 0, double min_s = 0) {
     if (!set) {
       value = raw;
       set = true;
@@ -72,17 +74,43 @@ struct Confirmed {
       count = 0;
       return false;
     }
-    if (raw == candidate) ++count;
+    if (raw == candidate && count > 0) ++count;
     else {
       candidate = raw;
       count = 1;
+      since = t_s;
     }
-    if (count >= n) {
+    if (count >= n && t_s - since >= min_s) {
       value = raw;
       count = 0;
       return true;
     }
     return false;
+  }
+};
+
+// A value decided by majority over the samples of the last `window_s` seconds (at least two votes).
+template <class T>
+struct Majority {
+  T value{};
+  std::deque<std::pair<double, T>> votes;
+  /// Returns true when the decided value changed.
+  bool observe(const T& raw, double t_s, double window_s, bool allow_change = true) {
+    votes.push_back({t_s, raw});
+    while (!votes.empty() && votes.front().first < t_s - window_s) votes.pop_front();
+    std::size_t best = 0;
+    T best_v{};
+    for (const auto& [t, v] : votes) {
+      std::size_t n = 0;
+      for (const auto& [t2, v2] : votes) n += v2 == v;
+      if (n > best) {
+        best = n;
+        best_v = v;
+      }
+    }
+    if (!allow_change || best_v == value || best < 2 || 2 * best <= votes.size()) return false;
+    value = best_v;
+    return true;
   }
 };
 
@@ -148,6 +176,7 @@ struct TrafficPipeline::Impl {
     Confirmed<RoadDir> road;
     AlongFilter f;
     int rejected = 0;
+    bool probation_done = false;
     explicit Track(MtlMonitor m) : anchor(std::move(m)) {}
   };
 
@@ -162,15 +191,18 @@ struct TrafficPipeline::Impl {
     double u = 0, v = 0;  // along-road position in the direction of travel, speed
     bool have_u = false;
     Confirmed<int> lane;
-    Confirmed<Symbol> crossing;
+    Majority<Symbol> crossing{kNoSymbol, {}};
     Symbol near = kNoSymbol;
     Symbol crossing_prev = kNoSymbol;
+    RoadDir crossing_road;   // road and position at the last crossing change
+    double crossing_u = 0;
     Symbol limit_road = kNoSymbol;
     int lane_prev = -1;
     double offset_ema = 0;
     bool opposite = false, stopped = false, over_limit = false;
     double e_m = kNaN, n_m = kNaN;
-    RoadDir entry;                     // road when entering the current/last crossing
+    RoadDir entry;                     // road before entering the current/last crossing
+    RoadDir road_outside;              // confirmed road at the last sample outside any crossing
     Symbol turn_crossing = kNoSymbol;  // pending turn decision
     double turn_leave_t = 0;
     explicit Car(MtlMonitor m) : keep(std::move(m)) {}
@@ -262,7 +294,7 @@ struct TrafficPipeline::Impl {
     const double q = config.accel_sigma_mps2 * config.accel_sigma_mps2;
     if (on_road) {
       double prev_v = tr.f.init ? tr.f.v : 0;
-      if (tr.road.observe(rd, tr.f.init ? config.confirm_samples : 1)) {
+      if (tr.road.observe(rd, tr.f.init ? config.confirm_samples : 1, p.t_s, tr.f.init ? config.confirm_road_s : 0)) {
         double v0 = prev_v;
         if (tr.car >= 0 && cars[static_cast<std::size_t>(tr.car)].have_u) v0 = cars[static_cast<std::size_t>(tr.car)].v;
         tr.f.reset(p.t_s, along(p), v0, r);
@@ -292,11 +324,15 @@ struct TrafficPipeline::Impl {
     const double sig[3] = {(on_road || p.crossing != kNoSymbol) ? 1.0 : 0.0, speed, p.p};
 
     if (tr.car < 0) {
-      if (p.t_s - tr.first_t <= 2.0 && try_relink(tr, p)) {
-        // linked to a lost car
-      } else if (tr.anchor.step(p.t_s, sig) == Verdict::kSatisfied) {
-        new_car(tr);
+      tr.anchor.step(p.t_s, sig);
+      if (!tr.probation_done) {
+        // A new track waits a moment so its along-road position and speed can be compared with the
+        // predictions of recently lost cars.
+        if (p.t_s - tr.first_t < config.relink_probation_s) return;
+        tr.probation_done = true;
+        try_relink(tr, p);
       }
+      if (tr.car < 0 && tr.anchor.verdict() == Verdict::kSatisfied) new_car(tr);
     } else {
       Car& c = cars[static_cast<std::size_t>(tr.car)];
       if (c.track != tr.id) {
@@ -343,24 +379,21 @@ struct TrafficPipeline::Impl {
   }
 
   bool try_relink(Track& tr, const RoadPosition& p) {
+    if (!tr.road.set || tr.road.value.road == kNoSymbol || !tr.f.init) return false;
     int best = -1;
-    double best_d = 1e18;
+    double best_score = 1e18;
     for (std::size_t i = 0; i < cars.size(); ++i) {
       const Car& c = cars[i];
-      if (!c.active) continue;
+      if (!c.active || !c.have_u || !(c.road == tr.road.value)) continue;
       double gap = p.t_s - c.last_t;
       if (gap < config.lost_after_s || gap > config.relink_max_gap_s) continue;
       double gate = config.relink_gate_m + config.relink_gate_mps * gap;
-      double d = 1e18;
-      if (c.have_u && tr.road.set && c.road == tr.road.value && tr.road.value.road != kNoSymbol) {
-        d = std::fabs(along(p) - (c.u + c.v * gap));
-      } else if (!std::isnan(p.e_m) && !std::isnan(c.e_m)) {
-        double dist = std::hypot(p.e_m - c.e_m, p.n_m - c.n_m);
-        d = std::max(0.0, dist - std::fabs(c.v) * gap);
-        gate *= 1.5;
-      }
-      if (d <= gate && d < best_d) {
-        best_d = d;
+      double d = std::fabs(tr.f.x - (c.u + c.v * gap));
+      double dv = std::fabs(tr.f.v - c.v);
+      if (d > gate || dv > config.relink_speed_gate_mps) continue;
+      double score = d / gate + dv / config.relink_speed_gate_mps;
+      if (score < best_score) {
+        best_score = score;
         best = static_cast<int>(i);
       }
     }
@@ -369,8 +402,6 @@ struct TrafficPipeline::Impl {
     c.track = tr.id;
     c.tracks.push_back(tr.id);
     tr.car = best;
-    if (tr.road.set && c.road == tr.road.value && c.have_u)
-      tr.f.reset(p.t_s, c.u + c.v * (p.t_s - c.last_t), c.v, config.position_sigma_m * config.position_sigma_m);
     ++stats.relinks;
     emit(kAnchored, now, {c.id, tr.id});
     return true;
@@ -393,7 +424,13 @@ struct TrafficPipeline::Impl {
       c.have_u = true;
     }
     // Crossing.
-    if (c.crossing.observe(p.crossing, config.confirm_samples)) {
+    // A crossing change also needs some travel since the previous one: a car waiting at the border of
+    // the area must not flicker in and out with the noise.
+    const bool moved = !c.have_u || !(c.road == c.crossing_road) ||
+                       std::fabs(c.u - c.crossing_u) >= config.crossing_move_m;
+    if (c.crossing.observe(p.crossing, p.t_s, config.crossing_window_s, moved)) {
+      c.crossing_road = c.road;
+      c.crossing_u = c.u;
       Symbol old = c.crossing_prev;
       Symbol cur = c.crossing.value;
       if (old != kNoSymbol) {
@@ -403,16 +440,18 @@ struct TrafficPipeline::Impl {
       }
       if (cur != kNoSymbol) {
         if (c.turn_crossing != kNoSymbol) decide_turn(c);
-        c.entry = c.road;
+        c.entry = c.road_outside;  // inside the area the matched road is unreliable (all roads meet)
         emit(kInXS, now, {c.id, cur});
       }
       c.crossing_prev = cur;
     }
-    if (c.turn_crossing != kNoSymbol && (now - c.turn_leave_t > 1.5 || (!(c.road == c.entry) && c.road.road != kNoSymbol)))
-      decide_turn(c);
+    if (c.crossing.value == kNoSymbol && p.crossing == kNoSymbol) {
+      c.road_outside = c.road;
+      if (c.turn_crossing != kNoSymbol && now - c.turn_leave_t >= config.turn_decide_s) decide_turn(c);
+    }
     // Lane and opposite lane (only from samples on the confirmed road).
     if (raw_on_confirmed) {
-      if (c.lane.observe(p.lane, config.confirm_samples)) {
+      if (c.lane.observe(p.lane, config.confirm_samples, p.t_s, config.confirm_road_s)) {
         if (c.lane_prev >= 0 && c.lane_prev < 8) emit(kLaneE, now, {c.id, rd.road, lane_sym[c.lane_prev]});
         if (c.lane.value >= 0 && c.lane.value < 8) emit(kLaneS, now, {c.id, rd.road, lane_sym[c.lane.value]});
         c.lane_prev = c.lane.value;
@@ -484,12 +523,13 @@ struct TrafficPipeline::Impl {
   void decide_turn(Car& c) {
     Symbol x = c.turn_crossing;
     c.turn_crossing = kNoSymbol;
-    if (c.entry.road == kNoSymbol || c.road.road == kNoSymbol) return;
+    const RoadDir exit = c.road_outside;
+    if (c.entry.road == kNoSymbol || exit.road == kNoSymbol) return;
     Symbol dir = kNoSymbol;
-    if (c.entry.road == c.road.road) {
-      dir = c.entry.dir == c.road.dir ? s_straight : s_uturn;
+    if (c.entry.road == exit.road) {
+      dir = c.entry.dir == exit.dir ? s_straight : s_uturn;
     } else {
-      auto it = ctx.turns.find(RoadContext::turn_key(c.entry.road, c.entry.dir, c.road.road, c.road.dir));
+      auto it = ctx.turns.find(RoadContext::turn_key(c.entry.road, c.entry.dir, exit.road, exit.dir));
       if (it != ctx.turns.end()) dir = it->second;
     }
     if (dir == kNoSymbol) {

@@ -40,11 +40,17 @@ struct TrafficConfig {
   double relink_max_gap_s = 5;     // ... up to this long
   double relink_gate_m = 8;        // gate on the predicted along-road position
   double relink_gate_mps = 3;      // gate growth per second of gap
+  double relink_speed_gate_mps = 8;  // and on the speed difference
+  double relink_probation_s = 0.8; // a new track is compared with lost cars after this long
   // Filters.
   double position_sigma_m = 3;     // measurement noise of s
   double accel_sigma_mps2 = 2;     // process noise of the constant-velocity filter
   double outlier_gate_m = 12;      // an along-road jump beyond this (after prediction) is an outlier
   int confirm_samples = 2;         // consecutive samples that confirm a road, lane or crossing change
+  double crossing_window_s = 0.35; // in/out of a crossing: majority of the samples of this window
+  double turn_decide_s = 0.6;      // the road after a crossing is taken this long after leaving it
+  double crossing_move_m = 3;      // ... and this much travel along the road since the last change
+  double confirm_road_s = 0.2;     // ... for a road or lane change
   // Relations between cars on the same road and direction (centre to centre along the road).
   double beside_m = 3;             // |ds| <= beside_m: beside
   double hysteresis_m = 1;         // a relation changes only beyond its border by this much

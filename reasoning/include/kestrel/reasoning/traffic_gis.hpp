@@ -1,0 +1,48 @@
+// The adapter from kestrel::gis to the traffic pipeline — the one place where reasoning meets GIS types:
+// network facts (lanes, limits, crossings, turn classes from the topology) and online map matching of
+// raw track positions into RoadPositions.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+#include "kestrel/gis/map_matching.hpp"
+#include "kestrel/gis/road_network.hpp"
+#include "kestrel/reasoning/road_position.hpp"
+
+namespace kestrel::reasoning {
+
+/// Static facts of a loaded network, with road and crossing ids interned in `symbols`.
+RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols);
+
+/// Map-matches raw positions (time-ordered per track) into RoadPositions, emitted per track in order
+/// with the matcher's lag. The network must outlive the feed.
+class GisMatchFeed {
+ public:
+  GisMatchFeed(const gis::RoadNetwork& net, SymbolTable& symbols, gis::MatcherConfig config = {});
+  /// Observations must come in time order overall (the CLI sorts its input). A track silent for
+  /// `silent_flush_s` is flushed, so its last positions are not held back by the matcher's lag.
+  void push(double t_s, Symbol track, double lat_deg, double lon_deg, std::vector<RoadPosition>& out);
+  double silent_flush_s = 0.5;
+  void flush(std::vector<RoadPosition>& out);
+  std::size_t pending() const { return matcher_.pending(); }
+
+ private:
+  void convert(std::vector<RoadPosition>& out);
+  const gis::RoadNetwork& net_;
+  SymbolTable& sym_;
+  gis::OnlineMatcher matcher_;
+  std::vector<gis::MatchResult> results_;
+  struct Pending {
+    double t_s, e_m, n_m;
+  };
+  std::unordered_map<Symbol, std::deque<Pending>> positions_;
+  std::unordered_map<Symbol, double> last_seen_;
+  double next_flush_s_ = -1e300;
+  std::vector<Symbol> road_symbols_;
+  std::unordered_map<std::string, Symbol> crossing_symbols_;
+};
+
+}  // namespace kestrel::reasoning

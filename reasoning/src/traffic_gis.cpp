@@ -1,0 +1,107 @@
+// Adapter kestrel::gis -> reasoning (traffic_gis.hpp).
+#include "kestrel/reasoning/traffic_gis.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace kestrel::reasoning {
+namespace {
+TravelDirection to_travel(gis::Direction d) {
+  return d == gis::Direction::forward ? TravelDirection::kForward : TravelDirection::kBackward;
+}
+const char* turn_text(gis::Turn t) {
+  switch (t) {
+    case gis::Turn::straight: return "straight";
+    case gis::Turn::right: return "right";
+    case gis::Turn::left: return "left";
+    case gis::Turn::u_turn: return "u_turn";
+  }
+  return "straight";
+}
+}  // namespace
+
+RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols) {
+  RoadContext ctx;
+  std::vector<Symbol> road_sym;
+  for (const auto& r : net.roads()) {
+    Symbol s = symbols.intern(r.id);
+    road_sym.push_back(s);
+    ctx.roads[s] = RoadFacts{r.lanes_forward, r.lanes_backward, r.speed_limit_mps, r.length_m};
+  }
+  for (const auto& x : net.crossings()) {
+    CrossingFacts f;
+    f.id = symbols.intern(x.id);
+    f.e_m = x.centre.e_m;
+    f.n_m = x.centre.n_m;
+    for (const auto& p : x.polygon) f.radius_m = std::max(f.radius_m, std::hypot(p.e_m - f.e_m, p.n_m - f.n_m));
+    ctx.crossings.push_back(f);
+  }
+  for (const auto& c : net.connections()) {
+    auto key = RoadContext::turn_key(road_sym[c.from_road], to_travel(c.from_direction), road_sym[c.to_road],
+                                     to_travel(c.to_direction));
+    ctx.turns.emplace(key, symbols.intern(turn_text(c.turn)));
+  }
+  return ctx;
+}
+
+GisMatchFeed::GisMatchFeed(const gis::RoadNetwork& net, SymbolTable& symbols, gis::MatcherConfig config)
+    : net_(net), sym_(symbols), matcher_(net, config) {
+  for (const auto& r : net.roads()) road_symbols_.push_back(symbols.intern(r.id));
+}
+
+void GisMatchFeed::push(double t_s, Symbol track, double lat_deg, double lon_deg, std::vector<RoadPosition>& out) {
+  gis::Enu e = net_.to_local({lat_deg, lon_deg, 0});
+  positions_[track].push_back({t_s, e.e_m, e.n_m});
+  results_.clear();
+  last_seen_[track] = t_s;
+  if (t_s >= next_flush_s_) {
+    next_flush_s_ = t_s + 0.25;
+    for (auto it = last_seen_.begin(); it != last_seen_.end();) {
+      if (it->second < t_s - silent_flush_s) {
+        matcher_.flush(sym_.text(it->first), results_);
+        it = last_seen_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  matcher_.push(gis::Observation{t_s, sym_.text(track), lat_deg, lon_deg}, results_);
+  convert(out);
+}
+
+void GisMatchFeed::flush(std::vector<RoadPosition>& out) {
+  results_.clear();
+  matcher_.flush(results_);
+  convert(out);
+}
+
+void GisMatchFeed::convert(std::vector<RoadPosition>& out) {
+  for (const auto& m : results_) {
+    RoadPosition p;
+    p.t_s = m.t_s;
+    p.track = sym_.intern(m.track_id);
+    if (m.road_index >= 0 && static_cast<std::size_t>(m.road_index) < road_symbols_.size()) {
+      p.road = road_symbols_[static_cast<std::size_t>(m.road_index)];
+      p.direction = to_travel(m.direction);
+    }
+    p.s_m = m.s_m;
+    p.offset_m = m.offset_m;
+    p.lane = m.lane;
+    if (m.in_crossing) {
+      auto it = crossing_symbols_.find(m.crossing_id);
+      if (it == crossing_symbols_.end()) it = crossing_symbols_.emplace(m.crossing_id, sym_.intern(m.crossing_id)).first;
+      p.crossing = it->second;
+    }
+    p.p = m.p;
+    auto& q = positions_[p.track];
+    while (!q.empty() && q.front().t_s < m.t_s) q.pop_front();
+    if (!q.empty() && q.front().t_s == m.t_s) {
+      p.e_m = q.front().e_m;
+      p.n_m = q.front().n_m;
+      q.pop_front();
+    }
+    out.push_back(p);
+  }
+}
+
+}  // namespace kestrel::reasoning

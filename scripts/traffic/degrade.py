@@ -1,0 +1,94 @@
+"""Degrade SUMO's exact trajectories like the original system's geolocation: per track a constant bias
+(about 2 m, random direction), white spread (2.5 m RMS radial), 10-25 Hz, occasional outliers (15-40 m),
+and tracker losses that restart the car under a new track id after a short gap."""
+import math
+
+BIAS_M = (2.0, 0.5)        # mean, sd of the bias magnitude
+SPREAD_M = 2.5             # RMS radial error
+OUTLIER_P = 0.005
+OUTLIER_M = (15.0, 40.0)
+TRACK_LIFE_S = 45.0        # mean time between tracker losses
+GAP_S = (0.5, 2.5)
+RATE_HZ = (10.0, 25.0)
+
+
+def _interp(st, k, t):
+    """Centre at time t between states k and k+1 (0.1 s apart)."""
+    a = st[k]
+    if k + 1 >= len(st):
+        return a["x"], a["y"]
+    b = st[k + 1]
+    f = (t - a["t"]) / max(1e-9, b["t"] - a["t"])
+    return a["x"] + f * (b["x"] - a["x"]), a["y"] + f * (b["y"] - a["y"])
+
+
+def write_tracks(states, net, frame, out, rnd, clean=False):
+    rows = []     # (track, t, lat, lon, oracle fields)
+    mapping = []
+    next_id = [100000]
+
+    def new_track(vid):
+        next_id[0] += rnd.randint(1, 97)
+        tid = str(next_id[0])
+        mapping.append((tid, vid))
+        if clean:
+            return tid, (0.0, 0.0), 10.0
+        mag = max(0.0, rnd.gauss(*BIAS_M))
+        ang = rnd.uniform(0, 2 * math.pi)
+        return tid, (mag * math.cos(ang), mag * math.sin(ang)), rnd.uniform(*RATE_HZ)
+
+    sigma = SPREAD_M / math.sqrt(2)
+    for vid in sorted(states):
+        st = states[vid]
+        t0, t_end = st[0]["t"], st[-1]["t"]
+        t = t0
+        k = 0
+        last_road = None
+        while t <= t_end:
+            tid, bias, hz = new_track(vid)
+            life_end = t_end + 1 if clean else t + rnd.expovariate(1.0 / TRACK_LIFE_S)
+            while t <= min(t_end, life_end):
+                while k + 1 < len(st) and st[k + 1]["t"] <= t:
+                    k += 1
+                x, y = _interp(st, k, t)
+                if not clean:
+                    x += bias[0] + rnd.gauss(0, sigma)
+                    y += bias[1] + rnd.gauss(0, sigma)
+                    if rnd.random() < OUTLIER_P:
+                        r, a = rnd.uniform(*OUTLIER_M), rnd.uniform(0, 2 * math.pi)
+                        x += r * math.cos(a)
+                        y += r * math.sin(a)
+                lat, lon = frame.to_geodetic(x, y)
+                s_state = st[k]
+                if s_state["road"] is not None:
+                    last_road = (s_state["road"], s_state["forward"])
+                oracle = ""
+                crossing = net.crossing_at(x, y)
+                if last_road is not None:
+                    road, fw = last_road
+                    s, off = net.project(road, x, y)
+                    off = off if fw else -off
+                    r = net.roads[road]
+                    n_lanes = r["fw"] if fw else r["bw"]
+                    lane = min(max(0, n_lanes - 1 - int(math.floor(off / 3.2))), max(0, n_lanes - 1)) if n_lanes else -1
+                    oracle = (f"{road},{'forward' if fw else 'backward'},{s:.2f},{off:.2f},{lane},"
+                              f"{1 if crossing else 0},1.0,{crossing or ''}")
+                else:
+                    oracle = f",,,,-1,{1 if crossing else 0},0,{crossing or ''}"
+                rows.append((tid, t, lat, lon, oracle))
+                t = round(t + 1.0 / hz, 4)
+            if not clean:
+                t = round(t + rnd.uniform(*GAP_S), 4)
+    rows.sort(key=lambda r: (int(r[0]), r[1]))  # grouped by track: valid input, and not globally time-sorted
+    with open(f"{out}/tracks.csv", "w") as f:
+        f.write("t,track_id,lat,lon\n")
+        for tid, t, lat, lon, _ in rows:
+            f.write(f"{t:.3f},{tid},{lat:.8f},{lon:.8f}\n")
+    with open(f"{out}/matched_oracle.csv", "w") as f:
+        f.write("t,track_id,road_id,direction,s_m,offset_m,lane,in_crossing,p,crossing_id,lat,lon\n")
+        for tid, t, lat, lon, oracle in rows:
+            f.write(f"{t:.3f},{tid},{oracle},{lat:.8f},{lon:.8f}\n")
+    with open(f"{out}/tracks_map.csv", "w") as f:
+        f.write("track_id,vehicle\n")
+        for tid, vid in mapping:
+            f.write(f"{tid},{vid}\n")
