@@ -5,3 +5,8 @@ kestrel_test(NAME kernel_link_test SRCS link_test.cpp DEPS kestrel::kernel)
 kestrel_test(NAME kernel_protocol_test SRCS protocol_test.cpp DEPS kestrel::kernel)
 kestrel_test(NAME kernel_command_server_test SRCS command_server_test.cpp DEPS kestrel::kernel)
 kestrel_test(NAME kernel_scenario_test SRCS scenario_test.cpp DEPS kestrel::kernel kestrel::hcsm LABELS "unit;scenario")
+# CLI tests: `kestrel sim serve` driven over TCP by a separate client process, and `kestrel kernel run`
+# with node processes, one of which is killed.
+add_test(NAME cli.sim_serve COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_serve_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+add_test(NAME cli.kernel_run COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/kernel_run_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.sim_serve cli.kernel_run PROPERTIES LABELS "cli" TIMEOUT 180)

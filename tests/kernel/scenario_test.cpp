@@ -125,21 +125,31 @@ TEST(Scenario, ANewCommandSupersedesTheRunningOneBumplessly) {
 }
 
 TEST(Scenario, CommandsBreakingTheGeofenceAreRejectedBeforeTakingOff) {
-  Rig rig(scenario_config());
+  auto fc = scenario_config();
+  // A fence with a notch (north/east metres): both ends of the path below are inside, its leg is not.
+  fc.geofence = Geofence({{-100, -300}, {600, -300}, {600, -50}, {200, -50}, {200, 50}, {600, 50}, {600, 300}, {-100, 300}}, 120);
+  Rig rig(fc);
   rig.send(R"({"id":10,"cmd":"takeoff","alt_m":150})");
   EXPECT_EQ(rig.status(10), "rejected");
   EXPECT_NE(rig.error(10).find("ceiling"), std::string::npos);
   take_off(rig, 20);
-  rig.send(Rig::goto_line(2, 1500, 0, 20, 5));  // target outside the 1 km fence
+  rig.send(Rig::goto_line(2, 1500, 0, 20, 5));  // target outside the fence
   EXPECT_EQ(rig.status(2), "rejected");
-  // A path whose end points are inside but whose middle leg crosses outside.
-  auto a = Rig::ll(900, -400), b = Rig::ll(900, 400);
+  auto a = Rig::ll(400, -200), b = Rig::ll(400, 200);
   char line[256];
   std::snprintf(line, sizeof line, "{\"id\":3,\"cmd\":\"follow_path\",\"points\":[[%.9f,%.9f,20],[%.9f,%.9f,20]]}",
                 a.first, a.second, b.first, b.second);
   rig.send(line);
   EXPECT_EQ(rig.status(3), "rejected");
-  EXPECT_NE(rig.error(3).find("geofence"), std::string::npos);
+  EXPECT_NE(rig.error(3).find("geofence: leg"), std::string::npos) << rig.error(3);
+  // The same ends joined around the notch are fine.
+  auto m1 = Rig::ll(100, -200), m2 = Rig::ll(100, 200);
+  std::snprintf(line, sizeof line, "{\"id\":5,\"cmd\":\"follow_path\",\"points\":[[%.9f,%.9f,20],[%.9f,%.9f,20],[%.9f,%.9f,20],[%.9f,%.9f,20]]}",
+                a.first, a.second, m1.first, m1.second, m2.first, m2.second, b.first, b.second);
+  rig.send(line);
+  EXPECT_EQ(rig.status(5), "");  // queued: accepted at the next tick
+  rig.run(0.02);
+  EXPECT_EQ(rig.status(5), "accepted");
   rig.send(R"({"id":4,"cmd":"goto","lat":1,"lon":2,"alt_m":10,"speed_mps":99})");
   EXPECT_EQ(rig.status(4), "rejected");  // beyond the vehicle's speed
 }
