@@ -55,7 +55,7 @@ void BM_ImportMonacoPbf(benchmark::State& state) {
     benchmark::DoNotOptimize(net.roads().size());
   }
 }
-BENCHMARK(BM_ImportMonacoPbf)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ImportMonacoPbf)->Unit(benchmark::kMillisecond)->UseRealTime();  // libosmium decodes PBF blocks on worker threads
 
 void BM_LoadMonacoSqlite(benchmark::State& state) {
   const auto db = monaco_db();
