@@ -1,4 +1,12 @@
-# hcsm fuzzers (clang, -DKESTREL_BUILD_FUZZ=ON). Seed corpora in corpus/; a short run is part of CI
-# (see docs/HCSM.md "Fuzzing"), long runs are documented there.
+# hcsm fuzzers (clang, -DKESTREL_BUILD_FUZZ=ON). Seed corpora in corpus/ (never written to: new
+# inputs go to the build folder). A short run of each is a ctest (label `fuzz`); long runs are in
+# docs/HCSM.md "Fuzzing".
 kestrel_fuzzer(NAME hcsm_loader_fuzzer SRCS loader_fuzzer.cpp DEPS kestrel::hcsm)
 kestrel_fuzzer(NAME hcsm_expression_fuzzer SRCS expression_fuzzer.cpp DEPS kestrel::hcsm)
+foreach(f loader expression)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/corpus_${f})
+  add_test(NAME hcsm_fuzz_${f}_short
+           COMMAND hcsm_${f}_fuzzer -max_total_time=20 -max_len=4096 -timeout=10
+                   ${CMAKE_CURRENT_BINARY_DIR}/corpus_${f} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${f})
+  set_tests_properties(hcsm_fuzz_${f}_short PROPERTIES LABELS fuzz TIMEOUT 120)
+endforeach()

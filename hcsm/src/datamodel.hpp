@@ -15,6 +15,16 @@
 
 namespace kestrel::hcsm::detail {
 
+/// XML content travels between sessions as a one-entry map {kXmlValueKey: text}; the ecmascript
+/// datamodel turns it into a DOM, an <invoke> turns it back into a document.
+inline constexpr const char* kXmlValueKey = "__kestrel_xml__";
+inline const std::string* xml_text(const Value& v) {
+  if (!v.is_map() || v.as_map().size() != 1 || v.as_map()[0].first != kXmlValueKey ||
+      !v.as_map()[0].second.is_string())
+    return nullptr;
+  return &v.as_map()[0].second.as_string();
+}
+
 struct ExecError : std::runtime_error {
   explicit ExecError(const std::string& m, const char* event_ = "error.execution", std::string sendid_ = {})
       : std::runtime_error(m), event(event_), sendid(std::move(sendid_)) {}

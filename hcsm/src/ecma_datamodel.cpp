@@ -3,6 +3,8 @@
 // Expressions are compiled on first use and cached per Expr in the heap stash.
 #include <duktape.h>
 
+#include <pugixml.hpp>
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -14,6 +16,46 @@ namespace kestrel::hcsm::detail {
 namespace {
 
 constexpr const char* kScxmlType = "http://www.w3.org/TR/scxml/#SCXMLEventProcessor";
+
+/// XML content becomes a small read-only DOM (document, elements, text): enough for
+/// getElementsByTagName / getAttribute / childNodes / textContent, as the W3C tests use it.
+constexpr const char* kDomPrelude = R"js(
+var __kestrel_dom = (function() {
+  function find(node, name, out) {
+    for (var i = 0; i < node.childNodes.length; i++) {
+      var c = node.childNodes[i];
+      if (c.nodeType === 1) { if (name === '*' || c.tagName === name) out.push(c); find(c, name, out); }
+    }
+    return out;
+  }
+  function text(node) {
+    if (node.nodeType === 3) return node.nodeValue;
+    var s = ''; for (var i = 0; i < node.childNodes.length; i++) s += text(node.childNodes[i]); return s;
+  }
+  function build(x) {
+    if (typeof x === 'string') return { nodeType: 3, nodeName: '#text', nodeValue: x, textContent: x, childNodes: [] };
+    var el = { nodeType: 1, tagName: x.tag, nodeName: x.tag, localName: x.tag, attributes: x.attrs, childNodes: [] };
+    for (var i = 0; i < x.children.length; i++) el.childNodes.push(build(x.children[i]));
+    el.getAttribute = function(n) { return Object.prototype.hasOwnProperty.call(this.attributes, n) ? this.attributes[n] : null; };
+    el.hasAttribute = function(n) { return Object.prototype.hasOwnProperty.call(this.attributes, n); };
+    el.getElementsByTagName = function(n) { return find(this, n, []); };
+    el.textContent = text(el);
+    el.firstChild = el.childNodes.length ? el.childNodes[0] : null;
+    return el;
+  }
+  return function(roots) {
+    var doc = { nodeType: 9, nodeName: '#document', childNodes: [] };
+    for (var i = 0; i < roots.length; i++) doc.childNodes.push(build(roots[i]));
+    doc.documentElement = null;
+    for (var j = 0; j < doc.childNodes.length; j++) if (doc.childNodes[j].nodeType === 1) { doc.documentElement = doc.childNodes[j]; break; }
+    doc.getElementsByTagName = function(n) { return find(this, n, []); };
+    doc.textContent = text(doc);
+    return doc;
+  };
+})();
+)js";
+
+constexpr const char* kXmlKey = kXmlValueKey;
 
 class EcmaDataModel;
 
@@ -44,6 +86,7 @@ class EcmaDataModel final : public DataModel {
     duk_push_array(ctx_);
     duk_put_prop_string(ctx_, -2, "code");
     duk_pop(ctx_);
+    if (duk_peval_string_noresult(ctx_, kDomPrelude) != 0) throw ExecError("DOM prelude failed");
     duk_push_global_object(ctx_);
     duk_push_c_function(ctx_, js_in, 1);
     duk_put_prop_string(ctx_, -2, "In");
@@ -186,6 +229,7 @@ class EcmaDataModel final : public DataModel {
 
   Value content_value(const std::string& text) override {
     ensure();
+    if (looks_like_xml(text)) return Value(ValueMap{{kXmlKey, Value(text)}});
     push_content(text);
     Value v = to_value(-1, 0);
     duk_pop(ctx_);
@@ -345,7 +389,59 @@ class EcmaDataModel final : public DataModel {
     duk_pop(ctx_);
   }
 
+  static bool looks_like_xml(const std::string& text) {
+    size_t b = text.find_first_not_of(" \t\r\n");
+    return b != std::string::npos && text[b] == '<';
+  }
+
+  void push_xml_node(const pugi::xml_node& n) {
+    if (n.type() == pugi::node_pcdata || n.type() == pugi::node_cdata) {
+      duk_push_string(ctx_, n.value());
+      return;
+    }
+    duk_push_object(ctx_);
+    duk_push_string(ctx_, n.name());
+    duk_put_prop_string(ctx_, -2, "tag");
+    duk_push_object(ctx_);
+    for (auto a : n.attributes()) {
+      duk_push_string(ctx_, a.value());
+      duk_put_prop_string(ctx_, -2, a.name());
+    }
+    duk_put_prop_string(ctx_, -2, "attrs");
+    duk_push_array(ctx_);
+    duk_uarridx_t i = 0;
+    for (auto c : n.children()) {
+      if (c.type() != pugi::node_element && c.type() != pugi::node_pcdata && c.type() != pugi::node_cdata) continue;
+      push_xml_node(c);
+      duk_put_prop_index(ctx_, -2, i++);
+    }
+    duk_put_prop_string(ctx_, -2, "children");
+  }
+
+  /// Pushes a DOM document for XML text; false (nothing pushed) when it does not parse.
+  bool push_dom(const std::string& text) {
+    pugi::xml_document doc;
+    if (!doc.load_buffer(text.data(), text.size(), pugi::parse_default)) return false;
+    duk_get_global_string(ctx_, "__kestrel_dom");
+    duk_push_array(ctx_);
+    duk_uarridx_t i = 0;
+    for (auto c : doc.children()) {
+      if (c.type() != pugi::node_element) continue;
+      push_xml_node(c);
+      duk_put_prop_index(ctx_, -2, i++);
+    }
+    if (duk_pcall(ctx_, 1) != 0) {
+      duk_pop(ctx_);
+      return false;
+    }
+    duk_push_string(ctx_, kXmlKey);  // the source, not enumerable: lets the DOM travel as XML
+    duk_push_lstring(ctx_, text.data(), text.size());
+    duk_def_prop(ctx_, -3, DUK_DEFPROP_HAVE_VALUE | DUK_DEFPROP_HAVE_ENUMERABLE | DUK_DEFPROP_HAVE_WRITABLE);
+    return true;
+  }
+
   void push_content(const std::string& text) {
+    if (looks_like_xml(text) && push_dom(text)) return;
     // JSON when it parses; otherwise the text with leading/trailing whitespace removed and inner
     // whitespace runs collapsed (the way the W3C tests expect space-normalised strings).
     duk_push_lstring(ctx_, text.data(), text.size());
@@ -395,6 +491,9 @@ class EcmaDataModel final : public DataModel {
         break;
       }
       case Value::Type::Map: {
+        if (v.as_map().size() == 1 && v.as_map()[0].first == kXmlKey && v.as_map()[0].second.is_string() &&
+            push_dom(v.as_map()[0].second.as_string()))
+          break;
         duk_push_object(ctx_);
         for (const auto& [k, e] : v.as_map()) {
           push_value(e);
@@ -424,6 +523,12 @@ class EcmaDataModel final : public DataModel {
       }
       case DUK_TYPE_OBJECT: {
         if (depth > 32 || duk_is_function(ctx_, idx)) return Value();
+        if (duk_get_prop_string(ctx_, idx, kXmlKey) && duk_is_string(ctx_, -1)) {
+          Value v(ValueMap{{kXmlKey, Value(std::string(duk_get_string(ctx_, -1)))}});
+          duk_pop(ctx_);
+          return v;
+        }
+        duk_pop(ctx_);
         if (duk_is_array(ctx_, idx)) {
           ValueList l;
           duk_size_t n = duk_get_length(ctx_, idx);

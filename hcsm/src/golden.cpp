@@ -24,7 +24,8 @@ std::string golden_trace(const fs::path& chart, const fs::path& events) {
   nlohmann::ordered_json end;
   end["final"] = r.finished;
   end["done_state"] = r.done_state ? nlohmann::ordered_json(*r.done_state) : nlohmann::ordered_json(nullptr);
-  end["t_ms"] = static_cast<double>(r.t.count()) / 1000.0;
+  if (r.t.count() % 1000 == 0) end["t_ms"] = r.t.count() / 1000;
+  else end["t_ms"] = static_cast<double>(r.t.count()) / 1000.0;
   out << end.dump() << '\n';
   return out.str();
 }

@@ -189,7 +189,18 @@ class Builder {
     return idx;
   }
 
+  /// Guards the recursive descent against absurdly deep documents (stack exhaustion).
+  struct DepthGuard {
+    DepthGuard(Builder& b, pugi::xml_node n) : b_(b) {
+      if (++b_.depth_ > kMaxDepth) b_.fail(n, "elements nested deeper than " + std::to_string(kMaxDepth));
+    }
+    ~DepthGuard() { --b_.depth_; }
+    Builder& b_;
+  };
+  static constexpr int kMaxDepth = 200;
+
   void build_children(int idx, pugi::xml_node node) {
+    DepthGuard guard(*this, node);
     bool is_root = m_->states[static_cast<size_t>(idx)].kind == StateKind::Root;
     for (pugi::xml_node c : node.children()) {
       if (c.type() != pugi::node_element) {
@@ -504,6 +515,7 @@ class Builder {
   }
 
   Action build_action(pugi::xml_node c) {
+    DepthGuard guard(*this, c);
     std::string ln = local_name(c.name());
     Action a;
     set_pos(a, c);
@@ -826,6 +838,7 @@ class Builder {
   std::unique_ptr<Model> m_;
   std::set<std::string> ids_, data_ids_;
   std::vector<PendingTargets> pending_targets_;
+  int depth_ = 0;
 };
 
 std::shared_ptr<const Chart> load(std::string_view xml, std::string source_name, std::string base_dir,

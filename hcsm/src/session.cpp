@@ -837,7 +837,7 @@ void Session::start_invoke(const Invoke& inv) {
     if (!chart) {
       if (inv.content.present) {
         Value v = content_value(inv.content);
-        std::string text = v.to_display();
+        std::string text = xml_text(v) ? *xml_text(v) : v.to_display();
         chart = load_chart_text(text, m_.source_name + "#" + id, lo);
       } else {
         std::string src = inv.srcexpr ? dm_->evaluate(inv.srcexpr).to_display() : inv.src;

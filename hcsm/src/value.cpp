@@ -137,7 +137,8 @@ void put(std::string& out, const Value& v) {
 }
 
 template <class J>
-Value from_nl(const J& j) {
+Value from_nl(const J& j, int depth = 0) {
+  if (depth > 256) throw std::invalid_argument("JSON nested deeper than 256 levels");
   switch (j.type()) {
     case nlohmann::json::value_t::null: return Value();
     case nlohmann::json::value_t::boolean: return Value(j.template get<bool>());
@@ -147,12 +148,12 @@ Value from_nl(const J& j) {
     case nlohmann::json::value_t::string: return Value(j.template get<std::string>());
     case nlohmann::json::value_t::array: {
       ValueList l;
-      for (const auto& e : j) l.push_back(from_nl(e));
+      for (const auto& e : j) l.push_back(from_nl(e, depth + 1));
       return Value(std::move(l));
     }
     case nlohmann::json::value_t::object: {
       ValueMap m;
-      for (auto it = j.begin(); it != j.end(); ++it) m.emplace_back(it.key(), from_nl(it.value()));
+      for (auto it = j.begin(); it != j.end(); ++it) m.emplace_back(it.key(), from_nl(it.value(), depth + 1));
       return Value(std::move(m));
     }
     default: return Value();

@@ -198,6 +198,11 @@ class Parser {
   }
 
   int expr() {
+    if (++depth_ > 200) fail(tok_.offset, "expression nested too deeply");
+    struct Down {
+      int& d;
+      ~Down() { --d; }
+    } down{depth_};
     int c = logic_or();
     if (is_op("?")) {
       advance();

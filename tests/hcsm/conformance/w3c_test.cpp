@@ -78,8 +78,6 @@ const std::map<std::string, std::string> kKnownFailures = {
     {"534", "BasicHTTP I/O processor not implemented"},
     {"567", "BasicHTTP I/O processor not implemented"},
     {"577", "BasicHTTP I/O processor not implemented"},
-    {"557", "XML <data> content as a DOM (ecmascript) not implemented"},
-    {"561", "XML <content> as a DOM in _event.data not implemented"},
 };
 
 class W3c : public ::testing::TestWithParam<W3cCase> {};

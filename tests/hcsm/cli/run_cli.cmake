@@ -1,0 +1,20 @@
+# Runs one `kestrel hcsm ...` command for ctest: checks the exit status (EXPECT_RC) and, when GOLDEN
+# is set, compares stdout with that file (UPDATE=1 rewrites it).
+#   cmake -DCMD="kestrel;hcsm;run;x.scxml" -DEXPECT_RC=0 [-DGOLDEN=file] -P run_cli.cmake
+execute_process(COMMAND ${CMD} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL EXPECT_RC)
+  message(FATAL_ERROR "exit status ${rc}, expected ${EXPECT_RC}\nstdout:\n${out}\nstderr:\n${err}")
+endif()
+if(DEFINED STDERR_REGEX AND NOT err MATCHES "${STDERR_REGEX}")
+  message(FATAL_ERROR "stderr does not match '${STDERR_REGEX}':\n${err}")
+endif()
+if(DEFINED GOLDEN)
+  if(UPDATE)
+    file(WRITE ${GOLDEN} "${out}")
+  else()
+    file(READ ${GOLDEN} want)
+    if(NOT out STREQUAL want)
+      message(FATAL_ERROR "stdout differs from ${GOLDEN}\n--- expected\n${want}\n--- actual\n${out}")
+    endif()
+  endif()
+endif()
