@@ -9,6 +9,14 @@ if(OSMIUM_INCLUDE_DIR AND PROTOZERO_INCLUDE_DIR)
   set(KESTREL_OSMIUM_FOUND TRUE)
 endif()
 kestrel_require(KESTREL_OSMIUM_FOUND "libosmium and protozero" "libosmium2-dev")
+find_package(TIFF QUIET)
+kestrel_require(TIFF_FOUND "libtiff" "libtiff-dev")
+find_path(GEOTIFF_INCLUDE_DIR geotiff/geotiffio.h)
+find_library(GEOTIFF_LIBRARY geotiff)
+if(GEOTIFF_INCLUDE_DIR AND GEOTIFF_LIBRARY)
+  set(KESTREL_GEOTIFF_FOUND TRUE)
+endif()
+kestrel_require(KESTREL_GEOTIFF_FOUND "libgeotiff" "libgeotiff-dev")
 find_package(ZLIB QUIET)
 kestrel_require(ZLIB_FOUND "zlib" "zlib1g-dev")
 find_package(BZip2 QUIET)
@@ -29,10 +37,12 @@ kestrel_module(NAME gis
        src/route_cache.cpp
        src/tracks_csv.cpp
        src/elevation.cpp
+       src/elevation_geotiff.cpp
        src/render.cpp
   DEPS
   PRIVATE_DEPS ${GeographicLib_LIBRARIES} SQLite::SQLite3 nlohmann_json::nlohmann_json
                ZLIB::ZLIB BZip2::BZip2 EXPAT::EXPAT Threads::Threads
+               ${GEOTIFF_LIBRARY} TIFF::TIFF
                opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(kestrel_gis SYSTEM PRIVATE ${OSMIUM_INCLUDE_DIR} ${PROTOZERO_INCLUDE_DIR}
   ${OpenCV_INCLUDE_DIRS})

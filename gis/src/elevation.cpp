@@ -128,8 +128,11 @@ std::optional<double> ElevationGrid::height_m(double lat, double lon) const {
       return std::nullopt;
     }
   }
-  const double fx = (x - x0_) / cell_, fy = (y - y0_) / cell_;
-  if (!(fx >= 0) || !(fy >= 0) || fx > ncols_ - 1 || fy > nrows_ - 1) return std::nullopt;
+  double fx = (x - x0_) / cell_, fy = (y - y0_) / cell_;
+  constexpr double kEps = 1e-9;  // cell centres on the border, up to rounding
+  if (!(fx >= -kEps) || !(fy >= -kEps) || fx > ncols_ - 1 + kEps || fy > nrows_ - 1 + kEps) return std::nullopt;
+  fx = std::clamp(fx, 0.0, ncols_ - 1.0);
+  fy = std::clamp(fy, 0.0, nrows_ - 1.0);
   const int ix = std::min(static_cast<int>(fx), ncols_ - 2), iy = std::min(static_cast<int>(fy), nrows_ - 2);
   const double tx = fx - ix, ty = fy - iy;
   auto z = [&](int c, int r) { return static_cast<double>(z_[static_cast<size_t>(r) * ncols_ + c]); };

@@ -12,6 +12,9 @@ find_package(BZip2 REQUIRED)
 find_package(EXPAT REQUIRED)
 target_include_directories(gis_import_test SYSTEM PRIVATE ${OSMIUM_INCLUDE_DIR} ${PROTOZERO_INCLUDE_DIR})
 target_link_libraries(gis_import_test PRIVATE ZLIB::ZLIB BZip2::BZip2 EXPAT::EXPAT Threads::Threads)
+# the elevation test writes its GeoTIFF fixtures with libtiff + libgeotiff
+find_package(TIFF REQUIRED)
+target_link_libraries(gis_elevation_test PRIVATE ${GEOTIFF_LIBRARY} TIFF::TIFF)
 
 if(TARGET kestrel)
   set(G ${CMAKE_CURRENT_BINARY_DIR}/cli)

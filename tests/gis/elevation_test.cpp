@@ -84,3 +84,104 @@ TEST(ElevationGrid, UtmGrid) {
 
 }  // namespace
 }  // namespace kestrel::gis
+
+// ---- GeoTIFF: fixtures are written here with libtiff + libgeotiff (no GDAL needed)
+#include <geotiff/geotiffio.h>
+#include <geotiff/xtiffio.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+namespace kestrel::gis {
+namespace {
+
+std::string write_geotiff(const std::string& name, bool utm, bool tiled = false) {
+  auto path = (std::filesystem::temp_directory_path() / (name + std::to_string(::getpid()) + ".tif")).string();
+  TIFF* tif = XTIFFOpen(path.c_str(), "w");
+  const std::uint32_t w = 4, h = 3;
+  TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, w);
+  TIFFSetField(tif, TIFFTAG_IMAGELENGTH, h);
+  TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, 1);
+  TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, 32);
+  TIFFSetField(tif, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_IEEEFP);
+  TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
+  TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+  if (tiled) {
+    TIFFSetField(tif, TIFFTAG_TILEWIDTH, 16);
+    TIFFSetField(tif, TIFFTAG_TILELENGTH, 16);
+  } else {
+    TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, h);
+  }
+  double scale[3] = {utm ? 100.0 : 0.01, utm ? 100.0 : 0.01, 0};
+  double tie[6] = {0, 0, 0, utm ? 372600.0 : 15.0, utm ? 4843200.0 : 58.03, 0};  // north-west corner
+  TIFFSetField(tif, TIFFTAG_GEOPIXELSCALE, 3, scale);
+  TIFFSetField(tif, TIFFTAG_GEOTIEPOINTS, 6, tie);
+  GTIF* gt = GTIFNew(tif);
+  GTIFKeySet(gt, GTRasterTypeGeoKey, TYPE_SHORT, 1, RasterPixelIsArea);
+  if (utm) {
+    GTIFKeySet(gt, GTModelTypeGeoKey, TYPE_SHORT, 1, ModelTypeProjected);
+    GTIFKeySet(gt, ProjectedCSTypeGeoKey, TYPE_SHORT, 1, 32632);
+  } else {
+    GTIFKeySet(gt, GTModelTypeGeoKey, TYPE_SHORT, 1, ModelTypeGeographic);
+    GTIFKeySet(gt, GeographicTypeGeoKey, TYPE_SHORT, 1, GCS_WGS_84);
+  }
+  GTIFWriteKeys(gt);
+  GTIFFree(gt);
+  // rows north to south: 120, 110, 100 (+ column index)
+  std::vector<float> data(w * h);
+  for (std::uint32_t r = 0; r < h; ++r)
+    for (std::uint32_t c = 0; c < w; ++c) data[r * w + c] = static_cast<float>(120 - 10.0 * r + c);
+  if (tiled) {
+    std::vector<float> tile(16 * 16, 0.f);
+    for (std::uint32_t r = 0; r < h; ++r)
+      for (std::uint32_t c = 0; c < w; ++c) tile[r * 16 + c] = data[r * w + c];
+    TIFFWriteTile(tif, tile.data(), 0, 0, 0, 0);
+  } else {
+    for (std::uint32_t r = 0; r < h; ++r) TIFFWriteScanline(tif, &data[r * w], r, 0);
+  }
+  XTIFFClose(tif);
+  return path;
+}
+
+TEST(GeoTiff, GeographicGrid) {
+  const auto path = write_geotiff("geo", false);
+  auto g = ElevationGrid::load(path);
+  EXPECT_EQ(g.cols(), 4);
+  EXPECT_EQ(g.rows(), 3);
+  // row 0 (north) centre at lat 58.025, column 0 centre at lon 15.005
+  ASSERT_TRUE(g.height_m(58.025, 15.005));
+  EXPECT_NEAR(*g.height_m(58.025, 15.005), 120, 1e-4);
+  ASSERT_TRUE(g.height_m(58.005, 15.035));
+  EXPECT_NEAR(*g.height_m(58.005, 15.035), 103, 1e-4);
+  ASSERT_TRUE(g.height_m(58.015, 15.010));
+  EXPECT_NEAR(*g.height_m(58.015, 15.010), 110.5, 1e-3);
+  EXPECT_FALSE(g.height_m(58.1, 15.0));
+  auto hit = g.intersect({58.015, 15.010, 500}, {0, 0, 1});
+  ASSERT_TRUE(hit);
+  EXPECT_NEAR(hit->alt_m, 110.5, 1e-3);
+  std::filesystem::remove(path);
+}
+
+TEST(GeoTiff, UtmGridAndUnsupportedLayouts) {
+  const auto path = write_geotiff("utm", true);
+  auto g = ElevationGrid::load_geotiff(path);
+  // (43.73, 7.42) = 372751.123 E, 4843098.236 N; cell centres x = 372650 + 100 i, y = 4843150 - 100 r
+  const double fx = (372751.123 - 372650) / 100, fy_from_north = (4843150 - 4843098.236) / 100;
+  const double expected = 120 - 10 * fy_from_north + fx;
+  ASSERT_TRUE(g.height_m(43.73, 7.42));
+  EXPECT_NEAR(*g.height_m(43.73, 7.42), expected, 1e-3);
+  std::filesystem::remove(path);
+  const auto tiled = write_geotiff("tiled", false, true);
+  try {
+    ElevationGrid::load_geotiff(tiled);
+    FAIL();
+  } catch (const GisError& e) {
+    EXPECT_NE(std::string(e.what()).find("tiled GeoTIFF is not supported"), std::string::npos);
+  }
+  std::filesystem::remove(tiled);
+  EXPECT_THROW(ElevationGrid::load_geotiff(test::fixture("slope.asc")), GisError);
+  EXPECT_THROW(ElevationGrid::load("x.png"), GisError);
+}
+
+}  // namespace
+}  // namespace kestrel::gis

@@ -1,5 +1,6 @@
 // Ground models for pixel geolocation: flat ground at a given altitude (the default) or an
-// elevation grid (ESRI ASCII grid, in WGS84 degrees or a UTM zone), with ray-terrain intersection.
+// elevation grid (ESRI ASCII grid or GeoTIFF, in WGS84 degrees or a UTM zone), with ray-terrain
+// intersection.
 // Heights are in the same vertical datum as the rays' origins (the caller's choice; Kestrel uses
 // metres above the WGS84 ellipsoid unless a mission says otherwise).
 #pragma once
@@ -51,6 +52,12 @@ class ElevationGrid final : public GroundModel {
   /// file and line on bad input.
   static ElevationGrid load_esri_ascii(const std::string& path, GridCrs crs = {});
   static ElevationGrid parse_esri_ascii(const std::string& text, const std::string& source, GridCrs crs = {});
+  /// Single-band GeoTIFF (libgeotiff): strips of 8/16/32-bit integers or 32/64-bit floats, in
+  /// geographic WGS84 degrees or a WGS84 UTM zone (EPSG 326xx/327xx); `nodata` marks no-data cells
+  /// (GeoTIFF has no standard tag for it). Throws GisError naming the file and what is unsupported.
+  static ElevationGrid load_geotiff(const std::string& path, std::optional<double> nodata = std::nullopt);
+  /// By extension: `.asc` (ESRI ASCII, degrees unless `crs` says otherwise), `.tif`/`.tiff`.
+  static ElevationGrid load(const std::string& path, GridCrs crs = {});
 
   std::optional<double> height_m(double lat_deg, double lon_deg) const override;
   double ray_step_m() const override { return step_m_; }
