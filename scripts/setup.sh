@@ -10,7 +10,7 @@ PACKAGES=(
   # libraries
   libeigen3-dev libopencv-dev libopencv-contrib-dev opencv-data libgeographiclib-dev libboost-dev
   libsqlite3-dev libpugixml-dev nlohmann-json3-dev duktape-dev libspdlog-dev libfmt-dev
-  libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev
+  libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev libtiff-dev libgeotiff-dev osmium-tool
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # traffic simulator for the reasoning and map-matching scenarios
