@@ -558,19 +558,19 @@ void MtlRuleSet::add(std::string name, std::string_view formula, bool rearm) {
 
 void MtlRuleSet::step(double t_s, std::span<const double> values, std::vector<MtlViolation>& out) {
   for (auto& r : rules_) {
-    if (!r.armed && r.rearm && r.monitor.verdict() == Verdict::kViolated) {
+    if (r.armed) {
+      if (r.monitor.step(t_s, values) == Verdict::kViolated) {
+        out.push_back({r.name, t_s});
+        r.armed = false;
+      } else if (r.monitor.verdict() == Verdict::kSatisfied) {
+        r.armed = false;
+      }
+    } else if (r.rearm && r.monitor.verdict() == Verdict::kViolated) {
+      // Start again; while the fresh formula is violated at once it is the same episode.
       r.monitor.reset();
-      r.armed = true;
-    }
-    if (!r.armed) {
-      r.monitor.step(t_s, values);  // keep past-operator history current
-      continue;
-    }
-    if (r.monitor.step(t_s, values) == Verdict::kViolated) {
-      out.push_back({r.name, t_s});
-      r.armed = false;
-    } else if (r.monitor.verdict() == Verdict::kSatisfied) {
-      r.armed = false;
+      if (r.monitor.step(t_s, values) != Verdict::kViolated) r.armed = r.monitor.verdict() == Verdict::kPending;
+    } else {
+      r.monitor.step(t_s, values);
     }
   }
 }

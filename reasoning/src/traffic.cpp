@@ -294,9 +294,12 @@ struct TrafficPipeline::Impl {
     const double q = config.accel_sigma_mps2 * config.accel_sigma_mps2;
     if (on_road) {
       double prev_v = tr.f.init ? tr.f.v : 0;
+      const RoadDir last_road_ = tr.road.set ? tr.road.value : RoadDir{};
       if (tr.road.observe(rd, tr.f.init ? config.confirm_samples : 1, p.t_s, tr.f.init ? config.confirm_road_s : 0)) {
+        // Keep the physical speed across road changes; a flip of direction on the same road reverses it
+        // (a wrong-direction match then shows as negative speed and is not related to other cars).
         double v0 = prev_v;
-        if (tr.car >= 0 && cars[static_cast<std::size_t>(tr.car)].have_u) v0 = cars[static_cast<std::size_t>(tr.car)].v;
+        if (tr.road.value.road == last_road_.road && !(tr.road.value == last_road_)) v0 = -prev_v;
         tr.f.reset(p.t_s, along(p), v0, r);
       } else if (tr.road.value == rd) {
         tr.f.predict(p.t_s, q);
@@ -592,10 +595,11 @@ struct TrafficPipeline::Impl {
   void relate(int idx) {
     Car& c = cars[static_cast<std::size_t>(idx)];
     const double B = config.beside_m, H = config.hysteresis_m;
+    if (c.v < -config.backwards_mps) return;  // moving against its matched direction: a wrong match
     for (int o : groups[c.road.key()]) {
       if (o == idx) continue;
       const Car& oc = cars[static_cast<std::size_t>(o)];
-      if (!oc.have_u) continue;
+      if (!oc.have_u || oc.v < -config.backwards_mps) continue;
       double dt = now - oc.last_t;
       if (dt > 1.0) continue;
       double uo = oc.u + oc.v * dt;

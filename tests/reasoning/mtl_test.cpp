@@ -1,0 +1,99 @@
+#include "kestrel/reasoning/mtl.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+using kestrel::reasoning::MtlFormula;
+using kestrel::reasoning::MtlMonitor;
+using kestrel::reasoning::MtlParseError;
+using kestrel::reasoning::MtlRuleSet;
+using kestrel::reasoning::MtlViolation;
+using kestrel::reasoning::Verdict;
+
+namespace {
+const std::vector<std::string> kSignals = {"alt_m", "scanning", "speed_mps"};
+
+Verdict run(const std::string& f, const std::vector<std::pair<double, std::vector<double>>>& trace) {
+  MtlMonitor m(MtlFormula::parse(f, kSignals));
+  Verdict v = Verdict::kPending;
+  for (const auto& [t, vals] : trace) v = m.step(t, vals);
+  return v;
+}
+}  // namespace
+
+TEST(Mtl, AlwaysViolatedAtTheFirstBadSample) {
+  MtlMonitor m(MtlFormula::parse("always (scanning -> alt_m > 10)", kSignals));
+  EXPECT_EQ(m.step(0, std::vector<double>{20, 1, 0}), Verdict::kPending);
+  EXPECT_EQ(m.step(1, std::vector<double>{5, 0, 0}), Verdict::kPending);  // not scanning
+  EXPECT_EQ(m.step(2, std::vector<double>{5, 1, 0}), Verdict::kViolated);
+  EXPECT_DOUBLE_EQ(m.verdict_t_s(), 2);
+}
+
+TEST(Mtl, BoundedEventuallyFailsOnlyAfterItsWindow) {
+  MtlMonitor m(MtlFormula::parse("eventually[0,2] alt_m > 10", kSignals));
+  EXPECT_EQ(m.step(0, std::vector<double>{0, 0, 0}), Verdict::kPending);
+  EXPECT_EQ(m.step(1.5, std::vector<double>{0, 0, 0}), Verdict::kPending);
+  EXPECT_EQ(m.step(2.0, std::vector<double>{0, 0, 0}), Verdict::kPending);  // 2 is still inside
+  EXPECT_EQ(m.step(2.1, std::vector<double>{50, 0, 0}), Verdict::kViolated);
+  EXPECT_EQ(run("eventually[0,2] alt_m > 10", {{0, {0, 0, 0}}, {1.9, {11, 0, 0}}}), Verdict::kSatisfied);
+}
+
+TEST(Mtl, UntilNeedsTheLeftSideUntilTheRight) {
+  const std::string f = "scanning until[0,5] alt_m < 1";
+  EXPECT_EQ(run(f, {{0, {10, 1, 0}}, {1, {10, 1, 0}}, {2, {0.5, 0, 0}}}), Verdict::kSatisfied);
+  EXPECT_EQ(run(f, {{0, {10, 1, 0}}, {1, {10, 0, 0}}}), Verdict::kViolated);
+  EXPECT_EQ(run(f, {{0, {10, 1, 0}}, {6, {0.5, 1, 0}}}), Verdict::kViolated);
+}
+
+TEST(Mtl, PastOperatorsUseBoundedHistory) {
+  // once[0,1]: a witness at most 1 s old.
+  EXPECT_EQ(run("always (alt_m > 5 || once[0,1] scanning)", {{0, {0, 1, 0}}, {0.9, {0, 0, 0}}, {1.5, {0, 0, 0}}}),
+            Verdict::kViolated);
+  // historically[0,2] with the stream at least 2 s old.
+  const std::string held = "eventually (historically[0,2] speed_mps < 30 && once[2,inf] true)";
+  EXPECT_EQ(run(held, {{0, {0, 0, 10}}, {1, {0, 0, 10}}, {1.9, {0, 0, 10}}}), Verdict::kPending);
+  EXPECT_EQ(run(held, {{0, {0, 0, 10}}, {1, {0, 0, 10}}, {2.0, {0, 0, 10}}}), Verdict::kSatisfied);
+  EXPECT_EQ(run(held, {{0, {0, 0, 10}}, {1, {0, 0, 40}}, {2.0, {0, 0, 10}}, {2.9, {0, 0, 10}}}), Verdict::kPending);
+  // since: scanning held since alt went above 10.
+  const std::string since = "always (scanning since alt_m > 10)";
+  EXPECT_EQ(run(since, {{0, {11, 1, 0}}, {1, {3, 1, 0}}, {2, {3, 1, 0}}}), Verdict::kPending);
+  EXPECT_EQ(run(since, {{0, {11, 1, 0}}, {1, {3, 0, 0}}}), Verdict::kViolated);
+}
+
+TEST(Mtl, ObligationsStayBoundedOverALongStream) {
+  MtlMonitor m(MtlFormula::parse("always (eventually[0,3] scanning)", kSignals));
+  std::size_t peak = 0;
+  for (int i = 0; i < 100000; ++i) {
+    double t = i * 0.04;
+    bool scan = (i % 50) == 0;  // every 2 s
+    ASSERT_EQ(m.step(t, std::vector<double>{0, scan ? 1.0 : 0.0, 0}), Verdict::kPending) << "at t=" << t;
+    peak = std::max(peak, m.obligation_size());
+  }
+  EXPECT_LT(peak, 10u);  // subsumption keeps one pending `eventually` per window
+}
+
+TEST(Mtl, ParseErrorsNameTheColumn) {
+  try {
+    MtlFormula::parse("always (alt_m > 10 && altitude < 3)", kSignals);
+    FAIL();
+  } catch (const MtlParseError& e) {
+    EXPECT_EQ(e.column, 23);
+    EXPECT_NE(std::string(e.what()).find("unknown signal 'altitude'"), std::string::npos);
+  }
+  EXPECT_THROW(MtlFormula::parse("once[0,1] eventually alt_m > 1", kSignals), MtlParseError);
+  EXPECT_THROW(MtlFormula::parse("always[2,1] scanning", kSignals), MtlParseError);
+  EXPECT_THROW(MtlFormula::parse("(scanning", kSignals), MtlParseError);
+  EXPECT_THROW(MtlFormula::parse("scanning scanning", kSignals), MtlParseError);
+}
+
+TEST(Mtl, RuleSetReportsEachViolationEpisode) {
+  MtlRuleSet rules(kSignals);
+  rules.add("altitude while scanning", "always (scanning -> alt_m > 10)");
+  std::vector<MtlViolation> v;
+  const double alts[] = {20, 5, 5, 20, 4, 20};
+  for (int i = 0; i < 6; ++i) rules.step(i, std::vector<double>{alts[i], 1, 0}, v);
+  ASSERT_EQ(v.size(), 2u);  // episodes starting at t=1 and t=4
+  EXPECT_EQ(v[0].t_s, 1);
+  EXPECT_EQ(v[1].t_s, 4);
+}

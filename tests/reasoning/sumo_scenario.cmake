@@ -1,0 +1,27 @@
+# Generates a 2-minute SUMO rural scenario (two-lane road, one crossing, overtakes of slow trucks on the
+# opposite lane), runs `kestrel traffic` on the degraded tracks and scores the events against SUMO's
+# ground truth. Thresholds sit just below the figures measured when the test was written (docs/REASONING.md).
+file(MAKE_DIRECTORY ${OUT})
+set(ENV{SUMO_HOME} /usr/share/sumo)
+execute_process(COMMAND ${PYTHON} ${SCRIPTS}/scenario.py rural ${OUT} --duration 150 --seed 3
+                RESULT_VARIABLE rc OUTPUT_VARIABLE gen ERROR_VARIABLE gen_err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "scenario generation failed: ${gen_err}")
+endif()
+execute_process(COMMAND ${KESTREL} traffic --roads ${OUT}/roads.geojson --tracks ${OUT}/tracks.csv
+                        --events ${OUT}/events.jsonl
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "kestrel traffic failed: ${err}")
+endif()
+execute_process(COMMAND ${PYTHON} ${SCRIPTS}/score.py --truth ${OUT}/truth.jsonl --events ${OUT}/events.jsonl
+                        --tracks-map ${OUT}/tracks_map.csv --json
+                RESULT_VARIABLE rc OUTPUT_VARIABLE score)
+message(STATUS "scenario: ${gen}")
+message(STATUS "score: ${score}")
+string(JSON f_ov GET "${score}" overtake f1)
+string(JSON f_turn GET "${score}" turn f1)
+string(JSON f_enter GET "${score}" enter_crossing f1)
+if(f_ov LESS 0.8 OR f_turn LESS 0.6 OR f_enter LESS 0.75)
+  message(FATAL_ERROR "F1 below the floor: overtake ${f_ov}, turn ${f_turn}, enter_crossing ${f_enter}")
+endif()
