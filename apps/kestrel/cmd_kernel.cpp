@@ -46,7 +46,7 @@ config (JSON, see examples/kernel/):
 )";
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop = true; }
+extern "C" void on_kernel_signal(int) { g_stop = true; }
 
 std::mutex g_out_mu;
 void print_line(const std::string& line) {
@@ -93,8 +93,8 @@ int kernel_node(const Words& words) {
   }
   auto cfg = load(args);
   std::string role = args.get_or("role", "");
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_kernel_signal);
+  std::signal(SIGTERM, on_kernel_signal);
   try {
     if (role == "flight") {
       auto dl = kernel::link::tcp_listen("127.0.0.1", port_arg(args, "link-port"));
@@ -124,8 +124,8 @@ int kernel_run(const Words& words) {
   }
   if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals().front() + "'");
   auto cfg = load(args);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_kernel_signal);
+  std::signal(SIGTERM, on_kernel_signal);
   if (!cfg.processes) {
     auto dv = kernel::link::make_local_pair();
     auto fv = kernel::link::make_local_pair();

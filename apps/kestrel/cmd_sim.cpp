@@ -42,7 +42,7 @@ options:
 )";
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop = true; }
+extern "C" void on_sim_signal(int) { g_stop = true; }
 
 gis::LatLonAlt parse_latlon(const std::string& s) {
   auto comma = s.find(',');
@@ -106,8 +106,8 @@ int sim_serve(const Words& words) {
   } catch (const hcsm::LoadError& e) {
     throw InputError(e.what());
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_sim_signal);
+  std::signal(SIGTERM, on_sim_signal);
   std::printf("{\"listening\":\"%s\",\"port\":%u,\"token\":\"%s\",\"vehicle\":\"%s\",\"lockstep\":%s}\n",
               o.address.c_str(), server->port(), o.token.c_str(), o.vehicle.name.c_str(), o.lockstep ? "true" : "false");
   std::fflush(stdout);

@@ -249,6 +249,7 @@ struct FlightNode::Impl {
       return "speed_mps " + std::to_string(*c.speed_mps) + " exceeds the vehicle's " + std::to_string(max_speed()) + " m/s";
     std::vector<Eigen::Vector3d> check;
     if (c.name == "takeoff") {
+      if (rigid && !monitor.gps_ok()) return "no GPS: take-off needs a position fix";
       check = {here, Eigen::Vector3d(here.x(), here.y(), -*c.alt_m)};
     } else if (c.name == "goto") {
       if (!airborne) return "on the ground: take off first";

@@ -74,7 +74,8 @@ _, hover = wait_for(lambda m: m.get("node") == "flight" and m.get("mode") == "fs
 check(hover is not None, "flight node hovers after losing the link")
 _, landed = wait_for(lambda m: m.get("node") == "flight" and m.get("on_ground") is True and m.get("mode") == "ground", 40)
 check(landed is not None, f"the vehicle landed by itself: {seen[-5:]}")
-_, exited = wait_for(lambda m: m.get("kernel") == "node_exited" and m.get("node") == "deliberative", 5)
+is_exit = lambda m: m.get("kernel") == "node_exited" and m.get("node") == "deliberative"  # noqa: E731
+exited = next((m for m in seen if is_exit(m)), None) or wait_for(is_exit, 5)[1]
 check(exited is not None and "signal 9" in exited.get("how", ""), f"supervisor reports the killed node: {exited}")
 p.send_signal(signal.SIGTERM)
 p.wait(timeout=20)

@@ -66,7 +66,7 @@ class NavEkf {
   Eigen::Vector3d field_ned_;
   NavEstimate x_;
   Matrix P_;
-  double t_ = -1, last_gps_t_ = -1e9;
+  double t_ = -1, last_gps_t_ = 0;  // reset() places the filter on a known point: as good as a fix at t=0
 };
 
 }  // namespace kestrel::kernel
