@@ -2,8 +2,9 @@
 //  - BM_LockstepFlight: a whole simulated flight (take-off, 400 m out and back at 10 m/s, landing)
 //    of the rigid-body RMAX through the EKF, the flight-mode chart and the control laws, in virtual
 //    time; counter x_realtime = simulated seconds per wall second (target >= 200, vision off).
-//  - BM_RealtimeLoopJitter: the 100 Hz flight loop on the steady clock for 10 s while another thread
-//    keeps the other core busy; counters p50/p99/max lateness in microseconds and overruns.
+//  - BM_RealtimeLoopJitter/10/R: the 100 Hz flight loop on the steady clock for 10 s while another
+//    thread keeps the other core busy, normal scheduling (R=0) or SCHED_FIFO (R=1); counters
+//    p50/p99/max lateness in microseconds and overruns.
 //  - micro: EKF predict, IMU-rate simulator step, protocol line parse, frame decode.
 #include <benchmark/benchmark.h>
 
@@ -83,7 +84,8 @@ void BM_RealtimeLoopJitter(benchmark::State& state) {
     exec.add_loop({"flight", 100, [&](Time now, double dt) { node.tick(now, dt); }});
     SteadyClock clock;
     std::atomic<bool> stop{false};
-    exec.run_realtime(clock, stop, clock.now() + std::chrono::seconds(static_cast<int>(state.range(0))));
+    exec.run_realtime(clock, stop, clock.now() + std::chrono::seconds(static_cast<int>(state.range(0))),
+                      state.range(1) != 0);
     stop_busy = true;
     busy.join();
     const auto& s = exec.stats(0);
@@ -94,7 +96,8 @@ void BM_RealtimeLoopJitter(benchmark::State& state) {
     state.counters["periods"] = static_cast<double>(s.count());
   }
 }
-BENCHMARK(BM_RealtimeLoopJitter)->Arg(10)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: seconds, SCHED_FIFO (1 = ask for real-time priority; needs root or CAP_SYS_NICE).
+BENCHMARK(BM_RealtimeLoopJitter)->Args({10, 0})->Args({10, 1})->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_EkfPredict(benchmark::State& state) {
   NavEkf ekf(EkfParams{}, sim::earth_field_ned(5, 70));
