@@ -50,7 +50,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const LoadError&) {
     return 0;
   }
-  Interpreter it(chart);
+  InterpreterOptions o;
+  o.microstep_limit = 200;
+  o.macrostep_limit = 100;
+  Interpreter it(chart, o);
   it.start(Time{0});
   it.enqueue({"e", Value(3.5)});
   it.step(Time{1});

@@ -20,6 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (chart->datamodel() == "ecmascript") return 0;
   InterpreterOptions o;
   o.microstep_limit = 200;
+  o.macrostep_limit = 1000;
   Interpreter it(chart, o);
   it.start(Time{0});
   for (const char* e : {"e", "a.b", "error.execution", "done.state.x"}) {

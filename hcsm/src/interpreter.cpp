@@ -15,12 +15,14 @@ class Root {
     tree.trace = o.trace;
     tree.log = o.log;
     tree.microstep_limit = o.microstep_limit > 0 ? o.microstep_limit : 1;
+    macrostep_limit = o.macrostep_limit > 0 ? o.macrostep_limit : 1;
     session = std::make_unique<Session>(std::move(chart), &tree, nullptr, "1", "", "");
   }
   Tree tree;
   std::unique_ptr<Session> session;
   std::mutex mu;
   std::vector<EventRec> inbox, batch;
+  long macrostep_limit = 100000;
 };
 
 }  // namespace detail
@@ -32,6 +34,7 @@ Interpreter::~Interpreter() = default;
 
 void Interpreter::start(Time now) {
   root_->tree.now = now;
+  root_->tree.budget = root_->macrostep_limit;
   root_->session->start();
   step(now);
 }
@@ -49,7 +52,10 @@ void Interpreter::step(Time now) {
   detail::Root& r = *root_;
   detail::Tree& t = r.tree;
   if (now < t.now) now = t.now;  // time never runs backwards
+  t.budget = r.macrostep_limit;
+  ++t.step_serial;
   for (;;) {
+    if (t.budget <= 0) break;  // the rest stays queued for the next step()
     if (r.session->drive()) continue;
     if (!t.timers.empty() && t.timers.front().due <= now) {
       detail::Timer timer = std::move(t.timers.front());

@@ -243,6 +243,7 @@ class Builder {
           if (!t.attribute("target")) fail(t, "a history transition needs a target");
           m_->states[static_cast<size_t>(hi)].initial = add_transition(hi, t);
         }
+        if (n_tr == 0) fail(c, "<history> needs one <transition> naming its default states");
         m_->states[static_cast<size_t>(hi)].last_descendant = hi;
       } else if (ln == "initial" && k != StateKind::Root && k != StateKind::Parallel && k != StateKind::Final) {
         check_attrs(c, {});

@@ -129,14 +129,17 @@ void Session::post_internal(EventRec ev) { internal_.push(std::move(ev)); }
 
 bool Session::drive() {
   bool did = false;
-  if (running_ && !internal_.empty()) {  // left over from a livelock cut or a delayed #_internal send
+  if (running_ && !internal_.empty() && cut_serial_ != tree_->step_serial && tree_->budget > 0) {
+    // Left over from a livelock cut (in an earlier step() call) or a delayed #_internal send.
+    --tree_->budget;
     begin_record(nullptr, StepCause::Send);
     microsteps_ = 0;
     run_macrostep();
     end_record();
     did = true;
   }
-  while (running_ && !external_.empty()) {
+  while (running_ && !external_.empty() && tree_->budget > 0) {
+    --tree_->budget;
     QueuedEvent q;
     external_.pop_into(q);
     process_external(q);
@@ -215,7 +218,8 @@ void Session::run_macrostep() {
         e.data = Value(msg);
         microsteps_ = 0;
         internal_.push(std::move(e));
-        return;  // the error is processed by the next drive()
+        cut_serial_ = tree_->step_serial;
+        return;  // the error is processed in the next step() call
       }
       select_transitions(nullptr);
       if (enabled_.empty()) {

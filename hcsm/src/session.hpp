@@ -40,6 +40,8 @@ struct Tree {
   TraceSink* trace = nullptr;
   std::ostream* log = nullptr;
   int microstep_limit = 10000;
+  long budget = 0;  // macrosteps left in the current step() call
+  uint64_t step_serial = 0;  // counts step() calls: a livelock cut resumes in the next one
   void remove_timers(const Session* owner);
 };
 
@@ -149,6 +151,7 @@ class Session {
   std::vector<std::string> cancelled_invokes_;
   uint64_t send_counter_ = 0, invoke_counter_ = 0;
   int microsteps_ = 0;
+  uint64_t cut_serial_ = ~uint64_t{0};  // step() call in which the last livelock cut happened
 
   // Scratch, reused so a steady-state step does not allocate.
   std::vector<int> enabled_, filtered_, targets_, tmp_targets_, entry_, default_entry_, exit_list_;

@@ -56,6 +56,8 @@ TEST(HcsmLoader, RejectsStructuralMistakes) {
                      "<state id=\"z\"><transition target=\"a1 a2\"/></state>").find("cannot be active together"),
             std::string::npos);
   EXPECT_NE(error_of("").find("at least one state"), std::string::npos);
+  EXPECT_NE(error_of("<state id=\"a\"><state id=\"b\"/><history id=\"h\"/></state>").find("needs one <transition>"),
+            std::string::npos);  // found by hcsm_loader_fuzzer
 }
 
 TEST(HcsmLoader, RootMustBeScxmlInItsNamespace) {

@@ -23,8 +23,16 @@ def results(path):
     return out
 
 
+def known(source):
+    """The kKnownFailures reasons of a test source: {id: reason}."""
+    text = open(source).read()
+    return dict(re.findall(r'\{"([^"]+)",\s*"([^"]+)"', text[text.find("kKnownFailures"):]))
+
+
 def main():
     w3c, scion, shared = results(sys.argv[1]), results(sys.argv[2]), sys.argv[3]
+    here = __file__.rsplit("/", 1)[0]
+    w3c_known, scion_known = known(here + "/w3c_test.cpp"), known(here + "/scion_test.cpp")
     rows = [r for r in csv.DictReader(open(shared + "/scxml-w3c/w3c-irp-tests.csv"))
             if r["in_final_manifest"] == "True" and r["manual"] == "false"]
     lines, counts = [], {}
@@ -33,7 +41,7 @@ def main():
             tid = start[4:start.index(".")]
             key = ("mandatory_" if r["conformance"] == "mandatory" else "optional_") + tid
             res, why = w3c.get(key, ("missing", ""))
-            why = re.sub(r".*known failure: ", "", why)
+            why = w3c_known.get(tid, why) if res == "skip" else why
             counts.setdefault((r["conformance"], res), 0)
             counts[(r["conformance"], res)] += 1
             dm = "null" if tid == "436" else "ecmascript"
@@ -61,7 +69,7 @@ def main():
     print(f"scripted event is compared as a set. **{sum(1 for _, (r, _) in sc if r == 'pass')}/{len(sc)} pass.**\n")
     print("| chart | result | note |\n|---|---|---|")
     for name, (res, why) in sc:
-        why = re.sub(r".*known deviation: ", "", why)
+        why = next((v for k, v in scion_known.items() if k.replace("/", "_").replace("-", "_") == name), why)
         print(f"| {name} | {res} | {why} |")
 
 

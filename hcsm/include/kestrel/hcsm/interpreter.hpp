@@ -26,6 +26,9 @@ struct InterpreterOptions {
   /// Microsteps allowed in one macrostep; beyond it the macrostep is cut short, the internal queue
   /// dropped, error.execution raised and a trace record written (livelock guard).
   int microstep_limit = 10000;
+  /// Macrosteps one step() call may run; beyond it the remaining events stay queued for the next
+  /// call (guards against charts that keep sending themselves events through the external queue).
+  int macrostep_limit = 100000;
   /// Where <log> output goes when there is no trace sink; null discards it.
   std::ostream* log = nullptr;
 };
