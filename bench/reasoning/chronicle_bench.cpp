@@ -36,33 +36,38 @@ Stream make_stream(int cars, std::size_t n_events) {
     e.t_start = e.t_end = t;
     s.events.push_back(e);
   };
-  // Each "step" is one car doing one thing; 1000 cars make ~25 events per second each.
+  // Each step one car advances one of its two state machines, as the traffic pipeline would emit them:
+  // relations with its partner (behind -> beside -> in front -> beside -> behind ...) or a crossing
+  // visit (near, stop, enter, leave, turn, away). 1000 cars, ~25 events per car and second.
   double t = 0;
   std::uniform_int_distribution<int> pick(0, cars - 1), what(0, 9);
-  std::vector<int> phase(static_cast<std::size_t>(cars), 0);
+  std::vector<int> rel(static_cast<std::size_t>(cars), 0), visit(static_cast<std::size_t>(cars), 0);
   while (s.events.size() < n_events) {
     t += 1.0 / (25.0 * cars);
     int a = pick(rng);
     int b = a ^ 1;  // its partner
     Symbol ca = car[static_cast<std::size_t>(a)], cb = car[static_cast<std::size_t>(b)];
-    Symbol r = road[static_cast<std::size_t>(a % 50)], x = crossing[static_cast<std::size_t>(a % 40)];
-    int w = what(rng);
-    if (w < 6) {  // relation changes: behind -> beside -> in front -> beside -> behind ...
+    Symbol r = road[static_cast<std::size_t>(a % 50)], x = crossing[static_cast<std::size_t>((a + visit[static_cast<std::size_t>(a)] / 7) % 40)];
+    if (what(rng) < 6) {
       static const char* seq[][2] = {{"behind_end", "beside_start"}, {"beside_end", "in_front_start"},
                                      {"in_front_end", "beside_start"}, {"beside_end", "behind_start"}};
-      int& ph = phase[static_cast<std::size_t>(a)];
-      ev(seq[ph][0], {ca, cb, r}, t);
-      ev(seq[ph][1], {ca, cb, r}, t);
-      ph = (ph + 1) % 4;
-    } else if (w < 8) {
-      ev("in_crossing_start", {ca, x}, t);
-      ev("in_crossing_end", {ca, x}, t + 1e-6);
-      ev("turned", {ca, x, s.sym.intern(dirs[a % 4])}, t + 2e-6);
-      t += 3e-6;
-    } else if (w < 9) {
-      ev(a % 2 ? "stopped_start" : "stopped_end", {ca}, t);
+      int& ph = rel[static_cast<std::size_t>(a)];
+      int k = ph % 4;
+      ev(seq[k][0], {ca, cb, r}, t);
+      ev(seq[k][1], {ca, cb, r}, t);
+      ph = ph + 1;
     } else {
-      ev(a % 3 ? "near_crossing_start" : "near_crossing_end", {ca, x}, t);
+      int& v = visit[static_cast<std::size_t>(a)];
+      switch (v % 7) {
+        case 0: ev("near_crossing_start", {ca, x}, t); break;
+        case 1: ev("stopped_start", {ca}, t); break;
+        case 2: ev("stopped_end", {ca}, t); break;
+        case 3: ev("in_crossing_start", {ca, x}, t); break;
+        case 4: ev("in_crossing_end", {ca, x}, t); break;
+        case 5: ev("turned", {ca, x, s.sym.intern(dirs[a % 4])}, t); break;
+        case 6: ev("near_crossing_end", {ca, x}, t); break;
+      }
+      ++v;
     }
   }
   return s;

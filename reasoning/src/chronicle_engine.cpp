@@ -23,6 +23,60 @@ std::uint64_t mix(std::uint64_t x) {
 }
 }  // namespace
 
+// Open addressing (linear probing) from a 64-bit key to the head of a chain in a node pool; cleared
+// wholesale by rebuild_index, so nodes are never freed one by one.
+struct ChronicleEngine::Index {
+  struct Node {
+    Ref ref;
+    std::uint32_t next;
+  };
+  static constexpr std::uint32_t kEnd = 0xffffffffu;
+  std::vector<std::uint64_t> keys;  // 0 = empty
+  std::vector<std::uint32_t> heads;
+  std::vector<Node> nodes;
+  std::size_t used = 0;
+
+  Index() { reset(1024); }
+  void reset(std::size_t cap) {
+    keys.assign(cap, 0);
+    heads.assign(cap, kEnd);
+    nodes.clear();
+    used = 0;
+  }
+  std::size_t slot(std::uint64_t k) const {
+    std::size_t mask = keys.size() - 1, i = static_cast<std::size_t>(k) & mask;
+    while (keys[i] != 0 && keys[i] != k) i = (i + 1) & mask;
+    return i;
+  }
+  void add(std::uint64_t k, Ref r) {
+    k |= 1;
+    if (2 * (used + 1) > keys.size()) grow();
+    std::size_t i = slot(k);
+    if (keys[i] == 0) {
+      keys[i] = k;
+      ++used;
+    }
+    nodes.push_back({r, heads[i]});
+    heads[i] = static_cast<std::uint32_t>(nodes.size() - 1);
+  }
+  std::uint32_t find(std::uint64_t k) const {
+    std::size_t i = slot(k | 1);
+    return keys[i] == 0 ? kEnd : heads[i];
+  }
+  void grow() {
+    std::vector<std::uint64_t> ok = std::move(keys);
+    std::vector<std::uint32_t> oh = std::move(heads);
+    keys.assign(ok.size() * 2, 0);
+    heads.assign(ok.size() * 2, kEnd);
+    for (std::size_t j = 0; j < ok.size(); ++j) {
+      if (ok[j] == 0) continue;
+      std::size_t i = slot(ok[j]);
+      keys[i] = ok[j];
+      heads[i] = oh[j];
+    }
+  }
+};
+
 struct ChronicleEngine::Match {
   Event e;
   int pattern;
@@ -43,7 +97,8 @@ struct ChronicleEngine::Instance {
   std::vector<std::pair<std::uint8_t, double>> hits;  // (window, time) of forbidden events seen early
 };
 
-ChronicleEngine::ChronicleEngine(const ChronicleSet& set) : set_(set), now_(-kInf) {
+ChronicleEngine::ChronicleEngine(const ChronicleSet& set)
+    : set_(set), index_(std::make_unique<Index>()), now_(-kInf) {
   const auto& cs = set_.chronicles;
   masks_.resize(cs.size());
   for (std::size_t c = 0; c < cs.size(); ++c) {
@@ -222,7 +277,7 @@ void ChronicleEngine::index_instance(std::uint32_t id) {
       const Term& t = p.args[static_cast<std::size_t>(i)];
       if (t.is_var && (m & (1u << i))) vals[static_cast<std::size_t>(i)] = inst.vars[t.var];
     }
-    index_[key(inst.chronicle, slot, m, vals)].push_back({id, inst.gen});
+    index_->add(key(inst.chronicle, slot, m, vals), {id, inst.gen});
     ++index_refs_;
   };
   if (!inst.complete)
@@ -238,7 +293,9 @@ void ChronicleEngine::index_instance(std::uint32_t id) {
 }
 
 void ChronicleEngine::rebuild_index() {
-  index_.clear();
+  std::size_t cap = 1024;
+  while (cap < 4 * stats_.live * 2) cap *= 2;
+  index_->reset(cap);
   index_refs_ = 0;
   for (auto& ms : masks_)
     for (auto& m : ms) m.clear();
@@ -278,6 +335,12 @@ void ChronicleEngine::settle(Instance&& child, std::vector<Event>& out, std::vec
     }
     child.complete = true;
   }
+  if (!child.complete) {
+    // Events are taken in arrival order: an instance that still needs an event no later than the
+    // current time can never be completed.
+    for (std::size_t k = 0; k < ch.patterns.size(); ++k)
+      if (!(child.assigned & (1u << k)) && domain_hi(child, ch.patterns[k].end_point) <= now_) return;
+  }
   std::uint32_t id = allocate();
   child.gen = pool_[id].gen;
   pool_[id] = std::move(child);
@@ -315,9 +378,8 @@ void ChronicleEngine::process(const Event& e, std::vector<Event>& out, std::vect
       if (try_assign(blanks_[static_cast<std::size_t>(c)], c, slot, e, child)) children_.push_back(std::move(child));
     }
     for (std::uint8_t m : masks_[static_cast<std::size_t>(c)][static_cast<std::size_t>(slot)]) {
-      auto it = index_.find(key(c, slot, m, e.args));
-      if (it == index_.end()) continue;
-      for (const Ref& r : it->second) {
+      for (std::uint32_t n = index_->find(key(c, slot, m, e.args)); n != Index::kEnd; n = index_->nodes[n].next) {
+        const Ref r = index_->nodes[n].ref;
         Instance& inst = pool_[r.id];
         if (inst.gen != r.gen || !inst.alive || inst.chronicle != c) continue;
         if (slot < np) {
@@ -340,7 +402,7 @@ void ChronicleEngine::process(const Event& e, std::vector<Event>& out, std::vect
   for (auto& c : children) settle(std::move(c), out, work);
   children.clear();
   children_.swap(children);
-  if (index_refs_ > 8 * stats_.live + 65536) rebuild_index();
+  if (index_refs_ > 6 * stats_.live + 16384) rebuild_index();
 }
 
 void ChronicleEngine::advance(double now_s, std::vector<Event>& out) {

@@ -177,6 +177,8 @@ struct TrafficPipeline::Impl {
     AlongFilter f;
     int rejected = 0;
     bool probation_done = false;
+    Symbol flip_road = kNoSymbol;  // road on which the matcher's direction is inverted
+    double backwards_since = -1;
     explicit Track(MtlMonitor m) : anchor(std::move(m)) {}
   };
 
@@ -203,6 +205,7 @@ struct TrafficPipeline::Impl {
     double e_m = kNaN, n_m = kNaN;
     RoadDir entry;                     // road before entering the current/last crossing
     RoadDir road_outside;              // confirmed road at the last sample outside any crossing
+    std::deque<std::pair<double, RoadDir>> road_hist;  // recent (time, road) changes, newest last
     Symbol turn_crossing = kNoSymbol;  // pending turn decision
     double turn_leave_t = 0;
     explicit Car(MtlMonitor m) : keep(std::move(m)) {}
@@ -271,8 +274,9 @@ struct TrafficPipeline::Impl {
     buffer.push(Sample<RoadPosition>{p.t_s, p});
   }
 
-  void process(const RoadPosition& p) {
-    now = p.t_s;
+  void process(const RoadPosition& raw) {
+    now = raw.t_s;
+    RoadPosition p = raw;
     engine.advance(now, *out);
     if (now >= next_sweep) {
       sweep();
@@ -285,6 +289,13 @@ struct TrafficPipeline::Impl {
       it->second.first_t = p.t_s;
     }
     Track& tr = it->second;
+    // Direction correction: a track that keeps moving backwards in the direction the matcher gave travels
+    // the other way (a lateral bias can put a car on the wrong side of a two-way road).
+    if (p.road != kNoSymbol && p.road == tr.flip_road) {
+      p.direction = p.direction == TravelDirection::kForward ? TravelDirection::kBackward : TravelDirection::kForward;
+      p.offset_m = -p.offset_m;
+      p.lane = -1;
+    }
     const bool on_road = p.road != kNoSymbol && p.direction != TravelDirection::kNone;
     if (!on_road) ++stats.off_road;
     bool usable = true;
@@ -323,6 +334,18 @@ struct TrafficPipeline::Impl {
       tr.f.predict(p.t_s, q);
     }
     tr.last_t = p.t_s;
+    if (on_road && tr.f.init && tr.road.value == rd) {
+      if (tr.f.v < -config.wrong_direction_mps) {
+        if (tr.backwards_since < 0) tr.backwards_since = p.t_s;
+        if (p.t_s - tr.backwards_since >= config.wrong_direction_s) {
+          tr.flip_road = tr.flip_road == rd.road ? kNoSymbol : rd.road;
+          tr.backwards_since = -1;
+        }
+      } else {
+        tr.backwards_since = -1;
+      }
+    }
+    if (tr.flip_road != kNoSymbol && rd.road != kNoSymbol && rd.road != tr.flip_road) tr.flip_road = kNoSymbol;
     double speed = tr.f.init ? std::fabs(tr.f.v) : 0;
     const double sig[3] = {(on_road || p.crossing != kNoSymbol) ? 1.0 : 0.0, speed, p.p};
 
@@ -443,13 +466,17 @@ struct TrafficPipeline::Impl {
       }
       if (cur != kNoSymbol) {
         if (c.turn_crossing != kNoSymbol) decide_turn(c);
-        c.entry = c.road_outside;  // inside the area the matched road is unreliable (all roads meet)
+        // Near and inside the area the matched road is unreliable (all roads meet): take the road the
+        // car was on a moment before it entered.
+        c.entry = road_held_longest(c, now - config.turn_lookback_s, now);
         emit(kInXS, now, {c.id, cur});
       }
       c.crossing_prev = cur;
     }
     if (c.crossing.value == kNoSymbol && p.crossing == kNoSymbol) {
       c.road_outside = c.road;
+      // Decide once the car is on another road than before the crossing (the matched road may switch a
+      // little after the exit), or after turn_decide_s on the same road (it continues through).
       if (c.turn_crossing != kNoSymbol && now - c.turn_leave_t >= config.turn_decide_s) decide_turn(c);
     }
     // Lane and opposite lane (only from samples on the confirmed road).
@@ -526,7 +553,8 @@ struct TrafficPipeline::Impl {
   void decide_turn(Car& c) {
     Symbol x = c.turn_crossing;
     c.turn_crossing = kNoSymbol;
-    const RoadDir exit = c.road_outside;
+    // The road after the crossing: the one held longest since shortly after leaving it.
+    const RoadDir exit = road_held_longest(c, std::min(now, c.turn_leave_t + config.turn_exit_skip_s), now);
     if (c.entry.road == kNoSymbol || exit.road == kNoSymbol) return;
     Symbol dir = kNoSymbol;
     if (c.entry.road == exit.road) {
@@ -542,8 +570,40 @@ struct TrafficPipeline::Impl {
     emit(kTurned, now, {c.id, x, dir});
   }
 
+  // The road held longest in [t0, t1] (from the change history); brief mis-matches near a crossing lose.
+  RoadDir road_held_longest(const Car& c, double t0, double t1) const {
+    std::vector<std::pair<RoadDir, double>> held;
+    for (std::size_t i = 0; i < c.road_hist.size(); ++i) {
+      double a = std::max(t0, c.road_hist[i].first);
+      double b = std::min(t1, i + 1 < c.road_hist.size() ? c.road_hist[i + 1].first : t1);
+      if (b <= a || c.road_hist[i].second.road == kNoSymbol) continue;
+      auto it = std::find_if(held.begin(), held.end(), [&](auto& h) { return h.first == c.road_hist[i].second; });
+      if (it == held.end()) held.push_back({c.road_hist[i].second, b - a});
+      else it->second += b - a;
+    }
+    RoadDir best = c.road_outside;
+    double best_s = -1;
+    for (auto& [r, d] : held)
+      if (d > best_s) {
+        best_s = d;
+        best = r;
+      }
+    return best;
+  }
+
+  static RoadDir road_at(const Car& c, double t) {
+    RoadDir r = c.road_outside;
+    for (auto it = c.road_hist.rbegin(); it != c.road_hist.rend(); ++it) {
+      if (it->first <= t) return it->second.road != kNoSymbol ? it->second : r;
+      if (it->second.road != kNoSymbol) r = it->second;
+    }
+    return r;
+  }
+
   void change_road(int idx, RoadDir rd) {
     Car& c = cars[static_cast<std::size_t>(idx)];
+    c.road_hist.push_back({now, rd});
+    if (c.road_hist.size() > 8) c.road_hist.pop_front();
     if (c.road.road != kNoSymbol) {
       dissolve_all(idx);
       auto& g = groups[c.road.key()];

@@ -87,11 +87,6 @@ void GisMatchFeed::convert(std::vector<RoadPosition>& out) {
     p.s_m = m.s_m;
     p.offset_m = m.offset_m;
     p.lane = m.lane;
-    if (m.in_crossing) {
-      auto it = crossing_symbols_.find(m.crossing_id);
-      if (it == crossing_symbols_.end()) it = crossing_symbols_.emplace(m.crossing_id, sym_.intern(m.crossing_id)).first;
-      p.crossing = it->second;
-    }
     p.p = m.p;
     auto& q = positions_[p.track];
     while (!q.empty() && q.front().t_s < m.t_s) q.pop_front();
@@ -99,6 +94,20 @@ void GisMatchFeed::convert(std::vector<RoadPosition>& out) {
       p.e_m = q.front().e_m;
       p.n_m = q.front().n_m;
       q.pop_front();
+    }
+    // In a crossing: the observed position inside the crossing's area (the GIS point-in-crossing query).
+    // The matcher's own flag refers to its snapped position, which lags behind on the way out.
+    std::string crossing_id;
+    if (!std::isnan(p.e_m)) {
+      int x = net_.crossing_at(gis::Enu{p.e_m, p.n_m, 0});
+      if (x >= 0) crossing_id = net_.crossings()[static_cast<std::size_t>(x)].id;
+    } else if (m.in_crossing) {
+      crossing_id = m.crossing_id;
+    }
+    if (!crossing_id.empty()) {
+      auto it = crossing_symbols_.find(crossing_id);
+      if (it == crossing_symbols_.end()) it = crossing_symbols_.emplace(crossing_id, sym_.intern(crossing_id)).first;
+      p.crossing = it->second;
     }
     out.push_back(p);
   }

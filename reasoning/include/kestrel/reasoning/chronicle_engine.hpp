@@ -12,7 +12,6 @@
 #include <cstdint>
 #include <memory>
 #include <queue>
-#include <unordered_map>
 #include <vector>
 
 #include "kestrel/reasoning/chronicle.hpp"
@@ -99,7 +98,8 @@ class ChronicleEngine {
   const ChronicleSet& set_;
   std::vector<std::vector<std::pair<int, int>>> by_name_;  // symbol -> (chronicle, slot)
   std::vector<std::vector<std::vector<std::uint8_t>>> masks_;  // [chronicle][slot] masks in use
-  std::unordered_map<std::uint64_t, std::vector<Ref>> index_;
+  struct Index;  // flat hash of (chronicle, slot, bound values) -> chain of instance refs
+  std::unique_ptr<Index> index_;
   std::size_t index_refs_ = 0;
   std::vector<Instance> pool_;
   std::vector<Instance> blanks_;  // one empty instance per chronicle

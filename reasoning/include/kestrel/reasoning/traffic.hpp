@@ -48,13 +48,17 @@ struct TrafficConfig {
   double outlier_gate_m = 12;      // an along-road jump beyond this (after prediction) is an outlier
   int confirm_samples = 2;         // consecutive samples that confirm a road, lane or crossing change
   double crossing_window_s = 0.35; // in/out of a crossing: majority of the samples of this window
-  double turn_decide_s = 0.6;      // the road after a crossing is taken this long after leaving it
+  double turn_lookback_s = 3.0;    // the road before a crossing: the one held longest in this window
+  double turn_exit_skip_s = 0.5;   // the road after it: the one held longest from this long after leaving ...
+  double turn_decide_s = 3;        // ... until this long after leaving (or entering the next crossing)
   double crossing_move_m = 3;      // ... and this much travel along the road since the last change
   double confirm_road_s = 0.2;     // ... for a road or lane change
   // Relations between cars on the same road and direction (centre to centre along the road).
   double beside_m = 3;             // |ds| <= beside_m: beside
   double hysteresis_m = 1;         // a relation changes only beyond its border by this much
   double pair_range_m = 80;
+  double wrong_direction_mps = 2.0;  // moving backwards in the matched direction this fast ...
+  double wrong_direction_s = 0.6;    // ... this long: the car travels the other way (direction corrected)
   double backwards_mps = 1.0;      // a car this fast against its matched direction is not related        // pairs farther apart along the road are not related
   double opposite_lane_m = 0.6;    // offset left of the road geometry (negative) beyond this: opposite lane
   double oncoming_near_m = 150;
