@@ -13,6 +13,8 @@ PACKAGES=(
   libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev libtiff-dev libgeotiff-dev osmium-tool
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # the peer engine of bench/hcsm (optional: hcsm_bench builds without it)
+  qt6-scxml-dev
   # traffic simulator for the reasoning and map-matching scenarios
   sumo sumo-tools
 )
