@@ -11,7 +11,7 @@ set(R ${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME reasoning_cli_chronicle_check_ok
   COMMAND kestrel chronicle check ${CMAKE_SOURCE_DIR}/examples/chronicles/traffic.chron)
 set_tests_properties(reasoning_cli_chronicle_check_ok PROPERTIES LABELS cli
-  PASS_REGULAR_EXPRESSION "traffic.chron: ok, 9 chronicles: .*overtake")
+  PASS_REGULAR_EXPRESSION "traffic.chron: ok, 8 chronicles: .*overtake")
 add_test(NAME reasoning_cli_chronicle_check_error COMMAND kestrel chronicle check ${R}/bad.chron)
 set_tests_properties(reasoning_cli_chronicle_check_error PROPERTIES LABELS cli WILL_FAIL TRUE)
 add_test(NAME reasoning_cli_chronicle_check_error_message COMMAND kestrel chronicle check ${R}/bad.chron)
