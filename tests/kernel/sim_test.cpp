@@ -88,7 +88,9 @@ TEST(Wind, GustsAreSeededAndHaveTheirDeviation) {
 }
 
 TEST(Battery, DrainsWithPowerAndPtuMovesAtItsRate) {
-  Battery b(rmax_params().battery);
+  auto bp = rmax_params().battery;
+  bp.capacity_Wh = 1200;
+  Battery b(bp);
   for (int i = 0; i < 600; ++i) b.step(900, 900, true, 1.0);  // 10 min of hover
   // 9.2 kW for 1/6 h out of 1.2 kWh = 128 %: empties
   EXPECT_EQ(b.percent(), 0.0);

@@ -51,8 +51,9 @@ class SimulatedVehicle;
 struct FlightNodeConfig {
   std::filesystem::path chart;
   PointMassParams vehicle;
-  /// When set, the node flies the rigid-body simulator through the EKF instead of the point mass.
-  std::optional<sim::VehicleParams> rigid_body;
+  /// When set (the default: an RMAX-class helicopter), the node flies the rigid-body simulator
+  /// through the EKF and the flight controller; reset it to fly the skeleton's point mass.
+  std::optional<sim::VehicleParams> rigid_body = sim::rmax_params();
   EkfParams ekf;
   ControlGains gains;
   std::map<std::string, double> parameters;  ///< exposed to the chart as signals mission.<name>

@@ -43,7 +43,7 @@ struct ControllerParams {
 };
 
 struct BatteryParams {
-  double capacity_Wh = 1200.0;
+  double capacity_Wh = 9000.0;   ///< about an hour at hover, like the RMAX's fuel
   double hover_power_W = 9000.0;   ///< power drawn at hover thrust
   double avionics_W = 200.0;
   double low_pct = 25.0;           ///< failsafe: return home below this
