@@ -52,6 +52,9 @@ struct SimServer::Impl {
     for (auto& [client, cmd] : inbox.take()) {
       auto reply = [this, c = client](const std::string& line) { server->reply(c, line); };
       if (cmd.name == "step" && lockstep_clock) {
+        // Commands sent before the step take effect at the current instant, however the lines were
+        // batched on the way in: that keeps lockstep runs deterministic.
+        node->process_commands(lockstep_clock->now());
         reply(server::reply_status(cmd.id, "accepted"));
         Time until = lockstep_clock->now() + from_seconds(*cmd.seconds);
         exec.run_lockstep(*lockstep_clock, until, [&] { return stop.load(); });
@@ -60,7 +63,7 @@ struct SimServer::Impl {
       }
       node->submit(cmd, reply);
     }
-    node->process_commands(now);
+    node->process_commands(lockstep_clock ? lockstep_clock->now() : now);
   }
 };
 
