@@ -638,12 +638,10 @@ class Builder {
       }
       if (s->content.present && (!s->namelist.empty() || !s->params.empty()))
         fail(c, "<send> has <content> or namelist/<param>, not both");
-      if (s->content.present && (c.attribute("event") || s->eventexpr))
-        ;  // allowed by many engines; spec says content excludes event, tolerated
+      // <content> together with event/eventexpr is tolerated (many engines allow it).
       if (!c.attribute("event") && !s->eventexpr && !s->content.present)
         fail(c, "<send> needs event or eventexpr");
-      if (s->target == "#_internal" && (c.attribute("delay") || s->delayexpr))
-        ;  // delayed internal sends are tolerated: delivered to the internal queue when due
+      // Delayed sends to #_internal are tolerated: delivered to the internal queue when due.
       a.send = std::move(s);
     } else {
       fail(c, "<" + ln + "> is not executable content");

@@ -113,7 +113,9 @@ TEST(Sensors, RatesAreAsConfigured) {
     body.step(ActuatorCommand{}, 0.01);
     s.sample(body, i * 0.01, r);
     imu += static_cast<int>(r.imu.size()), gps += r.gps.has_value(), baro += r.baro.has_value(), mag += r.mag.has_value();
-    if (r.imu.size()) EXPECT_NEAR(r.imu.back().specific_force_mps2.z(), -kGravity_mps2, 0.5);
+    if (!r.imu.empty()) {
+      EXPECT_NEAR(r.imu.back().specific_force_mps2.z(), -kGravity_mps2, 0.5);
+    }
   }
   EXPECT_NEAR(imu, 2000, 2);   // 200 Hz
   EXPECT_NEAR(gps, 50, 1);     // 5 Hz

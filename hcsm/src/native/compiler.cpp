@@ -405,8 +405,8 @@ class Parser {
       }
     }
     std::string_view nv = name;
-    if (nv == "_sessionid") return add(Node{Op::SessionId});
-    if (nv == "_name") return add(Node{Op::ChartName});
+    if (nv == "_sessionid") { Node n; n.op = Op::SessionId; return add(n); }
+    if (nv == "_name") { Node n; n.op = Op::ChartName; return add(n); }
     if (nv == "_event" || nv.substr(0, 7) == "_event.") {
       if (nv == "_event") fail(t.offset, "use a field of _event (name, type, sendid, origin, origintype, invokeid, data)");
       std::string_view rest = nv.substr(7);

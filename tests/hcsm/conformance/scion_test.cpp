@@ -76,11 +76,15 @@ TEST_P(Scion, MatchesExpectedConfigurations) {
     if (s.step == 0 || s.scripted) got.push_back(s.configuration);
   });
   ASSERT_EQ(got.size(), script.events.size() + 1);
-  if (script.initial) EXPECT_EQ(join(got[0]), join(*script.initial)) << "initial configuration";
-  for (size_t i = 0; i < script.events.size(); ++i)
-    if (script.events[i].expected)
+  if (script.initial) {
+    EXPECT_EQ(join(got[0]), join(*script.initial)) << "initial configuration";
+  }
+  for (size_t i = 0; i < script.events.size(); ++i) {
+    if (script.events[i].expected) {
       EXPECT_EQ(join(got[i + 1]), join(*script.events[i].expected))
           << "after event " << i << " '" << script.events[i].event.name << "'";
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, Scion, ::testing::ValuesIn(cases()), [](const auto& info) {
