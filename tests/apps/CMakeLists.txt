@@ -3,4 +3,5 @@ add_test(NAME cli.mission_run
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mission_cli_test.sh $<TARGET_FILE:kestrel> ${KESTREL_SHARED_DATA})
 add_test(NAME cli.usage
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/usage_cli_test.sh $<TARGET_FILE:kestrel>)
-set_tests_properties(cli.mission_run cli.usage PROPERTIES LABELS "cli;unit")
+set_tests_properties(cli.mission_run PROPERTIES LABELS "cli;scenario")
+set_tests_properties(cli.usage PROPERTIES LABELS "cli;unit")
