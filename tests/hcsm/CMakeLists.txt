@@ -23,7 +23,9 @@ if(TARGET kestrel)
     if(C_STDERR_REGEX)
       list(APPEND extra "-DSTDERR_REGEX=${C_STDERR_REGEX}")
     endif()
-    string(REPLACE ";" "\\;" cmd "$<TARGET_FILE:kestrel>;hcsm;${C_ARGS}")
+    # The command travels as one -D value with '|' between words (a ';' list would be split by
+    # add_test, an escaped one arrives with its backslashes); run_cli.cmake splits it again.
+    string(REPLACE ";" "|" cmd "$<TARGET_FILE:kestrel>;hcsm;${C_ARGS}")
     add_test(NAME hcsm_cli_${name}
              COMMAND ${CMAKE_COMMAND} "-DCMD=${cmd}" -DEXPECT_RC=${rc} ${extra} -P ${HCSM_FIX}/cli/run_cli.cmake
              WORKING_DIRECTORY ${HCSM_FIX})

@@ -1,6 +1,7 @@
 # Runs one `kestrel hcsm ...` command for ctest: checks the exit status (EXPECT_RC) and, when GOLDEN
 # is set, compares stdout with that file (UPDATE=1 rewrites it).
-#   cmake -DCMD="kestrel;hcsm;run;x.scxml" -DEXPECT_RC=0 [-DGOLDEN=file] -P run_cli.cmake
+#   cmake -DCMD="kestrel|hcsm|run|x.scxml" -DEXPECT_RC=0 [-DGOLDEN=file] -P run_cli.cmake
+string(REPLACE "|" ";" CMD "${CMD}")
 execute_process(COMMAND ${CMD} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL EXPECT_RC)
   message(FATAL_ERROR "exit status ${rc}, expected ${EXPECT_RC}\nstdout:\n${out}\nstderr:\n${err}")
