@@ -1,10 +1,12 @@
 """Degrade SUMO's exact trajectories like the original system's geolocation: per track a constant bias
-(about 2 m, random direction), white spread (2.5 m RMS radial), 10-25 Hz, occasional outliers (15-40 m),
-and tracker losses that restart the car under a new track id after a short gap."""
+(about 2 m, random direction), white spread of 2.5 m standard deviation in each of east and north (Rudol
+2011, ch. 2: "a spread of approximately 2.5 meters in both east and north directions"; 3.5 m RMS radial),
+10-25 Hz, occasional outliers (15-40 m), and tracker losses that restart the car under a new track id
+after a short gap."""
 import math
 
 BIAS_M = (2.0, 0.5)        # mean, sd of the bias magnitude
-SPREAD_M = 2.5             # RMS radial error
+SPREAD_M = 2.5             # standard deviation per axis (east and north)
 OUTLIER_P = 0.005
 OUTLIER_M = (15.0, 40.0)
 TRACK_LIFE_S = 45.0        # mean time between tracker losses
@@ -37,7 +39,7 @@ def write_tracks(states, net, frame, out, rnd, clean=False):
         ang = rnd.uniform(0, 2 * math.pi)
         return tid, (mag * math.cos(ang), mag * math.sin(ang)), rnd.uniform(*RATE_HZ)
 
-    sigma = SPREAD_M / math.sqrt(2)
+    sigma = SPREAD_M
     for vid in sorted(states):
         st = states[vid]
         t0, t_end = st[0]["t"], st[-1]["t"]
