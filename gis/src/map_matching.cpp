@@ -51,7 +51,8 @@ struct Decided {
 
 struct Column {
   double t_s = 0;
-  Enu p;
+  Enu p;    // the fix corrected by the track's bias estimate at the time it came
+  Enu raw;  // the fix as observed
   std::vector<State> states;
   bool outlier = false;  // not linked into the chain: decided on its own emission
   int back_cols = 1;     // distance (in columns) to the chain column its states' `back` refers to
@@ -65,6 +66,11 @@ struct Track {
   int outliers_in_row = 0;
   std::deque<std::pair<double, Enu>> recent;  // last valid positions, for the speed estimate
   std::deque<Decided> history;  // decided chain states, oldest first (along-path smoothing)
+  // Bias estimate (east, north) from the lateral residuals of decided fixes: information matrix
+  // A = sum n n^T and vector y = sum n * residual (n: right normal of the road), with forgetting.
+  double a_ee = 0, a_en = 0, a_nn = 0, y_e = 0, y_n = 0;
+  double bias_t = 0;  // time of the last update
+  double bias_e = 0, bias_n = 0;
 };
 
 }  // namespace
@@ -306,6 +312,10 @@ struct OnlineMatcher::Impl {
     MatchResult m;
     m.t_s = c.t_s;
     m.track_id = track_id;
+    if (std::isfinite(c.raw.e_m)) {
+      m.bias_e_m = c.raw.e_m - c.p.e_m;
+      m.bias_n_m = c.raw.n_m - c.p.n_m;
+    }
     if (chosen < 0 || c.states.empty()) {
       const int x = net.crossing_at(c.p);
       m.in_crossing = x >= 0;
@@ -351,6 +361,36 @@ struct OnlineMatcher::Impl {
       for (auto& st : col.states) st.log_emission -= k * (1 - (dx * st.hx + dy * st.hy) / d);
       return;
     }
+  }
+
+  // Per-track bias estimation. A geolocated track's error is mostly a constant offset (camera
+  // mounting, PTU and GPS errors; thesis ch. 2) plus white spread. A decided fix tells how far it
+  // lies beside the lanes of its road: residual = n . bias + noise, where n is the road's right
+  // normal; fixes on roads of different headings make both components observable. The estimate is
+  // the regularised least-squares solution (prior: bias ~ N(0, bias_prior_m^2) per axis), with the
+  // information decaying over bias_memory_s so a slowly drifting bias is followed. Only confident
+  // decisions (p >= 0.9) within 3 sigma of the current estimate count, so a wrong road does not
+  // drag the estimate towards itself.
+  void update_bias(Track& tr, const Column& c, const State& x, const MatchResult& m) const {
+    if (!(m.p >= 0.9) || m.road_index != static_cast<int>(x.road)) return;
+    const Road& r = net.roads()[x.road];
+    const double hi = r.width_m / 2;
+    const double mid = hi - r.lanes(x.dir) * r.lane_width_m() / 2;  // middle of the direction's lanes
+    const double lateral = net.project(x.road, c.raw, x.dir).offset_m - mid;
+    const double ne = x.hy, nn = -x.hx;  // right of the direction of travel (east, north)
+    if (std::abs(lateral - (ne * tr.bias_e + nn * tr.bias_n)) > 3 * cfg.sigma_m) return;
+    if (cfg.bias_memory_s > 0 && tr.bias_t < c.t_s) {
+      const double f = std::exp(-(c.t_s - tr.bias_t) / cfg.bias_memory_s);
+      tr.a_ee *= f; tr.a_en *= f; tr.a_nn *= f; tr.y_e *= f; tr.y_n *= f;
+    }
+    tr.bias_t = c.t_s;
+    tr.a_ee += ne * ne; tr.a_en += ne * nn; tr.a_nn += nn * nn;
+    tr.y_e += ne * lateral; tr.y_n += nn * lateral;
+    const double lambda = cfg.sigma_m * cfg.sigma_m / (cfg.bias_prior_m * cfg.bias_prior_m);
+    const double a = tr.a_ee + lambda, b = tr.a_en, d = tr.a_nn + lambda;
+    const double det = a * d - b * b;
+    tr.bias_e = (d * tr.y_e - b * tr.y_n) / det;
+    tr.bias_n = (a * tr.y_n - b * tr.y_e) / det;
   }
 
   // Index of the newest chain (non-outlier) column, or -1.
@@ -401,6 +441,7 @@ struct OnlineMatcher::Impl {
       if (!on_chain) chain_.clear();
       if (cfg.smooth_window_s > 0) smooth(tr, cols.front(), x0, out.back());
       tr.history.push_back(Decided{cols.front().t_s, x0});
+      if (cfg.bias_estimation && on_chain) update_bias(tr, cols.front(), x0, out.back());
       while (!tr.history.empty() && tr.history.front().t_s < cols.front().t_s - cfg.smooth_window_s)
         tr.history.pop_front();
     }
@@ -434,7 +475,9 @@ struct OnlineMatcher::Impl {
     col.t_s = o.t_s;
     const LatLonAlt ll{o.lat_deg, o.lon_deg, 0};
     const bool valid = is_valid(ll) && std::isfinite(o.t_s);
-    col.p = valid ? net.to_local(ll) : Enu{std::nan(""), std::nan(""), 0};
+    col.raw = valid ? net.to_local(ll) : Enu{std::nan(""), std::nan(""), 0};
+    col.p = col.raw;
+    if (valid && cfg.bias_estimation) { col.p.e_m -= tr.bias_e; col.p.n_m -= tr.bias_n; }
     if (valid) candidates(col.p, col.states);
     if (valid && cfg.heading_weight > 0) motion_heading(tr, col);
     for (auto& st : col.states) { st.score = st.log_emission; st.back = -1; }

@@ -161,6 +161,48 @@ TEST_F(Matching, StoppedVehicleKeepsItsDirection) {
   EXPECT_GE(forward, static_cast<int>(out.size()) - 2);
 }
 
+// A constant geolocation bias (2.5 m east, 2 m south) shows up beside the lanes: on the eastbound
+// lane of main as 2 m to the right of travel, on the northbound side road as 2.5 m to the right.
+// Seen on both headings, the estimate recovers both components and later fixes are corrected, so
+// their offsets come back to the middle of the lane.
+TEST_F(Matching, ConstantBiasIsEstimatedAndRemoved) {
+  const Enu w = node(58.4, 15.6), j = node(58.4, 15.602);
+  const double be = 2.5, bn = -2.0;
+  const auto run = [&](bool estimate) {
+    MatcherConfig cfg;
+    cfg.bias_estimation = estimate;
+    OnlineMatcher m(net, cfg);
+    std::vector<MatchResult> out;
+    rng.seed(11);
+    double t = 0;
+    for (double e = w.e_m + 5; e < j.e_m - 8; e += 2.5, t += 0.25)
+      m.push(obs(t, "car", e + be, w.n_m - 1.75 + bn, 0.5), out);  // the eastbound lane's middle
+    for (double n = j.n_m + 10; n < j.n_m + 215; n += 2.5, t += 0.25)
+      m.push(obs(t, "car", j.e_m + be, n + bn, 0.5), out);
+    m.flush(out);
+    return out;
+  };
+  const auto with = run(true), without = run(false);
+  ASSERT_EQ(with.size(), without.size());
+  const MatchResult& last = with.back();
+  EXPECT_NEAR(last.bias_e_m, be, 0.6);
+  EXPECT_NEAR(last.bias_n_m, bn, 0.6);
+  EXPECT_EQ(without.back().bias_e_m, 0);
+  EXPECT_EQ(without.back().bias_n_m, 0);
+  // side is one lane wide: its middle is offset 0
+  double off_with = 0, off_without = 0;
+  for (size_t i = with.size() - 20; i < with.size(); ++i) {
+    ASSERT_EQ(with[i].road_id, "side");
+    ASSERT_EQ(without[i].road_id, "side");
+    off_with += std::abs(with[i].offset_m) / 20;
+    off_without += std::abs(without[i].offset_m) / 20;
+  }
+  EXPECT_GT(off_without, 2.0);
+  EXPECT_LT(off_with, 0.8);
+  // the estimate only ever uses decided fixes: the first results carry no correction
+  EXPECT_EQ(with.front().bias_e_m, 0);
+}
+
 // Two one-way roads meeting end to end (a way-to-way joint, no junction area). Fixes along the
 // road alternate 3 m ahead of and behind the true position, and the fix 3 m before the joint is 9 m
 // ahead, 6 m beyond the joint: the plain decision puts it on the next road, the along-path smoothing

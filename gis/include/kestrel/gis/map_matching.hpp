@@ -36,6 +36,10 @@ struct MatchResult {
   bool in_crossing = false;
   std::string crossing_id;  ///< Crossing::id when in_crossing
   double p = 0;  ///< probability of the chosen candidate among its column's candidates; 0 off-road
+  /// The track's bias estimate (metres east, north) subtracted from this fix before matching
+  /// (MatcherConfig::bias_estimation); 0 when off. s_m, offset_m and lane refer to the corrected fix.
+  double bias_e_m = 0;
+  double bias_n_m = 0;
   bool on_road() const { return road_index >= 0; }
 };
 
@@ -66,6 +70,12 @@ struct MatcherConfig {
   double heading_weight = 2;
   /// Extra transition cost of turning round onto the other direction of the same road piece.
   double u_turn_cost = 2;
+  /// Per-track bias estimation: the constant part of a track's geolocation error is estimated
+  /// from how far its confidently matched fixes lie beside their lanes, and later fixes are
+  /// corrected by it before matching (offset_m and lane are then relative to the corrected fix).
+  bool bias_estimation = true;
+  double bias_prior_m = 2;     ///< prior standard deviation of the bias per axis (regularisation)
+  double bias_memory_s = 300;  ///< the evidence fades with this time constant (a drifting bias); 0: never
 };
 
 class OnlineMatcher {
