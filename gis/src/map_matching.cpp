@@ -53,6 +53,7 @@ struct Column {
   double t_s = 0;
   Enu p;    // the fix corrected by the track's bias estimate at the time it came
   Enu raw;  // the fix as observed
+  float mx = 0, my = 0;  // unit direction of motion over the last seconds; 0 when not yet known
   std::vector<State> states;
   bool outlier = false;  // not linked into the chain: decided on its own emission
   int back_cols = 1;     // distance (in columns) to the chain column its states' `back` refers to
@@ -65,6 +66,8 @@ struct Track {
   std::uint64_t order = 0;  // for flush ordering
   int outliers_in_row = 0;
   std::deque<std::pair<double, Enu>> recent;  // last valid positions, for the speed estimate
+  std::deque<std::pair<double, Enu>> trail;   // valid positions at least 0.5 s apart over the last
+                                              // 5 s, for the direction of motion at any fix rate
   std::deque<Decided> history;  // decided chain states, oldest first (along-path smoothing)
   // Bias estimate (east, north) from the lateral residuals of decided fixes: information matrix
   // A = sum n n^T and vector y = sum n * residual (n: right normal of the road), with forgetting.
@@ -101,6 +104,7 @@ struct OnlineMatcher::Impl {
     c.states.clear();
     c.outlier = false;
     c.back_cols = 1;
+    c.mx = c.my = 0;
     return c;
   }
 
@@ -163,7 +167,10 @@ struct OnlineMatcher::Impl {
   bool step(const Column& prev, Column& cur, double d_ref) {
     const double dt = cur.t_s - prev.t_s;
     const double d_gc = d_ref >= 0 ? d_ref : std::hypot(cur.p.e_m - prev.p.e_m, cur.p.n_m - prev.p.n_m);
-    const double bound = std::min(cfg.max_route_factor * d_gc + 2 * cfg.search_radius_m, cfg.max_speed_mps * dt);
+    // the speed bound allows for the fixes' own noise: at 10-25 Hz a vehicle moves 1 m between fixes
+    // while the fixes jitter by several, and a bound of max_speed * dt alone cuts the chain at every step
+    const double bound = std::min(cfg.max_route_factor * d_gc + 2 * cfg.search_radius_m,
+                                  cfg.max_speed_mps * dt + 3 * cfg.sigma_m);
     bool any = false;
     for (auto& b : cur.states) {
       b.score = kNegInf;
@@ -347,16 +354,17 @@ struct OnlineMatcher::Impl {
     return cfg.speed_weight * v * (cur.t_s - prev.t_s) + (1 - cfg.speed_weight) * d_gc;
   }
 
-  // Direction of motion: the displacement from a fix up to 4 s back to this one, trusted in
+  // Direction of motion: the displacement from a fix up to 4.5 s back to this one, trusted in
   // proportion to its length (10 m: not at all, 30 m and more: fully). A state whose road heading
   // disagrees with it pays heading_weight * trust * (1 - cos(angle)) / 2 in its emission.
   void motion_heading(const Track& tr, Column& col) const {
-    for (const auto& [t, p] : tr.recent) {
+    for (const auto& [t, p] : tr.trail) {
       if (col.t_s - t > 4.5) continue;
       const double dx = col.p.e_m - p.e_m, dy = col.p.n_m - p.n_m;
       const double d = std::hypot(dx, dy);
       const double trust = std::clamp((d - 10) / 20, 0.0, 1.0);
       if (trust <= 0) return;
+      if (trust >= 1) { col.mx = static_cast<float>(dx / d); col.my = static_cast<float>(dy / d); }
       const double k = cfg.heading_weight * trust * 0.5;
       for (auto& st : col.states) st.log_emission -= k * (1 - (dx * st.hx + dy * st.hy) / d);
       return;
@@ -369,10 +377,14 @@ struct OnlineMatcher::Impl {
   // normal; fixes on roads of different headings make both components observable. The estimate is
   // the regularised least-squares solution (prior: bias ~ N(0, bias_prior_m^2) per axis), with the
   // information decaying over bias_memory_s so a slowly drifting bias is followed. Only confident
-  // decisions (p >= 0.9) within 3 sigma of the current estimate count, so a wrong road does not
-  // drag the estimate towards itself.
+  // decisions (p >= 0.9) of a vehicle seen moving along its road (the direction of motion over the
+  // last seconds within 45 degrees of the road's) and within 3 sigma of the current estimate count,
+  // so a wrong road or direction does not drag the estimate towards itself.
   void update_bias(Track& tr, const Column& c, const State& x, const MatchResult& m) const {
     if (!(m.p >= 0.9) || m.road_index != static_cast<int>(x.road)) return;
+    // only while the vehicle is seen moving along the road: a stopped or just-started vehicle is
+    // placed by its side of the road alone, which is what the bias distorts
+    if (c.mx * x.hx + c.my * x.hy < 0.7f) return;
     const Road& r = net.roads()[x.road];
     const double hi = r.width_m / 2;
     const double mid = hi - r.lanes(x.dir) * r.lane_width_m() / 2;  // middle of the direction's lanes
@@ -478,10 +490,11 @@ struct OnlineMatcher::Impl {
     col.raw = valid ? net.to_local(ll) : Enu{std::nan(""), std::nan(""), 0};
     col.p = col.raw;
     if (valid && cfg.bias_estimation) { col.p.e_m -= tr.bias_e; col.p.n_m -= tr.bias_n; }
+    const bool out_of_order = tr.has_last && !(o.t_s > tr.last_t);
+    if (out_of_order) tr.trail.clear();
     if (valid) candidates(col.p, col.states);
     if (valid && cfg.heading_weight > 0) motion_heading(tr, col);
     for (auto& st : col.states) { st.score = st.log_emission; st.back = -1; }
-    const bool out_of_order = tr.has_last && !(o.t_s > tr.last_t);
     if (std::isfinite(o.t_s)) { tr.last_t = o.t_s; tr.has_last = true; }
 
     const int pk = newest_chain(tr.columns);
@@ -509,6 +522,8 @@ struct OnlineMatcher::Impl {
     if (valid) {
       tr.recent.emplace_back(col.t_s, col.p);
       while (tr.recent.size() > static_cast<size_t>(std::max(1, cfg.speed_window)) + 1) tr.recent.pop_front();
+      if (tr.trail.empty() || col.t_s - tr.trail.back().first >= 0.5) tr.trail.emplace_back(col.t_s, col.p);
+      while (tr.trail.size() > 1 && tr.trail.front().first < col.t_s - 5) tr.trail.pop_front();
     }
     tr.columns.push_back(std::move(col));
     ++pending;

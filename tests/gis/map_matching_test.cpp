@@ -161,6 +161,34 @@ TEST_F(Matching, StoppedVehicleKeepsItsDirection) {
   EXPECT_GE(forward, static_cast<int>(out.size()) - 2);
 }
 
+// A tracker's rate: 20 fixes a second at 10 m/s, 2.5 m spread per axis. The vehicle moves 0.5 m
+// between fixes while the fixes jump by several metres; the chain must hold through the turn (a
+// speed bound without room for the noise made most steps impossible and decided them one by one).
+TEST_F(Matching, TwentyHertzTrackThroughTheTurnStaysOnItsRoads) {
+  OnlineMatcher m(net);
+  std::vector<MatchResult> out;
+  const Enu w = node(58.4, 15.6), j = node(58.4, 15.602);
+  std::vector<std::string> truth;
+  double t = 0;
+  for (double e = w.e_m + 5; e < j.e_m - 4; e += 0.5, t += 0.05) {
+    m.push(obs(t, "car", e, w.n_m - 1.75, 2.5), out);
+    truth.push_back("main");
+  }
+  for (double n = j.n_m + 4; n < j.n_m + 150; n += 0.5, t += 0.05) {
+    m.push(obs(t, "car", j.e_m, n, 2.5), out);
+    truth.push_back("side");
+  }
+  m.flush(out);
+  ASSERT_EQ(out.size(), truth.size());
+  int right = 0, backward = 0;
+  for (size_t i = 0; i < out.size(); ++i) {
+    right += out[i].road_id == truth[i];
+    backward += out[i].direction == Direction::backward;
+  }
+  EXPECT_GE(right, static_cast<int>(out.size() * 0.98));
+  EXPECT_LE(backward, static_cast<int>(out.size() * 0.01));
+}
+
 // A constant geolocation bias (2.5 m east, 2 m south) shows up beside the lanes: on the eastbound
 // lane of main as 2 m to the right of travel, on the northbound side road as 2.5 m to the right.
 // Seen on both headings, the estimate recovers both components and later fixes are corrected, so
