@@ -141,7 +141,8 @@ struct OnlineMatcher::Impl {
   std::optional<double> route(const State& a, const State& b, double bound_m) {
     const auto edges = net.edges();
     const bool fa = a.dir == Direction::forward;
-    if (a.edge == b.edge && a.dir == b.dir) {
+    if (a.edge == b.edge) {
+      if (a.dir != b.dir) return std::abs(b.s_m - a.s_m);  // turning round where it is (charged in step)
       const double progress = fa ? b.s_m - a.s_m : a.s_m - b.s_m;
       if (progress >= -cfg.backward_tolerance_m) return progress;
     }

@@ -189,6 +189,27 @@ TEST_F(Matching, TwentyHertzTrackThroughTheTurnStaysOnItsRoads) {
   EXPECT_LE(backward, static_cast<int>(out.size() * 0.01));
 }
 
+// A car waits, then drives east, its fixes 4.5 m north of its lane (over the westbound lane): while
+// it stands, its side of the road says westbound; once it moves, the direction of motion must turn
+// the chain round where the car is, not only at the road's end.
+TEST_F(Matching, AChainOnTheWrongDirectionTurnsRoundOnceTheCarMoves) {
+  MatcherConfig cfg;
+  cfg.bias_estimation = false;
+  OnlineMatcher m(net, cfg);
+  std::vector<MatchResult> out;
+  const Enu w = node(58.4, 15.6);
+  const double n = w.n_m - 1.75 + 4.5;
+  double t = 0, e = w.e_m + 20;  // far enough from the road's end that turning there is no way out
+  for (; t < 3; t += 0.05) m.push(obs(t, "car", e, n, 1.0), out);
+  for (; t < 12; t += 0.05, e += 0.5) m.push(obs(t, "car", e, n, 1.0), out);  // ends before the junction
+  m.flush(out);
+  ASSERT_GT(out.size(), 100u);
+  int forward = 0;
+  for (size_t i = out.size() - 100; i < out.size(); ++i)
+    forward += out[i].road_id == "main" && out[i].direction == Direction::forward;
+  EXPECT_GE(forward, 97);
+}
+
 // A constant geolocation bias (2.5 m east, 2 m south) shows up beside the lanes: on the eastbound
 // lane of main as 2 m to the right of travel, on the northbound side road as 2.5 m to the right.
 // Seen on both headings, the estimate recovers both components and later fixes are corrected, so
