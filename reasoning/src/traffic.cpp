@@ -144,6 +144,26 @@ std::pair<double, double> to_line(const std::vector<Point2>& line, double e, dou
   return {best, best_s};
 }
 
+// Whether (e, n) lies inside a polygon (even-odd rule), and its distance from the polygon's border.
+bool in_polygon(const std::vector<Point2>& poly, double e, double n) {
+  bool inside = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Point2 &a = poly[i], &b = poly[j];
+    if ((a.n_m > n) != (b.n_m > n) && e < a.e_m + (n - a.n_m) * (b.e_m - a.e_m) / (b.n_m - a.n_m)) inside = !inside;
+  }
+  return inside;
+}
+double to_border(const std::vector<Point2>& poly, double e, double n) {
+  double best = 1e300;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const double ax = poly[j].e_m, ay = poly[j].n_m, dx = poly[i].e_m - ax, dy = poly[i].n_m - ay;
+    const double l2 = dx * dx + dy * dy;
+    const double f = l2 > 0 ? std::clamp(((e - ax) * dx + (n - ay) * dy) / l2, 0.0, 1.0) : 0.0;
+    best = std::min(best, std::hypot(e - ax - f * dx, n - ay - f * dy));
+  }
+  return best;
+}
+
 // Unit vector of an arm pointing away from its crossing (over its first ~20 m).
 std::pair<double, double> arm_heading(const CrossingArm& a) {
   const auto& p = a.line[std::min<std::size_t>(2, a.line.size() - 1)];
@@ -196,6 +216,10 @@ struct TrafficPipeline::Impl {
     kTurned, kEvCount
   };
 
+  struct Fix {
+    double t, e, n;
+  };
+
   struct Track {
     Symbol id = kNoSymbol;
     int car = -1;
@@ -208,6 +232,7 @@ struct TrafficPipeline::Impl {
     bool crossing_tried = false;
     Symbol flip_road = kNoSymbol;  // road on which the matcher's direction is inverted
     double backwards_since = -1;
+    std::deque<Fix> fixes;  // observed positions before the track is a car's (handed to it when linked)
     explicit Track(MtlMonitor m) : anchor(std::move(m)) {}
   };
 
@@ -238,10 +263,10 @@ struct TrafficPipeline::Impl {
     Symbol turn_crossing = kNoSymbol;  // pending turn decision
     double turn_leave_t = 0;
     int entry_arm = -1;                // arm of the current/last crossing the car came from (-1: unknown)
-    struct Fix {
-      double t, e, n;
-    };
     std::deque<Fix> fixes;             // recent observed positions (local metres)
+    AlongFilter pe, pn;                // constant-velocity filter of the observed position, east and north
+    Symbol pos_track = kNoSymbol;      // ... of this track (a new track has a new bias: the filter restarts)
+    int pos_rejected = 0;
     explicit Car(MtlMonitor m) : keep(std::move(m)) {}
   };
 
@@ -387,6 +412,10 @@ struct TrafficPipeline::Impl {
     const double sig[3] = {(on_road || p.crossing != kNoSymbol) ? 1.0 : 0.0, speed, p.p};
 
     if (tr.car < 0) {
+      if (!std::isnan(p.e_m)) {
+        tr.fixes.push_back({p.t_s, p.e_m, p.n_m});
+        while (tr.fixes.front().t < p.t_s - config.turn_lookback_s - 1) tr.fixes.pop_front();
+      }
       tr.anchor.step(p.t_s, sig);
       if (!tr.probation_done) {
         // A new track near a crossing where a car was just lost continues it (the car may come out on
@@ -447,6 +476,7 @@ struct TrafficPipeline::Impl {
     }
     by_symbol[id] = idx;
     tr.car = idx;
+    take_fixes(cars[static_cast<std::size_t>(idx)], tr);
     ++stats.cars;
     ++live;
     emit(kAnchored, now, {id, tr.id});
@@ -458,18 +488,32 @@ struct TrafficPipeline::Impl {
     c.track = tr.id;
     c.tracks.push_back(tr.id);
     tr.car = idx;
+    take_fixes(c, tr);
     ++stats.relinks;
     emit(kAnchored, now, {c.id, tr.id});
     return c;
   }
 
+  // The track's positions from before it was linked belong to the car's history (the way into a
+  // crossing it entered meanwhile, its filtered position).
+  void take_fixes(Car& c, Track& tr) {
+    for (const auto& fx : tr.fixes) {
+      if (!c.fixes.empty() && fx.t <= c.fixes.back().t) continue;
+      c.fixes.push_back(fx);
+      filter_position(c, tr.id, fx.t, fx.e, fx.n);
+    }
+    tr.fixes.clear();
+  }
+
   bool try_relink(Track& tr, const RoadPosition& p) {
     if (!tr.road.set || tr.road.value.road == kNoSymbol || !tr.f.init) return false;
+    if (tr.f.v < -config.backwards_mps) return false;  // moving against the road it is matched to
     int best = -1;
     double best_score = 1e18;
     for (std::size_t i = 0; i < cars.size(); ++i) {
       const Car& c = cars[i];
-      if (!c.active || !c.have_u || !(c.road == tr.road.value)) continue;
+      // A track seen while the car was still seen is another object.
+      if (!c.active || !c.have_u || !(c.road == tr.road.value) || tr.first_t <= c.last_t) continue;
       double gap = p.t_s - c.last_t;
       if (gap < config.lost_after_s || gap > config.relink_max_gap_s) continue;
       double gate = config.relink_gate_m + config.relink_gate_mps * gap;
@@ -513,7 +557,7 @@ struct TrafficPipeline::Impl {
     int best_in = -1;
     for (std::size_t i = 0; i < cars.size(); ++i) {
       const Car& c = cars[i];
-      if (!c.active || std::isnan(c.e_m) || c.fixes.size() < 2) continue;
+      if (!c.active || std::isnan(c.e_m) || c.fixes.size() < 2 || tr.first_t <= c.last_t) continue;
       const double gap = p.t_s - c.last_t;
       if (gap < config.lost_after_s || gap > config.relink_crossing_max_gap_s) continue;
       const bool left = c.crossing.value == kNoSymbol && c.turn_crossing != kNoSymbol;
@@ -529,7 +573,7 @@ struct TrafficPipeline::Impl {
                          config.relink_gate_mps * gap;
       if (std::fabs(path - expect) > tol) continue;
       // The car's heading from its positions of the last second.
-      const Car::Fix* old = nullptr;
+      const Fix* old = nullptr;
       for (const auto& fx : c.fixes)
         if (fx.t >= c.last_t - 1.0) {
           old = &fx;
@@ -573,10 +617,15 @@ struct TrafficPipeline::Impl {
   void update_car(int idx, const Track& tr, const RoadPosition& p) {
     Car& c = cars[static_cast<std::size_t>(idx)];
     c.last_t = p.t_s;
+    Symbol in_x = p.crossing;
     if (!std::isnan(p.e_m)) {
+      if (c.fixes.empty() || p.t_s > c.fixes.back().t) {  // (the sample that linked the track is in already)
+        filter_position(c, tr.id, p.t_s, p.e_m, p.n_m);
+        c.fixes.push_back({p.t_s, p.e_m, p.n_m});
+      }
+      in_x = crossing_of(c, p);
       c.e_m = p.e_m;
       c.n_m = p.n_m;
-      c.fixes.push_back({p.t_s, p.e_m, p.n_m});
       // Keep what the entry of a crossing needs, and everything since leaving one while its turn is open.
       const double keep_from = c.turn_crossing != kNoSymbol ? std::min(c.turn_leave_t - 1, now - config.turn_lookback_s - 1)
                                                             : now - config.turn_lookback_s - 1;
@@ -596,7 +645,7 @@ struct TrafficPipeline::Impl {
     // the area must not flicker in and out with the noise.
     const bool moved = !c.have_u || !(c.road == c.crossing_road) ||
                        std::fabs(c.u - c.crossing_u) >= config.crossing_move_m;
-    if (c.crossing.observe(p.crossing, p.t_s, config.crossing_window_s, moved)) {
+    if (c.crossing.observe(in_x, p.t_s, config.crossing_window_s, moved)) {
       c.crossing_road = c.road;
       c.crossing_u = c.u;
       Symbol old = c.crossing_prev;
@@ -614,7 +663,7 @@ struct TrafficPipeline::Impl {
       }
       c.crossing_prev = cur;
     }
-    if (c.crossing.value == kNoSymbol && p.crossing == kNoSymbol) {
+    if (c.crossing.value == kNoSymbol && in_x == kNoSymbol) {
       c.road_outside = c.road;
       if (c.turn_crossing != kNoSymbol && exit_decidable(c)) decide_turn(c);
     }
@@ -665,6 +714,46 @@ struct TrafficPipeline::Impl {
       if (over) c.limit_road = c.road.road;
     }
     if (c.road.road != kNoSymbol && c.have_u) relate(idx);
+  }
+
+  // The observed position filtered per axis (constant velocity): the single samples scatter by the
+  // geolocation's spread, which is as large as a small junction's area.
+  void filter_position(Car& c, Symbol track, double t_s, double e, double n) {
+    const double r = config.fix_sigma_m * config.fix_sigma_m, q = config.fix_accel_mps2 * config.fix_accel_mps2;
+    if (c.pos_track != track || !c.pe.init || t_s - c.pe.t > 1.0) {
+      c.pe.reset(t_s, e, 0, r);
+      c.pn.reset(t_s, n, 0, r);
+      c.pos_track = track;
+      c.pos_rejected = 0;
+      return;
+    }
+    c.pe.predict(t_s, q);
+    c.pn.predict(t_s, q);
+    if (std::hypot(c.pe.innovation(e), c.pn.innovation(n)) > config.outlier_gate_m && ++c.pos_rejected < 4) return;
+    c.pos_rejected = 0;
+    c.pe.update(e, r);
+    c.pn.update(n, r);
+  }
+
+  // The crossing whose area holds the car's filtered position; a car inside stays inside until it is
+  // crossing_exit_m beyond the border. Crossings without a polygon: the input's own flag.
+  Symbol crossing_of(const Car& c, const RoadPosition& p) const {
+    auto it = grid.find(grid_key(cell(c.pe.x), cell(c.pn.x)));
+    if (it == grid.end()) return p.crossing;
+    for (std::size_t i : it->second) {
+      const auto& x = ctx.crossings[i];
+      if (x.polygon.size() < 3) {
+        if (p.crossing == x.id) return x.id;
+        continue;
+      }
+      const bool inside = in_polygon(x.polygon, c.pe.x, c.pn.x);
+      if (c.crossing.value == x.id) {
+        if (inside || to_border(x.polygon, c.pe.x, c.pn.x) <= config.crossing_exit_m) return x.id;
+      } else if (inside && to_border(x.polygon, c.pe.x, c.pn.x) >= config.crossing_enter_m) {
+        return x.id;
+      }
+    }
+    return kNoSymbol;
   }
 
   const RoadFacts* facts(Symbol road) const {

@@ -65,7 +65,10 @@ RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols)
     f.id = symbols.intern(x.id);
     f.e_m = x.centre.e_m;
     f.n_m = x.centre.n_m;
-    for (const auto& p : x.polygon) f.radius_m = std::max(f.radius_m, std::hypot(p.e_m - f.e_m, p.n_m - f.n_m));
+    for (const auto& p : x.polygon) {
+      f.radius_m = std::max(f.radius_m, std::hypot(p.e_m - f.e_m, p.n_m - f.n_m));
+      f.polygon.push_back({p.e_m, p.n_m});
+    }
     add_arms(net, x, node_edges, road_sym, f);
     ctx.crossings.push_back(std::move(f));
   }

@@ -48,6 +48,11 @@ struct PipelineScene {
     return p;
   }
   std::vector<const Event*> named(const std::string& name) const { return named_events(out, sym, name); }
+  /// The direction of the one turn recognised ("none" / "several" when there is not exactly one).
+  std::string single_turn() const {
+    auto turns = named("turn");
+    return turns.size() == 1 ? sym.text(turns[0]->args[2]) : (turns.empty() ? "none" : "several");
+  }
 };
 
 struct Scene : PipelineScene {
@@ -56,7 +61,7 @@ struct Scene : PipelineScene {
     Symbol r1 = sym.intern("r1"), r2 = sym.intern("r2");
     ctx.roads[r1] = RoadFacts{1, 1, 25, 2000};
     ctx.roads[r2] = RoadFacts{1, 1, 14, 500};
-    ctx.crossings.push_back({sym.intern("X"), 1000, 0, 8, {}});
+    ctx.crossings.push_back({sym.intern("X"), 1000, 0, 8, {}, {}});
     ctx.turns[RoadContext::turn_key(r1, TravelDirection::kForward, r2, TravelDirection::kForward)] = sym.intern("left");
     start();
   }
@@ -142,7 +147,7 @@ struct Cross : PipelineScene {
 
   explicit Cross(bool with_turn_table = true) : PipelineScene(11) {
     for (Symbol r : {w, e, n, s}) ctx.roads[r] = RoadFacts{1, 1, 14, 1000};
-    CrossingFacts x{sym.intern("X"), 0, 0, 8, {}};
+    CrossingFacts x{sym.intern("X"), 0, 0, 8, {}, {}};
     auto arm = [&](Symbol road, TravelDirection in, double de, double dn) {
       CrossingArm a{road, in, {}};
       for (int i = 0; i <= 8; ++i) a.line.push_back({de * 10 * i, dn * 10 * i});
@@ -219,9 +224,7 @@ TEST(TrafficPipeline, TurnClassFromTheArmsGeometryWithoutATopologyEntry) {
   Cross sc(false);
   for (int i = 0; i < 200; ++i) sc.pipe->push(sc.drive(i * 0.05, "7", false, 1.0), sc.out);
   sc.pipe->finish(sc.out);
-  auto turns = sc.named("turn");
-  ASSERT_EQ(turns.size(), 1u);
-  EXPECT_EQ(sc.sym.text(turns[0]->args[2]), "right");
+  EXPECT_EQ(sc.single_turn(), "right");
 }
 
 TEST(TrafficPipeline, CarLostAtACrossingIsReLinkedOnTheExitRoad) {
@@ -264,4 +267,90 @@ TEST(TrafficPipeline, ACarCreepingAtTheBorderOfTheAreaMakesNoUTurn) {
   auto turns = sc.named("turn");                      // ... but it is no u-turn
   ASSERT_EQ(turns.size(), 1u);
   EXPECT_EQ(sc.sym.text(turns[0]->args[2]), "left");
+}
+
+namespace {
+// Cross with the crossing's area given as a polygon (a 12 m square around the centre).
+struct CrossWithArea : Cross {
+  CrossWithArea() {
+    auto& x = ctx.crossings[0];
+    x.polygon = {{-6, -6}, {6, -6}, {6, 6}, {-6, 6}};
+    x.radius_m = std::hypot(6.0, 6.0);
+  }
+};
+}  // namespace
+
+TEST(TrafficPipeline, CrossingVisitFromTheFilteredPositionInTheArea) {
+  // 40 cars turn right through the 12 m area at 8 m/s, in the right-hand lanes (1.6 m right of the road
+  // lines), cutting the corner on a 4.4 m arc: 6.9 m of their path lies in the area. Observed at 10 Hz
+  // with a bias of 2 m (a different direction per car) and 2.5 m of noise on each axis, so single
+  // samples fall outside the area about as often as inside. The input's own flag says "inside" for the
+  // raw samples in the area (as the GIS adapter's point-in-crossing query does).
+  CrossWithArea sc;
+  const Symbol x = sc.sym.intern("X");
+  std::normal_distribution<double> g(0, 2.5);
+  const double arc = 4.4 * 3.14159265358979 / 2, v = 8;
+  int matched = 0;
+  for (int k = 0; k < 40; ++k) {
+    const double t0 = 30.0 * k, a = 2.4 * k;
+    const std::string track = std::to_string(100 + k);
+    for (int i = 0; i < 150; ++i) {
+      const double t = t0 + i * 0.1, d = -54 + v * (t - t0);  // d: path length past the arc's start
+      double e, n;
+      Symbol road;
+      if (d < 0) e = -6 + d, n = -1.6, road = sc.w;
+      else if (d < arc) e = -6 + 4.4 * std::sin(d / 4.4), n = -6 + 4.4 * std::cos(d / 4.4), road = sc.s;
+      else e = -1.6, n = -6 - (d - arc), road = sc.s;
+      RoadPosition p = sc.position(t, track, road, road == sc.w ? 1000 + e : -n);
+      p.e_m = e + 2 * std::cos(a) + g(sc.rng);
+      p.n_m = n + 2 * std::sin(a) + g(sc.rng);
+      p.crossing = std::fabs(p.e_m) < 6 && std::fabs(p.n_m) < 6 ? x : kNoSymbol;
+      sc.pipe->push(p, sc.out);
+    }
+  }
+  sc.pipe->finish(sc.out);
+  // The truth: in the area from d = 0 to d = arc.
+  for (const Event* e : sc.named("turn")) {
+    const double k = std::floor(e->t_start / 30), t_in = 30 * k + 54 / v, t_out = t_in + arc / v;
+    matched += sc.sym.text(e->args[2]) == "right" && std::fabs(e->t_start - t_in) <= 1 && std::fabs(e->t_end - t_out) <= 1;
+  }
+  EXPECT_GE(matched, 38);
+  EXPECT_LE(sc.named("turn").size(), 40u);
+}
+
+TEST(TrafficPipeline, PositionsBeforeATrackIsACarGiveTheWayIntoTheCrossing) {
+  // A track appears 14 m before the crossing's centre and is a car only after its probation, when it is
+  // already in the area: its positions from before then still show the arm it came in on (the matcher
+  // has it on the exit road all the time).
+  Cross sc;
+  for (int i = 0; i < 100; ++i) sc.pipe->push(sc.at(i * 0.05, "12", -14 + 12 * i * 0.05, false, 0.5, sc.s), sc.out);
+  sc.pipe->finish(sc.out);
+  EXPECT_EQ(sc.single_turn(), "right");
+}
+
+TEST(TrafficPipeline, ATrackSeenWhileTheLostCarWasStillSeenIsAnotherCar) {
+  // Track 17 is last seen at 5 s; track 42, 6 m behind it at the same speed, started at 4.8 s: within
+  // the gate of 17's predicted position, but seen at the same time as 17, so another object.
+  Scene sc;
+  for (int i = 0; i < 300; ++i) {
+    double t = i * 0.05;
+    if (t <= 5) sc.pipe->push(sc.at(t, "17", "r1", 100 + 15 * t, 0.5), sc.out);
+    if (t >= 4.8) sc.pipe->push(sc.at(t + 0.01, "42", "r1", 94 + 15 * t, 0.5), sc.out);
+  }
+  sc.pipe->finish(sc.out);
+  EXPECT_EQ(sc.pipe->stats().relinks, 0u);
+  EXPECT_EQ(sc.pipe->stats().cars, 2u);
+}
+
+TEST(TrafficPipeline, ATrackMovingAgainstItsMatchedDirectionIsNotReLinked) {
+  // A slow car (3 m/s) is lost at 5 s; 1 s later a track appears where it would be, matched to the same
+  // road and direction but moving the other way at 4 m/s (within the speed gate of 8 m/s).
+  Scene sc;
+  for (int i = 0; i < 300; ++i) {
+    double t = i * 0.05;
+    if (t <= 5) sc.pipe->push(sc.at(t, "17", "r1", 100 + 3 * t, 0.3), sc.out);
+    if (t >= 6) sc.pipe->push(sc.at(t, "42", "r1", 118 - 4 * (t - 6), 0.3), sc.out);
+  }
+  sc.pipe->finish(sc.out);
+  EXPECT_EQ(sc.pipe->stats().relinks, 0u);
 }

@@ -58,6 +58,8 @@ struct CrossingFacts {
   double e_m = 0, n_m = 0;  // centre, local metres
   double radius_m = 0;      // largest distance of the area's corners from the centre
   std::vector<CrossingArm> arms;  // empty when unknown: turns then come from the matched roads alone
+  std::vector<Point2> polygon;    // the area (local metres, ring without repeated first point); empty
+                                  // when unknown: then the input's `crossing` field says what is inside
 };
 
 /// Static network facts. `turns` maps a (from road, from direction, to road, to direction) key made by

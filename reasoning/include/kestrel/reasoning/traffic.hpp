@@ -54,7 +54,14 @@ struct TrafficConfig {
   double accel_sigma_mps2 = 2;     // process noise of the constant-velocity filter
   double outlier_gate_m = 12;      // an along-road jump beyond this (after prediction) is an outlier
   int confirm_samples = 2;         // consecutive samples that confirm a road, lane or crossing change
-  double crossing_window_s = 0.35; // in/out of a crossing: majority of the samples of this window
+  double crossing_window_s = 0.2;  // in/out of a crossing: majority of the samples of this window
+  // In a crossing (when its area is known): the observed position filtered per axis (constant velocity,
+  // measurement sigma fix_sigma_m, process noise fix_accel_mps2) inside the area by crossing_enter_m; a
+  // car inside leaves it only crossing_exit_m beyond the border.
+  double fix_sigma_m = 2.5;
+  double fix_accel_mps2 = 3;
+  double crossing_enter_m = 0;
+  double crossing_exit_m = 0.5;
   double turn_lookback_s = 3.0;    // the road before a crossing: the one held longest in this window
   double turn_exit_skip_s = 0.5;   // the road after it: the one held longest from this long after leaving ...
   double turn_decide_s = 3;        // ... until this long after leaving (or entering the next crossing)
