@@ -354,3 +354,23 @@ TEST(TrafficPipeline, ATrackMovingAgainstItsMatchedDirectionIsNotReLinked) {
   sc.pipe->finish(sc.out);
   EXPECT_EQ(sc.pipe->stats().relinks, 0u);
 }
+
+TEST(TrafficPipeline, PassingInsideACrossingIsNoOvertake) {
+  // A car (20 m/s) closes on a slow one (2 m/s) that enters crossing X (s 995..1005) first; the car
+  // drives through X and is in front when the slow one comes out. Their relation ended when the slow
+  // one entered X (as in the ground truth, where a car in a junction is on no road), so the order
+  // after it is a new relation, not the end of an overtake.
+  Scene sc;
+  const Symbol x = sc.sym.intern("X");
+  for (int i = 0; i < 240; ++i) {
+    const double t = i * 0.05;
+    for (auto [track, s] : {std::pair{"slow", 988 + 2 * t}, std::pair{"fast", 860 + 20 * t}}) {
+      RoadPosition p = sc.at(t + (track[0] == 'f' ? 0.01 : 0), track, "r1", s);
+      if (s >= 995 && s <= 1005) p.crossing = x;
+      sc.pipe->push(p, sc.out);
+    }
+  }
+  sc.pipe->finish(sc.out);
+  EXPECT_EQ(sc.named("enter_crossing").size(), 2u);
+  EXPECT_TRUE(sc.named("overtake").empty());
+}
