@@ -340,6 +340,10 @@ struct TrafficPipeline::Impl {
     now = raw.t_s;
     RoadPosition p = raw;
     engine.advance(now, *out);
+    if (now >= next_lost_check) {
+      close_lost_visits();
+      next_lost_check = now + 0.25;
+    }
     if (now >= next_sweep) {
       sweep();
       next_sweep = now + 1.0;
@@ -1084,6 +1088,21 @@ struct TrafficPipeline::Impl {
     retired.push_back(idx);
   }
 
+  // A car lost inside a crossing has left it by the time it could be re-linked: its visit ends now
+  // (within crossing_lost_s + 0.25 s of its last position) rather than when it is given up, and its
+  // turn is decided as usual (from a re-linked track's positions, or when it is given up).
+  void close_lost_visits() {
+    for (auto& c : cars) {
+      if (!c.active || c.crossing.value == kNoSymbol || now - c.last_t < config.crossing_lost_s) continue;
+      emit(kInXE, now, {c.id, c.crossing.value});
+      c.turn_crossing = c.crossing.value;
+      c.turn_leave_t = c.last_t;
+      c.crossing.value = kNoSymbol;
+      c.crossing.votes.clear();
+      c.crossing_prev = kNoSymbol;
+    }
+  }
+
   void sweep() {
     for (std::size_t i = 0; i < cars.size(); ++i) {
       Car& c = cars[i];
@@ -1134,7 +1153,7 @@ struct TrafficPipeline::Impl {
   std::unordered_map<std::uint64_t, std::vector<int>> groups;
   std::unordered_map<std::uint64_t, Pair> pairs;
   std::unordered_set<std::uint64_t> oncoming;
-  double now = -1e300, next_sweep = -1e300;
+  double now = -1e300, next_sweep = -1e300, next_lost_check = -1e300;
   std::size_t live = 0;
   std::uint64_t turn_unknown = 0;
   TrafficStats stats;

@@ -374,3 +374,20 @@ TEST(TrafficPipeline, PassingInsideACrossingIsNoOvertake) {
   EXPECT_EQ(sc.named("enter_crossing").size(), 2u);
   EXPECT_TRUE(sc.named("overtake").empty());
 }
+
+TEST(TrafficPipeline, ACarLostInsideACrossingLeavesItSoonAfter) {
+  // Track 3 is lost in the middle of the crossing at 5 s and never seen again; another car keeps the
+  // stream going. The visit ends about crossing_lost_s after the last position, not when the car is
+  // given up (relink_max_gap_s later).
+  Cross sc;
+  for (int i = 0; i < 300; ++i) {
+    const double t = i * 0.05;
+    if (-60 + 12 * t <= 0) sc.pipe->push(sc.drive(t, "3", true, 0.3), sc.out);
+    sc.pipe->push(sc.at(t + 0.01, "4", -300 + 12 * t, true, 0.3), sc.out);
+  }
+  sc.pipe->finish(sc.out);
+  auto leave = sc.named("leave_crossing");
+  ASSERT_EQ(leave.size(), 1u);
+  EXPECT_GE(leave[0]->t_end, 5 + 0.6);
+  EXPECT_LE(leave[0]->t_end, 5 + 0.6 + 0.35);
+}

@@ -62,6 +62,7 @@ struct TrafficConfig {
   double fix_accel_mps2 = 3;
   double crossing_enter_m = 0;
   double crossing_exit_m = 0.5;
+  double crossing_lost_s = 0.6;    // a car unseen this long inside a crossing has left it
   double turn_lookback_s = 3.0;    // the road before a crossing: the one held longest in this window
   double turn_exit_skip_s = 0.5;   // the road after it: the one held longest from this long after leaving ...
   double turn_decide_s = 3;        // ... until this long after leaving (or entering the next crossing)
