@@ -30,7 +30,8 @@ constexpr const char* kUsage =
     "         [--png OUT.png] [--size PX]  ... and/or render it to a PNG\n"
     "  render --roads R --png OUT.png [--size PX] [--labels]   render any network file\n"
     "  match --roads R --tracks T.csv --out M.csv   map-match tracks (t,track_id,lat,lon)\n"
-    "        [--radius-m 25] [--sigma-m 5] [--beta-m 10] [--lag 12] [--max-candidates 10] [--max-gap-s 60]\n"
+    "        [--radius-m 25] [--sigma-m 5] [--beta-m 10] [--lag 12] [--lag-s 2] [--max-candidates 10] [--max-gap-s 60]\n"
+    "        (a fix is decided once --lag newer fixes spanning --lag-s seconds exist)\n"
     "        [--speed-window 4]  (fixes back for the speed estimate; 0 = off)\n"
     "        [--smooth-s 5]  (along-path smoothing window either side, seconds; 0 = off)\n"
     "        [--backward-tolerance-m 30]  (backward jitter along a road piece linked as negative progress)\n"
@@ -164,7 +165,7 @@ int cmd_render(const Words& w) {
 }
 
 int cmd_match(const Words& w) {
-  Args a(w, {"roads", "tracks", "out", "radius-m", "sigma-m", "beta-m", "lag", "max-candidates", "max-gap-s", "speed-window",
+  Args a(w, {"roads", "tracks", "out", "radius-m", "sigma-m", "beta-m", "lag", "lag-s", "max-candidates", "max-gap-s", "speed-window",
                  "smooth-s", "backward-tolerance-m", "turn-cost", "heading-weight",
                  "u-turn-cost", "bias-prior-m", "bias-memory-s"}, {"no-bias"});
   if (a.help()) { std::fputs(kUsage, stdout); return kExitOk; }
@@ -175,6 +176,7 @@ int cmd_match(const Words& w) {
   cfg.sigma_m = a.number("sigma-m", cfg.sigma_m);
   cfg.beta_m = a.number("beta-m", cfg.beta_m);
   cfg.lag = static_cast<int>(a.number("lag", cfg.lag));
+  cfg.lag_s = a.number("lag-s", cfg.lag_s);
   cfg.max_candidates = static_cast<int>(a.number("max-candidates", cfg.max_candidates));
   cfg.max_gap_s = a.number("max-gap-s", cfg.max_gap_s);
   cfg.speed_window = static_cast<int>(a.number("speed-window", cfg.speed_window));

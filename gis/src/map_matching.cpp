@@ -529,7 +529,11 @@ struct OnlineMatcher::Impl {
     tr.columns.push_back(std::move(col));
     ++pending;
     emit_leading_outliers(o.track_id, tr, out);
-    while (tr.columns.size() > static_cast<size_t>(cfg.lag)) emit_front(o.track_id, tr, out);
+    // decide the oldest once `lag` newer fixes exist and they span lag_s (at most 16 x lag fixes)
+    while (tr.columns.size() > static_cast<size_t>(cfg.lag) &&
+           (tr.columns.back().t_s - tr.columns.front().t_s >= cfg.lag_s ||
+            tr.columns.size() > static_cast<size_t>(16 * std::max(1, cfg.lag))))
+      emit_front(o.track_id, tr, out);
   }
 };
 

@@ -146,6 +146,26 @@ TEST_F(Matching, ResultsComeWithinTheLagAndTracksInterleave) {
   }
 }
 
+// At 20 Hz, lag 3 would be 0.15 s of look-ahead: a fix also waits until its newer fixes span
+// lag_s (2 s), and no more than 16 x lag fixes are ever kept.
+TEST_F(Matching, AtHighRatesTheLagIsAlsoATime) {
+  const Enu w = node(58.4, 15.6);
+  MatcherConfig cfg;
+  cfg.lag = 3;
+  OnlineMatcher m(net, cfg);
+  std::vector<MatchResult> out;
+  for (int k = 0; k < 100; ++k) {
+    m.push(obs(k * 0.05, "car", w.e_m + 5 + 0.5 * k, w.n_m - 1.75), out);
+    if (k < 40) EXPECT_TRUE(out.empty()) << k;  // fix 0 is decided when fix 40 (2.0 s later) comes
+    EXPECT_LE(m.pending(), 41u);
+  }
+  EXPECT_EQ(out.size(), 100u - 40u);
+  cfg.lag_s = 1000;
+  OnlineMatcher capped(net, cfg);
+  for (int k = 0; k < 100; ++k) capped.push(obs(k * 0.05, "car", w.e_m + 5 + 0.5 * k, w.n_m - 1.75), out);
+  EXPECT_EQ(capped.pending(), 48u);
+}
+
 TEST_F(Matching, StoppedVehicleKeepsItsDirection) {
   OnlineMatcher m(net);
   std::vector<MatchResult> out;

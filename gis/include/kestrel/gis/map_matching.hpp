@@ -50,7 +50,11 @@ struct MatcherConfig {
   int max_candidates = 10;      ///< road directions kept per observation (closest first)
   double sigma_m = 5;           ///< emission: Gaussian of the lateral distance to the direction's lanes
   double beta_m = 10;           ///< transition: exponential of |route distance - straight distance|
-  int lag = 12;                 ///< observations kept undecided per track
+  int lag = 12;                 ///< observations kept undecided per track (at least)
+  /// ... and at least this long: at a tracker's 10-25 Hz, 12 fixes are half a second, too short a
+  /// look-ahead to place a turn; a fix is decided once `lag` newer fixes exist that span lag_s
+  /// (at most 16 * lag fixes are kept).
+  double lag_s = 2;
   double max_gap_s = 60;        ///< a longer time step starts a new chain
   double max_speed_mps = 70;    ///< a transition needing a faster route is impossible
   double backward_tolerance_m = 30;  ///< jitter backwards along the same road piece allowed
