@@ -389,8 +389,9 @@ struct OnlineMatcher::Impl {
     const Road& r = net.roads()[x.road];
     const double hi = r.width_m / 2;
     const double mid = hi - r.lanes(x.dir) * r.lane_width_m() / 2;  // middle of the direction's lanes
-    const double lateral = net.project(x.road, c.raw, x.dir).offset_m - mid;
+    // the state's offset is of the corrected fix; the observed fix lies the applied correction further
     const double ne = x.hy, nn = -x.hx;  // right of the direction of travel (east, north)
+    const double lateral = x.offset_m + ne * (c.raw.e_m - c.p.e_m) + nn * (c.raw.n_m - c.p.n_m) - mid;
     if (std::abs(lateral - (ne * tr.bias_e + nn * tr.bias_n)) > 3 * cfg.sigma_m) return;
     if (cfg.bias_memory_s > 0 && tr.bias_t < c.t_s) {
       const double f = std::exp(-(c.t_s - tr.bias_t) / cfg.bias_memory_s);
