@@ -31,7 +31,9 @@ namespace kestrel::reasoning {
 /// Thresholds of the pipeline (metres, seconds, metres per second). Defaults are tuned on the SUMO
 /// scenarios of scripts/traffic with the geolocation noise of the original system.
 struct TrafficConfig {
-  StreamPolicy reorder{0.04, 3, 2.0, 1 << 16};
+  // Reorder bound 3 s: above the GIS matcher's decision lag (MatcherConfig::lag_s, 2 s) plus its flush of
+  // silent tracks; a smaller bound drops matched positions as late.
+  StreamPolicy reorder{0.04, 3, 3.0, 1 << 16};
   // Anchoring: a track becomes a car when `anchor_formula` is satisfied; a car loses its track when
   // `keep_formula` is violated. Signals: on_network (0/1), speed_mps, match_p.
   std::string anchor_formula = "eventually (historically[0,0.5] (on_network && speed_mps < 70) && once[0.5,inf] true)";
