@@ -12,7 +12,8 @@ Writes to OUT_DIR: the SUMO network and routes, fcd.xml (SUMO's exact output), r
 for Kestrel per the GIS GeoJSON contract, crossings as explicit polygons), tracks.csv (degraded tracks
 t,track_id,lat,lon grouped by track), tracks_map.csv (track_id,vehicle — for the scorer only),
 matched_oracle.csv (positions projected on the true road: isolates reasoning from map matching) and
-truth.jsonl (ground-truth events: overtake, turn, enter_crossing, leave_crossing).
+truth.jsonl (ground-truth events: overtake, turn, enter_crossing, leave_crossing, reckless_overtake,
+stop_at_crossing, speeding).
 """
 import argparse
 import json

@@ -18,6 +18,9 @@ KEYS = {
     "turn": (("car",), ("crossing", "direction")),
     "enter_crossing": (("car",), ("crossing",)),
     "leave_crossing": (("car",), ("crossing",)),
+    "reckless_overtake": (("overtaker", "overtaken"), ("road", "reason")),
+    "stop_at_crossing": (("car",), ("crossing",)),
+    "speeding": (("car",), ("road",)),
 }
 
 
@@ -34,7 +37,7 @@ def vehicle_of(car, track_vehicle):
 
 
 def times(e):
-    return [e["t"]] if "t" in e else [e["t_start"], e["t_end"]]
+    return [e[k] for k in ("t", "t_start", "t_end") if k in e]
 
 
 def score(truth, events, track_vehicle, tol):

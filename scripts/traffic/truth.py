@@ -1,6 +1,7 @@
 """Ground truth from SUMO's exact output (fcd.xml): per-vehicle centre positions on the scenario's roads,
-crossing visits with the turn direction SUMO's network gives each connection, and overtakes (one car's
-centre passing another's along the same road and direction; beside = within BESIDE_M)."""
+crossing visits with the turn direction SUMO's network gives each connection, overtakes (one car's
+centre passing another's along the same road and direction; beside = within BESIDE_M), and the derived
+events with Kestrel's definitions and thresholds: reckless overtakes, stops at crossings, speeding."""
 import math
 import xml.etree.ElementTree as ET
 
@@ -127,10 +128,113 @@ def overtakes(states):
     return out
 
 
+# Kestrel's thresholds for the derived events (TrafficConfig and the standard chronicles): the same
+# definitions applied to SUMO's exact speeds and positions.
+STOPPED_MPS, MOVING_MPS = 1.0, 2.0      # stopped below, moving again above
+OVER_LIMIT_MPS, OVER_LIMIT_END_MPS = 2.0, 1.0  # over the limit by more than this; ends below limit + 1
+SPEEDING_S = 5.0                        # speeding: over the limit this long
+NEAR_CROSSING_M = 25.0                  # near a crossing: within this of its area (centre distance - radius)
+ONCOMING_M = 150.0                      # an approaching car in the other direction within this
+
+
+def _crossing_geometry(net):
+    geo = {}
+    for cid, poly in net.crossings.items():
+        cx, cy = net.junctions[cid]["xy"]
+        geo[cid] = (cx, cy, max((math.hypot(x - cx, y - cy) for x, y in poly), default=0.0))
+    return geo
+
+
+def _near(s, geo, cid):
+    cx, cy, r = geo[cid]
+    return math.hypot(s["x"] - cx, s["y"] - cy) - r <= NEAR_CROSSING_M
+
+
+def speeding(vid, st, net):
+    """Over the road's limit + 2 m/s for at least 5 s on one road (ends below limit + 1 m/s or on another
+    road; time in a junction keeps the episode)."""
+    out, start, road = [], None, None
+    for s in st:
+        r = s["road"] if s["road"] is not None else road
+        if r is None:
+            continue
+        lim = net.roads[r]["speed"]
+        if start is not None and (r != road or s["speed"] < lim + OVER_LIMIT_END_MPS):
+            if s["t"] - start >= SPEEDING_S:
+                out.append({"type": "speeding", "t_start": start, "car": vid, "road": road})
+            start = None
+        if start is None and s["speed"] > lim + OVER_LIMIT_MPS:
+            start = s["t"]
+        road = r
+    if start is not None and st[-1]["t"] - start >= SPEEDING_S:
+        out.append({"type": "speeding", "t_start": start, "car": vid, "road": road})
+    return out
+
+
+def stops_at_crossings(vid, st, net, geo, visits):
+    """A stop (speed below 1 m/s, moving again above 2 m/s) near a crossing, then entering it while near:
+    t_start the last stop before entering, t_end the entry."""
+    out, stopped, last_stop = [], False, None
+    enter = {e["t"]: e["crossing"] for e in visits if e["type"] == "enter_crossing"}
+    for s in st:
+        if not stopped and s["speed"] < STOPPED_MPS:
+            stopped, last_stop = True, s
+        elif stopped and s["speed"] > MOVING_MPS:
+            stopped = False
+        c = enter.get(s["t"])
+        if c is not None and last_stop is not None:
+            near = [x for x in st if last_stop["t"] <= x["t"] <= s["t"]]
+            if s["t"] - last_stop["t"] <= 300 and all(_near(x, geo, c) for x in near):
+                out.append({"type": "stop_at_crossing", "t_start": last_stop["t"], "t_end": s["t"], "car": vid,
+                            "crossing": c})
+            last_stop = None if not stopped else last_stop
+    return out
+
+
+def reckless_overtakes(events, states, net, geo):
+    """Overtakes that end near a crossing (the overtaker within 25 m of its area), or on a road with one lane
+    per direction while a car in the other direction approaches within 150 m during the overtake."""
+    at = {vid: {s["t"]: s for s in st} for vid, st in states.items()}
+    out = []
+    for e in events:
+        if e["type"] != "overtake":
+            continue
+        end = at[e["overtaker"]].get(e["t_end"])
+        if end is not None and any(_near(end, geo, c) for c in geo):
+            out.append(dict(e, type="reckless_overtake", reason="near_crossing"))
+        r = net.roads[e["road"]]
+        if r["fw"] != 1 or r["bw"] != 1:
+            continue
+        found = False
+        t = e["t_start"]
+        while t <= e["t_end"] + 1e-9 and not found:
+            me = at[e["overtaker"]].get(round(t, 3))
+            if me is not None and me["road"] == e["road"]:
+                u = me["s"] if me["forward"] else -me["s"]
+                for vid, by_t in at.items():
+                    o = by_t.get(round(t, 3))
+                    if o is None or o["road"] != e["road"] or o["forward"] == me["forward"]:
+                        continue
+                    gap = (o["s"] if me["forward"] else -o["s"]) - u
+                    if 0 < gap < ONCOMING_M:
+                        found = True
+                        break
+            t += 0.1
+        if found:
+            out.append(dict(e, type="reckless_overtake", reason="oncoming"))
+    return out
+
+
 def ground_truth(states, net):
     events = []
+    geo = _crossing_geometry(net)
     for vid, st in states.items():
-        events += crossing_events(vid, st, net)
-    events += overtakes(states)
+        visits = crossing_events(vid, st, net)
+        events += visits
+        events += speeding(vid, st, net)
+        events += stops_at_crossings(vid, st, net, geo, visits)
+    ov = overtakes(states)
+    events += ov
+    events += reckless_overtakes(ov, states, net, geo)
     events.sort(key=lambda e: e.get("t", e.get("t_start")))
     return events
