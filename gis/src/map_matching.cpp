@@ -1,14 +1,20 @@
 // Online HMM map matching (Newson & Krumm 2009) with fixed-lag Viterbi decoding.
-//  - states: road directions near the observation (RoadNetwork::roads_within), at most
-//    max_candidates, each at its closest along-road position;
+//  - columns: one per fix, or one per group of fixes less than aggregate_s apart (their mean), so a
+//    tracker's 10-25 Hz fixes are matched at about 2 Hz with less noise, each fix still reported;
+//  - states: road directions near the column's position (RoadNetwork::edges_within), at most
+//    max_candidates, each at its closest along-road position; positions are corrected by the
+//    track's bias estimate (update_bias);
 //  - emission: Gaussian (sigma_m) of the lateral distance from the observation to the carriageway
-//    of the state's direction (its lanes' span), plus any distance beyond the road's ends;
-//  - transition: exponential (beta_m) of |route distance - straight distance|; routes are along the
-//    same road piece (small backward jitter allowed) or over the junction graph (RouteCache);
-//    routes needing more than max_speed_mps are impossible;
-//  - decoding: per track, columns stay undecided until `lag` newer ones exist; the oldest is then
-//    decided by backtracking from the newest best state, and states not descending from the
-//    decision are pruned so later decisions stay consistent with it.
+//    of the state's direction (its lanes' span), plus any distance beyond the road's ends, plus a
+//    heading term against the direction of motion;
+//  - transition: exponential (beta_m) of |route distance - expected distance|; routes are along the
+//    same road piece (small backward jitter allowed, turning round where the vehicle is) or over
+//    the junction graph (RouteCache); routes needing more than max_speed_mps (plus the fixes'
+//    noise) are impossible; turns and U-turns pay a cost;
+//  - decoding: per track, a column stays undecided until `lag` newer fixes spanning lag_s exist;
+//    it is then decided by backtracking from the newest best state, and states not descending from
+//    the decision are pruned so later decisions stay consistent with it; the decision is placed
+//    along the decided path by a local fit over time (smooth).
 #include "kestrel/gis/map_matching.hpp"
 
 #include <algorithm>
@@ -54,6 +60,9 @@ struct Column {
   Enu p;    // the fix corrected by the track's bias estimate at the time it came
   Enu raw;  // the fix as observed
   float mx = 0, my = 0;  // unit direction of motion over the last seconds; 0 when not yet known
+  // The fixes this column stands for (time, observed position), when it is the mean of several
+  // (MatcherConfig::aggregate_s); empty: the column is one fix, at t_s and raw.
+  std::vector<std::pair<double, Enu>> members;
   std::vector<State> states;
   bool outlier = false;  // not linked into the chain: decided on its own emission
   int back_cols = 1;     // distance (in columns) to the chain column its states' `back` refers to
@@ -66,6 +75,8 @@ struct Track {
   std::uint64_t order = 0;  // for flush ordering
   int outliers_in_row = 0;
   std::deque<std::pair<double, Enu>> recent;  // last valid positions, for the speed estimate
+  std::vector<std::pair<double, Enu>> buffer;  // valid fixes not yet a column (aggregate_s)
+  std::size_t fixes = 0;                       // fixes in `columns`
   std::deque<std::pair<double, Enu>> trail;   // valid positions at least 0.5 s apart over the last
                                               // 5 s, for the direction of motion at any fix rate
   std::deque<Decided> history;  // decided chain states, oldest first (along-path smoothing)
@@ -87,7 +98,8 @@ struct OnlineMatcher::Impl {
   std::vector<Column> spare;  // recycled columns
   std::vector<std::pair<int, int>> chain_;        // scratch: (column, state) of a backtrack, newest first
   std::vector<std::pair<double, double>> pts;     // scratch: (t - t0, path coordinate) for smoothing
-  std::size_t pending = 0;
+  std::size_t pending = 0;   // fixes in columns not yet decided
+  std::size_t buffered = 0;  // fixes waiting to become a column
   std::uint64_t next_order = 0;
 
   Impl(const RoadNetwork& n, MatcherConfig c) : net(n), cfg(c), routes(n) {
@@ -105,6 +117,7 @@ struct OnlineMatcher::Impl {
     c.outlier = false;
     c.back_cols = 1;
     c.mx = c.my = 0;
+    c.members.clear();
     return c;
   }
 
@@ -415,9 +428,39 @@ struct OnlineMatcher::Impl {
   }
 
   void pop_front(Track& tr) {
+    const std::size_t n = std::max<std::size_t>(1, tr.columns.front().members.size());
+    pending -= n;
+    tr.fixes -= n;
     spare.push_back(std::move(tr.columns.front()));
     tr.columns.pop_front();
-    --pending;
+  }
+
+  // The results of a decided column: its own, or one per fix it stands for, each placed on the
+  // decided road at its own position (the column's along-road position and offset shifted by the
+  // fix's displacement from the column's mean, along and across the decided state's heading).
+  void expand(const Column& c, const State* st, const MatchResult& m, std::vector<MatchResult>& out) const {
+    if (c.members.empty()) {
+      out.push_back(m);
+      return;
+    }
+    const double ce = c.raw.e_m - c.p.e_m, cn = c.raw.n_m - c.p.n_m;  // the bias correction applied
+    for (const auto& [t, raw] : c.members) {
+      MatchResult r = m;
+      r.t_s = t;
+      const Enu q{raw.e_m - ce, raw.n_m - cn, 0};
+      if (m.on_road() && st) {
+        const double de = q.e_m - c.p.e_m, dn = q.n_m - c.p.n_m;
+        const double along = de * st->hx + dn * st->hy, across = de * st->hy - dn * st->hx;
+        const Road& road = net.roads()[static_cast<size_t>(m.road_index)];
+        const double sa = std::clamp(m.s_m + (m.direction == Direction::forward ? along : -along), 0.0, road.length_m);
+        place(r, static_cast<std::uint32_t>(m.road_index), m.direction, sa, m.offset_m + across);
+      } else if (!m.on_road()) {
+        const int x = std::isfinite(q.e_m) ? net.crossing_at(q) : -1;
+        r.in_crossing = x >= 0;
+        r.crossing_id = x >= 0 ? net.crossings()[static_cast<size_t>(x)].id : std::string();
+      }
+      out.push_back(std::move(r));
+    }
   }
 
   // Emit leading outlier columns (their result depends on nothing else) and make the first chain
@@ -425,7 +468,9 @@ struct OnlineMatcher::Impl {
   void emit_leading_outliers(const std::string& id, Track& tr, std::vector<MatchResult>& out) {
     auto& cols = tr.columns;
     while (!cols.empty() && cols.front().outlier) {
-      out.push_back(result(id, cols.front(), best_state(cols.front())));
+      const int b = best_state(cols.front());
+      expand(cols.front(), b >= 0 ? &cols.front().states[static_cast<size_t>(b)] : nullptr,
+             result(id, cols.front(), b), out);
       pop_front(tr);
     }
     if (!cols.empty())
@@ -449,16 +494,17 @@ struct OnlineMatcher::Impl {
     }
     const bool on_chain = k == 0 && b >= 0;
     const int chosen = on_chain ? b : best_state(cols.front());
-    out.push_back(result(id, cols.front(), chosen));
+    MatchResult m = result(id, cols.front(), chosen);
     if (chosen >= 0) {
       const State& x0 = cols.front().states[static_cast<size_t>(chosen)];
       if (!on_chain) chain_.clear();
-      if (cfg.smooth_window_s > 0) smooth(tr, cols.front(), x0, out.back());
+      if (cfg.smooth_window_s > 0) smooth(tr, cols.front(), x0, m);
       tr.history.push_back(Decided{cols.front().t_s, x0});
-      if (cfg.bias_estimation && on_chain) update_bias(tr, cols.front(), x0, out.back());
+      if (cfg.bias_estimation && on_chain) update_bias(tr, cols.front(), x0, m);
       while (!tr.history.empty() && tr.history.front().t_s < cols.front().t_s - cfg.smooth_window_s)
         tr.history.pop_front();
     }
+    expand(cols.front(), chosen >= 0 ? &cols.front().states[static_cast<size_t>(chosen)] : nullptr, m, out);
     // prune states that do not descend from the decision, so later decisions stay consistent
     if (chosen >= 0) {
       for (size_t i = 0; i < cols.front().states.size(); ++i)
@@ -476,32 +522,72 @@ struct OnlineMatcher::Impl {
   }
 
   void flush_track(const std::string& id, Track& tr, std::vector<MatchResult>& out) {
+    close_buffer(id, tr, out);
     while (!tr.columns.empty()) emit_front(id, tr, out);
     tr.outliers_in_row = 0;
     tr.history.clear();
   }
 
+  // Fixes closer in time than aggregate_s are matched as one column at their mean time and
+  // position (a tracker's 10-25 Hz fixes with metres of independent noise: the mean of five is a
+  // fix with 2.2 times less noise, and the HMM's transitions see the vehicle move rather than the
+  // noise jump); each fix still gets its own result (expand).
   void push(const Observation& o, std::vector<MatchResult>& out) {
     auto [it, fresh] = tracks.try_emplace(o.track_id);
     Track& tr = it->second;
     if (fresh) tr.order = next_order++;
-    Column col = take_column();
-    col.t_s = o.t_s;
     const LatLonAlt ll{o.lat_deg, o.lon_deg, 0};
     const bool valid = is_valid(ll) && std::isfinite(o.t_s);
-    col.raw = valid ? net.to_local(ll) : Enu{std::nan(""), std::nan(""), 0};
+    const bool out_of_order = tr.has_last && !(o.t_s > tr.last_t);
+    if (std::isfinite(o.t_s)) { tr.last_t = o.t_s; tr.has_last = true; }
+    if (cfg.aggregate_s > 0 && valid && !out_of_order &&
+        (tr.buffer.empty() || o.t_s - tr.buffer.front().first < cfg.aggregate_s)) {
+      tr.buffer.emplace_back(o.t_s, net.to_local(ll));
+      ++buffered;
+      return;
+    }
+    close_buffer(o.track_id, tr, out);
+    if (cfg.aggregate_s > 0 && valid && !out_of_order) {  // starts the next column
+      tr.buffer.emplace_back(o.t_s, net.to_local(ll));
+      ++buffered;
+      return;
+    }
+    add_column(o.track_id, tr, o.t_s, valid ? net.to_local(ll) : Enu{std::nan(""), std::nan(""), 0}, valid,
+               out_of_order, nullptr, out);
+  }
+
+  // The buffered fixes of a track become one column (or stay one fix).
+  void close_buffer(const std::string& id, Track& tr, std::vector<MatchResult>& out) {
+    if (tr.buffer.empty()) return;
+    std::vector<std::pair<double, Enu>> members;
+    members.swap(tr.buffer);
+    buffered -= members.size();
+    double t = 0, e = 0, n = 0;
+    for (const auto& [tt, p] : members) { t += tt; e += p.e_m; n += p.n_m; }
+    const double k = static_cast<double>(members.size());
+    const bool one = members.size() == 1;
+    add_column(id, tr, one ? members[0].first : t / k, one ? members[0].second : Enu{e / k, n / k, 0}, true, false,
+               one ? nullptr : &members, out);
+    members.clear();
+    tr.buffer.swap(members);  // keep the capacity
+  }
+
+  void add_column(const std::string& track_id, Track& tr, double t_s, const Enu& raw, bool valid, bool out_of_order,
+                  std::vector<std::pair<double, Enu>>* members, std::vector<MatchResult>& out) {
+    Column col = take_column();
+    col.t_s = t_s;
+    if (members) col.members.assign(members->begin(), members->end());
+    col.raw = raw;
     col.p = col.raw;
     if (valid && cfg.bias_estimation) { col.p.e_m -= tr.bias_e; col.p.n_m -= tr.bias_n; }
-    const bool out_of_order = tr.has_last && !(o.t_s > tr.last_t);
     if (out_of_order) tr.trail.clear();
     if (valid) candidates(col.p, col.states);
     if (valid && cfg.heading_weight > 0) motion_heading(tr, col);
     for (auto& st : col.states) { st.score = st.log_emission; st.back = -1; }
-    if (std::isfinite(o.t_s)) { tr.last_t = o.t_s; tr.has_last = true; }
 
     const int pk = newest_chain(tr.columns);
     const Column* prev = pk >= 0 ? &tr.columns[static_cast<size_t>(pk)] : nullptr;
-    const bool brk = out_of_order || !valid || (prev && !(o.t_s - prev->t_s <= cfg.max_gap_s));
+    const bool brk = out_of_order || !valid || (prev && !(t_s - prev->t_s <= cfg.max_gap_s));
     bool linked = false;
     if (!col.states.empty() && prev && !brk) {
       linked = step(*prev, col, expected_distance(tr, col, *prev));
@@ -516,7 +602,7 @@ struct OnlineMatcher::Impl {
       ++tr.outliers_in_row;
     } else {
       // a new chain: decide everything before it, then start from the emissions alone
-      flush_track(o.track_id, tr, out);
+      flush_track(track_id, tr, out);
       for (auto& st : col.states) { st.score = st.log_emission; st.back = -1; }
       col.outlier = col.states.empty();
       col.back_cols = 1;
@@ -527,14 +613,19 @@ struct OnlineMatcher::Impl {
       if (tr.trail.empty() || col.t_s - tr.trail.back().first >= 0.5) tr.trail.emplace_back(col.t_s, col.p);
       while (tr.trail.size() > 1 && tr.trail.front().first < col.t_s - 5) tr.trail.pop_front();
     }
+    pending += std::max<std::size_t>(1, col.members.size());
+    tr.fixes += std::max<std::size_t>(1, col.members.size());
     tr.columns.push_back(std::move(col));
-    ++pending;
-    emit_leading_outliers(o.track_id, tr, out);
-    // decide the oldest once `lag` newer fixes exist and they span lag_s (at most 16 x lag fixes)
-    while (tr.columns.size() > static_cast<size_t>(cfg.lag) &&
-           (tr.columns.back().t_s - tr.columns.front().t_s >= cfg.lag_s ||
-            tr.columns.size() > static_cast<size_t>(16 * std::max(1, cfg.lag))))
-      emit_front(o.track_id, tr, out);
+    emit_leading_outliers(track_id, tr, out);
+    // decide the oldest column once `lag` newer fixes exist and they span lag_s (at most 16 x lag
+    // columns are kept)
+    while (!tr.columns.empty()) {
+      const Column& front = tr.columns.front();
+      const size_t newer = tr.fixes - std::max<size_t>(1, front.members.size());
+      const bool enough = newer >= static_cast<size_t>(cfg.lag) && tr.columns.back().t_s - front.t_s >= cfg.lag_s;
+      if (!enough && tr.columns.size() <= static_cast<size_t>(16 * std::max(1, cfg.lag))) break;
+      emit_front(track_id, tr, out);
+    }
   }
 };
 
@@ -561,7 +652,7 @@ void OnlineMatcher::flush(std::vector<MatchResult>& out) {
   impl_->tracks.clear();
 }
 
-std::size_t OnlineMatcher::pending() const { return impl_->pending; }
+std::size_t OnlineMatcher::pending() const { return impl_->pending + impl_->buffered; }
 const MatcherConfig& OnlineMatcher::config() const { return impl_->cfg; }
 
 }  // namespace kestrel::gis

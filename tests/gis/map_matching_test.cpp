@@ -124,7 +124,7 @@ TEST_F(Matching, ResultsComeWithinTheLagAndTracksInterleave) {
   for (int k = 0; k < 10; ++k) {
     m.push(obs(k, "east", w.e_m + 5 + 9 * k, w.n_m - 1.7), out);
     m.push(obs(k, "west", x.e_m - 9 * k, x.n_m + 1.7), out);
-    EXPECT_LE(m.pending(), 2u * 3u);
+    EXPECT_LE(m.pending(), 2u * (3u + 1u));  // lag columns + the newest fix waiting for its next
   }
   EXPECT_EQ(out.size() + m.pending(), 20u);
   m.flush("east", out);
@@ -152,11 +152,14 @@ TEST_F(Matching, AtHighRatesTheLagIsAlsoATime) {
   const Enu w = node(58.4, 15.6);
   MatcherConfig cfg;
   cfg.lag = 3;
+  cfg.aggregate_s = 0;  // one column per fix
   OnlineMatcher m(net, cfg);
   std::vector<MatchResult> out;
   for (int k = 0; k < 100; ++k) {
     m.push(obs(k * 0.05, "car", w.e_m + 5 + 0.5 * k, w.n_m - 1.75), out);
-    if (k < 40) EXPECT_TRUE(out.empty()) << k;  // fix 0 is decided when fix 40 (2.0 s later) comes
+    if (k < 40) {
+      EXPECT_TRUE(out.empty()) << k;  // fix 0 is decided when fix 40 (2.0 s later) comes
+    }
     EXPECT_LE(m.pending(), 41u);
   }
   EXPECT_EQ(out.size(), 100u - 40u);
@@ -164,6 +167,45 @@ TEST_F(Matching, AtHighRatesTheLagIsAlsoATime) {
   OnlineMatcher capped(net, cfg);
   for (int k = 0; k < 100; ++k) capped.push(obs(k * 0.05, "car", w.e_m + 5 + 0.5 * k, w.n_m - 1.75), out);
   EXPECT_EQ(capped.pending(), 48u);
+}
+
+// At 20 Hz with the default aggregate_s (0.5 s) ten fixes make one column, but every fix gets its
+// own result, at its own time and its own place along the road.
+TEST_F(Matching, FixesAggregatedIntoOneColumnStillGetOneResultEach) {
+  const Enu w = node(58.4, 15.6);
+  OnlineMatcher m(net);
+  std::vector<MatchResult> out;
+  for (int k = 0; k < 200; ++k) {
+    m.push(obs(k * 0.05, "car", w.e_m + 5 + 0.5 * k, w.n_m - 1.75), out);
+    EXPECT_EQ(out.size() + m.pending(), static_cast<size_t>(k + 1));
+  }
+  m.flush(out);
+  ASSERT_EQ(out.size(), 200u);
+  for (size_t i = 0; i < out.size(); ++i) {
+    EXPECT_DOUBLE_EQ(out[i].t_s, static_cast<double>(i) * 0.05);
+    EXPECT_EQ(out[i].road_id, "main");
+    EXPECT_EQ(out[i].direction, Direction::forward);
+    if (i > 0) {
+      EXPECT_NEAR(out[i].s_m - out[i - 1].s_m, 0.5, 0.05) << i;  // no steps at column borders
+    }
+    EXPECT_NEAR(out[i].offset_m, 1.75, 0.05);
+  }
+  // a NaN fix in the middle of a group ends the group and is reported off-road on its own
+  OnlineMatcher m2(net);
+  std::vector<MatchResult> out2;
+  for (int k = 0; k < 40; ++k) {
+    if (k == 13) {
+      m2.push({k * 0.05, "car", std::nan(""), 0}, out2);
+      continue;
+    }
+    m2.push(obs(k * 0.05, "car", w.e_m + 5 + 0.5 * k, w.n_m - 1.75), out2);
+  }
+  m2.flush(out2);
+  ASSERT_EQ(out2.size(), 40u);
+  for (size_t i = 0; i < out2.size(); ++i) {
+    EXPECT_DOUBLE_EQ(out2[i].t_s, static_cast<double>(i) * 0.05);
+    EXPECT_EQ(out2[i].on_road(), i != 13) << i;
+  }
 }
 
 TEST_F(Matching, StoppedVehicleKeepsItsDirection) {

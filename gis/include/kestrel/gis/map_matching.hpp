@@ -1,7 +1,8 @@
 // Online map matching: a hidden Markov model over road candidates (Newson & Krumm 2009, as in
 // Valhalla Meili and FMM) decoded by Viterbi with a bounded lag. Feed time-ordered observations of
-// any number of tracks; each result is final when emitted, at most `lag` observations (per track)
-// after its own. A position with no road within the search radius is off-road; a position that no
+// any number of tracks; each result is final when emitted, once `lag` newer observations of its
+// track spanning `lag_s` seconds exist (plus the next observation when fixes are grouped by
+// aggregate_s). A position with no road within the search radius is off-road; a position that no
 // route links to the chain is an outlier, decided on its own; after `max_outliers` of them in a
 // row, a time gap, or time going backwards, a track's chain restarts.
 #pragma once
@@ -55,6 +56,10 @@ struct MatcherConfig {
   /// look-ahead to place a turn; a fix is decided once `lag` newer fixes exist that span lag_s
   /// (at most 16 * lag fixes are kept).
   double lag_s = 2;
+  /// Fixes of a track less than this apart (from the first of a group) are matched as one HMM
+  /// column at their mean time and position, and each still gets its own result; at 1 Hz every fix
+  /// is its own column. A fix waits for the next one of its track (or a flush) before it is matched.
+  double aggregate_s = 0.5;
   double max_gap_s = 60;        ///< a longer time step starts a new chain
   double max_speed_mps = 70;    ///< a transition needing a faster route is impossible
   double backward_tolerance_m = 30;  ///< jitter backwards along the same road piece allowed
