@@ -32,6 +32,7 @@ constexpr const char* kUsage =
     "  match --roads R --tracks T.csv --out M.csv   map-match tracks (t,track_id,lat,lon)\n"
     "        [--radius-m 25] [--sigma-m 5] [--beta-m 10] [--lag 12] [--lag-s 2] [--max-candidates 10] [--max-gap-s 60]\n"
     "        (a fix is decided once --lag newer fixes spanning --lag-s seconds exist)\n"
+    "        [--aggregate-s 0.5]  (fixes closer than this are matched as one, each still reported; 0 = off)\n"
     "        [--speed-window 4]  (fixes back for the speed estimate; 0 = off)\n"
     "        [--smooth-s 5]  (along-path smoothing window either side, seconds; 0 = off)\n"
     "        [--backward-tolerance-m 30]  (backward jitter along a road piece linked as negative progress)\n"
@@ -165,7 +166,7 @@ int cmd_render(const Words& w) {
 }
 
 int cmd_match(const Words& w) {
-  Args a(w, {"roads", "tracks", "out", "radius-m", "sigma-m", "beta-m", "lag", "lag-s", "max-candidates", "max-gap-s", "speed-window",
+  Args a(w, {"roads", "tracks", "out", "radius-m", "sigma-m", "beta-m", "lag", "lag-s", "aggregate-s", "max-candidates", "max-gap-s", "speed-window",
                  "smooth-s", "backward-tolerance-m", "turn-cost", "heading-weight",
                  "u-turn-cost", "bias-prior-m", "bias-memory-s"}, {"no-bias"});
   if (a.help()) { std::fputs(kUsage, stdout); return kExitOk; }
@@ -177,6 +178,7 @@ int cmd_match(const Words& w) {
   cfg.beta_m = a.number("beta-m", cfg.beta_m);
   cfg.lag = static_cast<int>(a.number("lag", cfg.lag));
   cfg.lag_s = a.number("lag-s", cfg.lag_s);
+  cfg.aggregate_s = a.number("aggregate-s", cfg.aggregate_s);
   cfg.max_candidates = static_cast<int>(a.number("max-candidates", cfg.max_candidates));
   cfg.max_gap_s = a.number("max-gap-s", cfg.max_gap_s);
   cfg.speed_window = static_cast<int>(a.number("speed-window", cfg.speed_window));
