@@ -3,7 +3,9 @@
 
 Noise per track: a constant bias vector of length uniform in [0, bias_m] (exactly bias_m with
 --bias-fixed) and random direction,
-plus independent Gaussian noise with sigma_m per axis (east, north) per sample. The truth of a row
+plus Gaussian noise with sigma_m per axis (east, north) per sample: independent from sample to
+sample, or with --corr-s TAU a first-order Gauss-Markov process (correlation exp(-dt/TAU) between
+samples dt apart, the same sigma_m), as attitude and mount vibration errors are. The truth of a row
 is the OSM way id and direction of the SUMO edge the vehicle is on ("123#4" -> way 123 forward,
 "-123#4" -> way 123 backward); rows inside junctions (":...") keep the way of the last normal edge
 and are flagged junction=1. true_heading_deg is SUMO's vehicle angle (clockwise from north).
@@ -23,9 +25,11 @@ def main():
     ap.add_argument("--sigma-m", type=float, default=5.0)
     ap.add_argument("--seed", type=int, default=42)
     ap.add_argument("--bias-fixed", action="store_true", help="every track's bias is exactly --bias-m long")
+    ap.add_argument("--corr-s", type=float, default=0.0, help="noise correlation time (0: independent)")
     a = ap.parse_args()
     rnd = random.Random(a.seed)
     bias = {}
+    noise = {}  # vehicle -> (t, de, dn) of its last sample (--corr-s)
     last_edge = {}
     with open(a.tracks, "w") as tr, open(a.truth, "w") as tt:
         tr.write("t,track_id,lat,lon\n")
@@ -54,8 +58,15 @@ def main():
                         r = a.bias_m
                     bias[vid] = (r * math.cos(ang), r * math.sin(ang))
                 be, bn = bias[vid]
-                de = be + rnd.gauss(0, a.sigma_m)
-                dn = bn + rnd.gauss(0, a.sigma_m)
+                ne, nn = rnd.gauss(0, a.sigma_m), rnd.gauss(0, a.sigma_m)
+                if a.corr_s > 0 and vid in noise:
+                    t0, pe, pn = noise[vid]
+                    k = math.exp(-(t - t0) / a.corr_s)
+                    q = math.sqrt(max(0.0, 1 - k * k))
+                    ne, nn = k * pe + q * ne, k * pn + q * nn
+                noise[vid] = (t, ne, nn)
+                de = be + ne
+                dn = bn + nn
                 nlat = lat + dn / 111320.0
                 nlon = lon + de / (111320.0 * math.cos(math.radians(lat)))
                 tr.write(f"{t:.1f},{vid},{nlat:.8f},{nlon:.8f}\n")
