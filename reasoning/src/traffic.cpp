@@ -753,7 +753,9 @@ struct TrafficPipeline::Impl {
       const bool inside = in_polygon(x.polygon, c.pe.x, c.pn.x);
       if (c.crossing.value == x.id) {
         if (inside || to_border(x.polygon, c.pe.x, c.pn.x) <= config.crossing_exit_m) return x.id;
-      } else if (inside && to_border(x.polygon, c.pe.x, c.pn.x) >= config.crossing_enter_m) {
+      } else if (inside && to_border(x.polygon, c.pe.x, c.pn.x) >=
+                               (std::hypot(c.pe.v, c.pn.v) < config.crossing_slow_mps ? config.crossing_enter_slow_m
+                                                                                      : config.crossing_enter_m)) {
         return x.id;
       }
     }

@@ -391,3 +391,25 @@ TEST(TrafficPipeline, ACarLostInsideACrossingLeavesItSoonAfter) {
   EXPECT_GE(leave[0]->t_end, 5 + 0.6);
   EXPECT_LE(leave[0]->t_end, 5 + 0.6 + 0.35);
 }
+
+TEST(TrafficPipeline, ACarQueuedAtTheBorderEntersWhenItDrivesOn) {
+  // A car creeps in a queue at 2 m/s and stops 1 m before the area (12 m square) for 10 s, its observed
+  // position biased 1.5 m forward, i.e. 0.5 m inside the area; then it drives on straight through. It
+  // enters when it drives on, not while it waits.
+  CrossWithArea sc;
+  std::normal_distribution<double> g(0, 0.3);
+  for (int i = 0; i < 500; ++i) {
+    const double t = i * 0.05;
+    // True centre: 2 m/s from e = -20 to e = -7 (6.5 s), 10 s still, then 2 m/s^2 on.
+    const double e = t < 6.5 ? -20 + 2 * t : (t < 16.5 ? -7 : -7 + (t - 16.5) * (t - 16.5));
+    RoadPosition p = sc.position(t, "8", e < 0 ? sc.w : sc.e, e < 0 ? 1000 + e : e);
+    p.e_m = e + 1.5 + g(sc.rng);
+    p.n_m = g(sc.rng);
+    sc.pipe->push(p, sc.out);
+  }
+  sc.pipe->finish(sc.out);
+  auto enter = sc.named("enter_crossing");
+  ASSERT_EQ(enter.size(), 1u);
+  EXPECT_NEAR(enter[0]->t_end, 16.5 + 1, 1.0);  // the true centre is inside 1 s after driving on
+  EXPECT_EQ(sc.single_turn(), "straight");
+}

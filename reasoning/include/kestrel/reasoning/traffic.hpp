@@ -63,6 +63,10 @@ struct TrafficConfig {
   double fix_sigma_m = 2.5;
   double fix_accel_mps2 = 3;
   double crossing_enter_m = 0;
+  // A car slower than crossing_slow_mps (filtered) enters only crossing_enter_slow_m inside the area: a
+  // car queued at the stop line, at the border, with a biased position already inside it, has not entered.
+  double crossing_slow_mps = 2.5;
+  double crossing_enter_slow_m = 2.0;
   double crossing_exit_m = 0.5;
   double crossing_lost_s = 0.6;    // a car unseen this long inside a crossing has left it
   double turn_lookback_s = 3.0;    // the road before a crossing: the one held longest in this window
