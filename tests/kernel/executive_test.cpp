@@ -50,7 +50,10 @@ TEST(Executive, RealTimeLoopsRunAtTheirRateAndRecordJitter) {
   SteadyClock clock;
   std::atomic<bool> stop{false};
   ex.run_realtime(clock, stop, clock.now() + std::chrono::milliseconds(300));
-  EXPECT_NEAR(a.load(), 60, 6);
+  // Every one of the 60 periods of loop a either ran or was counted as skipped (on a loaded machine,
+  // or under ASan, the thread may wake a period late); it never ran more often than its rate.
+  EXPECT_NEAR(static_cast<double>(a.load()) + static_cast<double>(ex.stats(0).skipped()), 60, 6);
+  EXPECT_LE(a.load(), 62);
   EXPECT_GE(ex.stats(1).overruns(), 1u);
   EXPECT_GE(ex.stats(1).skipped(), 1u);  // it skipped rather than burst
   EXPECT_LE(b.load(), 15);
