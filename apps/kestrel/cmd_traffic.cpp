@@ -1,6 +1,7 @@
 // kestrel traffic --roads R (--tracks TRACKS.csv | --matched MATCHED.csv) [--chronicles FILE...]
 //                 [--events OUT.jsonl] [--explain] [--strict]
 // Geolocated tracks + a road network -> recognised traffic events as JSON lines (docs/REASONING.md).
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -8,6 +9,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "kestrel/gis/map_matching.hpp"
 #include "kestrel/gis/road_network.hpp"
 #include "kestrel/reasoning/chronicle.hpp"
 #include "kestrel/reasoning/csv_input.hpp"
@@ -82,7 +84,13 @@ int cmd_traffic(const Words& words) {
     out = owned.get();
   }
 
-  TrafficPipeline pipe(ctx, sym, set);
+  // The reorder bound must cover the matcher's output delay (its decision lag, the grouping of
+  // high-rate fixes and the wait for a group's next fix), or matched positions arrive "late".
+  TrafficConfig config;
+  const gis::MatcherConfig matcher_config;
+  config.reorder.max_delay_s =
+      std::max(config.reorder.max_delay_s, matcher_config.lag_s + matcher_config.aggregate_s + 0.5);
+  TrafficPipeline pipe(ctx, sym, set, config);
   EventWriter writer(set, sym, [&](Symbol c) -> const std::vector<Symbol>& { return pipe.tracks_of(c); });
   std::uint64_t late_reported = 0;
   pipe.on_late([&](const RoadPosition& p) {
