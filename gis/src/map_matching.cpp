@@ -107,6 +107,10 @@ struct OnlineMatcher::Impl {
     cfg.lag = std::max(0, cfg.lag);
     if (!(cfg.sigma_m > 0)) cfg.sigma_m = 5;
     if (!(cfg.beta_m > 0)) cfg.beta_m = 10;
+    if (!(cfg.bias_prior_m > 0) || !std::isfinite(cfg.bias_prior_m)) cfg.bias_estimation = false;
+    if (!(cfg.bias_memory_s > 0)) cfg.bias_memory_s = 0;  // never fades
+    if (!(cfg.lag_s >= 0)) cfg.lag_s = 0;
+    if (!(cfg.aggregate_s > 0) || !std::isfinite(cfg.aggregate_s)) cfg.aggregate_s = 0;
   }
 
   Column take_column() {
