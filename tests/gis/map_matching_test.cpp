@@ -314,6 +314,26 @@ TEST_F(Matching, ConstantBiasIsEstimatedAndRemoved) {
   EXPECT_EQ(with.front().bias_e_m, 0);
 }
 
+// Settings that make no sense do not make the matcher divide by zero or stall.
+TEST_F(Matching, NonsenseSettingsAreTamed) {
+  const Enu w = node(58.4, 15.6);
+  MatcherConfig cfg;
+  cfg.bias_prior_m = 0;  // would be an infinite regularisation
+  cfg.bias_memory_s = -5;
+  cfg.lag_s = std::nan("");
+  cfg.aggregate_s = -1;
+  OnlineMatcher m(net, cfg);
+  std::vector<MatchResult> out;
+  for (int k = 0; k < 60; ++k) m.push(obs(k, "car", w.e_m + 5 + 3 * k, w.n_m - 1.75, 1.0), out);
+  m.flush(out);
+  ASSERT_EQ(out.size(), 60u);
+  for (const auto& r : out) {
+    EXPECT_EQ(r.road_id, "main");
+    EXPECT_TRUE(std::isfinite(r.s_m) && std::isfinite(r.offset_m));
+    EXPECT_EQ(r.bias_e_m, 0);
+  }
+}
+
 // Two one-way roads meeting end to end (a way-to-way joint, no junction area). Fixes along the
 // road alternate 3 m ahead of and behind the true position, and the fix 3 m before the joint is 9 m
 // ahead, 6 m beyond the joint: the plain decision puts it on the next road, the along-path smoothing
