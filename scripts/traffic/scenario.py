@@ -57,8 +57,9 @@ def plain_network(out, nodes, edges):
                     "true", "--no-warnings", "true"], cwd=out, check=True)
 
 
-def grid_network(out):
-    subprocess.run(["netgenerate", "--grid", "--grid.number", "5", "--grid.length", "150",
+def grid_network(out, fringe_only=False):
+    attach = ["--grid.attach-length", "100"] if fringe_only else []
+    subprocess.run(["netgenerate", "--grid", "--grid.number", "5", "--grid.length", "150"] + attach + [
                     "--default.lanenumber", "1", "--default.speed", "13.89", "--no-turnarounds", "true",
                     "--offset.disable-normalization", "true", "--default-junction-type", "priority",
                     "-o", "net.net.xml", "--no-warnings", "true"], cwd=out, check=True)
@@ -83,10 +84,10 @@ def flows(out, duration, period, seed, specs):
     return rnd
 
 
-def grid_routes(out, duration, period, seed):
+def grid_routes(out, duration, period, seed, fringe_only=False):
     tools = os.path.join(os.environ.get("SUMO_HOME", "/usr/share/sumo"), "tools")
     subprocess.run([sys.executable, os.path.join(tools, "randomTrips.py"), "-n", "net.net.xml", "-e", str(duration),
-                    "-p", str(period), "--seed", str(seed), "--fringe-factor", "10", "--min-distance", "300",
+                    "-p", str(period), "--seed", str(seed), "--fringe-factor", "max" if fringe_only else "10", "--min-distance", "300",
                     "-o", "trips.trips.xml", "--trip-attributes", 'departLane="best" departSpeed="max"'],
                    cwd=out, check=True, stdout=subprocess.DEVNULL)
     subprocess.run(["duarouter", "-n", "net.net.xml", "-r", "trips.trips.xml", "-o", "routes.rou.xml",
@@ -200,6 +201,10 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--period", type=float, default=None, help="mean seconds between departures (grid)")
     ap.add_argument("--no-degrade", action="store_true", help="tracks without noise or losses")
+    ap.add_argument("--fringe-only", action="store_true",
+                    help="grid: 100 m roads attached around the grid and every trip entering and leaving on "
+                         "them, so no vehicle appears or vanishes in the middle of the grid (SUMO's "
+                         "departures and arrivals on inner streets look like tracker losses)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     out = args.out
@@ -226,8 +231,8 @@ def main():
                       (f"N{i}A{i}", f"A{i}S{i}", "car", 20)]
         flows(out, args.duration, 1.0, args.seed, specs)
     else:
-        grid_network(out)
-        grid_routes(out, args.duration, args.period or 2.0, args.seed)
+        grid_network(out, args.fringe_only)
+        grid_routes(out, args.duration, args.period or 2.0, args.seed, args.fringe_only)
     run_sumo(out, args.duration, args.seed)
     net = Net(os.path.join(out, "net.net.xml"))
     frame = geo.LocalFrame(*ORIGIN)
