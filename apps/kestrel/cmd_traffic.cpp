@@ -87,9 +87,7 @@ int cmd_traffic(const Words& words) {
   // The reorder bound must cover the matcher's output delay (its decision lag, the grouping of
   // high-rate fixes and the wait for a group's next fix), or matched positions arrive "late".
   TrafficConfig config;
-  const gis::MatcherConfig matcher_config;
-  config.reorder.max_delay_s =
-      std::max(config.reorder.max_delay_s, matcher_config.lag_s + matcher_config.aggregate_s + 0.5);
+  config.reorder.max_delay_s = std::max(config.reorder.max_delay_s, gis::MatcherConfig{}.output_delay_s());
   TrafficPipeline pipe(ctx, sym, set, config);
   EventWriter writer(set, sym, [&](Symbol c) -> const std::vector<Symbol>& { return pipe.tracks_of(c); });
   std::uint64_t late_reported = 0;

@@ -60,6 +60,10 @@ struct MatcherConfig {
   /// column at their mean time and position, and each still gets its own result; at 1 Hz every fix
   /// is its own column. A fix waits for the next one of its track (or a flush) before it is matched.
   double aggregate_s = 0.5;
+  /// How long after a fix its result can come out at most in normal flow: the decision lag, the
+  /// grouping window and the wait for the group's next fix (half a second of slack). Consumers that
+  /// reorder results (kestrel traffic) size their buffers by it.
+  double output_delay_s() const { return lag_s + aggregate_s + 0.5; }
   double max_gap_s = 60;        ///< a longer time step starts a new chain
   double max_speed_mps = 70;    ///< a transition needing a faster route is impossible
   double backward_tolerance_m = 30;  ///< jitter backwards along the same road piece allowed
