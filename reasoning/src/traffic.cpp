@@ -270,9 +270,37 @@ struct TrafficPipeline::Impl {
     explicit Car(MtlMonitor m) : keep(std::move(m)) {}
   };
 
+  // When the separation `d` of a pair crossed a border `b`: a relation is decided only beyond the
+  // border by the hysteresis (and from filtered, noisy positions), so the decision comes after the
+  // crossing. The crossing is estimated as the midpoint between the first sample beyond the border in
+  // the current approach and the last sample before it (without noise: between the two samples that
+  // straddle it; with noise: the middle of the samples that flicker across it).
+  struct Border {
+    double last_low = kNaN, last_high = kNaN;    // last sample with d < b / d >= b
+    double first_low = kNaN, first_high = kNaN;  // first such sample since d was beyond the far side
+    void observe(double t, double d, double b, double h) {
+      if (d < b) {
+        last_low = t;
+        if (std::isnan(first_low)) first_low = t;
+      } else {
+        last_high = t;
+        if (std::isnan(first_high)) first_high = t;
+      }
+      if (d < b - h) first_high = kNaN;  // an approach from below starts afresh
+      if (d > b + h) first_low = kNaN;
+    }
+    static double mid(double a, double b, double now) {
+      return std::isnan(a) || std::isnan(b) ? now : std::min(now, 0.5 * (a + b));
+    }
+    double rose(double now) const { return mid(first_high, last_low, now); }
+    double fell(double now) const { return mid(first_low, last_high, now); }
+  };
+
   struct Pair {
     int rel = 0;  // of the lower-index car relative to the higher: -1 behind, 0 beside, 1 in front
     Symbol road = kNoSymbol;
+    Border lo, hi;          // the borders -beside_m and +beside_m
+    double changed = -1e300;  // estimated time of the last relation change
   };
 
   Impl(const RoadContext& c, SymbolTable& s, const ChronicleSet& cs, TrafficConfig cfg)
@@ -317,13 +345,16 @@ struct TrafficPipeline::Impl {
   }
 
   // ------------------------------------------------------------------------------------------ events
-  void emit(int kind, double t, std::initializer_list<Symbol> args) {
+  // An event decided at `t`; `t_change` (<= t, default t) is when the change it reports is estimated
+  // to have happened (relations: the border crossing), bound by `from t_change to t` in a chronicle.
+  void emit(int kind, double t, std::initializer_list<Symbol> args, double t_change = kNaN) {
     Event e;
     e.name = ev[kind];
     e.arity = static_cast<std::uint8_t>(args.size());
     std::size_t i = 0;
     for (Symbol a : args) e.args[i++] = a;
     e.t_start = e.t_end = t;
+    if (!std::isnan(t_change)) e.t_start = std::min(t, t_change);
     ++stats.primitive_events;
     if (prim_cb) prim_cb(e);
     engine.push(e, *out);
@@ -968,21 +999,27 @@ struct TrafficPipeline::Impl {
     return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
   }
 
-  void rel_events(int low, int high, int rel, bool start, Symbol road) {
+  void rel_events(int low, int high, int rel, bool start, Symbol road, double t_change = kNaN) {
     static constexpr int kStart[3] = {kBehindS, kBesideS, kFrontS};
     static constexpr int kEnd[3] = {kBehindE, kBesideE, kFrontE};
     const Symbol a = cars[static_cast<std::size_t>(low)].id, b = cars[static_cast<std::size_t>(high)].id;
     const int* k = start ? kStart : kEnd;
-    emit(k[rel + 1], now, {a, b, road});
-    emit(k[-rel + 1], now, {b, a, road});
+    emit(k[rel + 1], now, {a, b, road}, t_change);
+    emit(k[-rel + 1], now, {b, a, road}, t_change);
   }
 
+  // Steps the relation to `target` through beside; each change is stamped (t_change) with the estimated
+  // time its border was crossed, never before the previous change.
   void set_rel(int low, int high, Pair& pr, int target) {
     while (pr.rel != target) {
-      int next = pr.rel + (target > pr.rel ? 1 : -1);
-      rel_events(low, high, pr.rel, false, pr.road);
+      const int next = pr.rel + (target > pr.rel ? 1 : -1);
+      double t = next > pr.rel ? (pr.rel < 0 ? pr.lo.rose(now) : pr.hi.rose(now))
+                               : (pr.rel > 0 ? pr.hi.fell(now) : pr.lo.fell(now));
+      t = std::max(t, pr.changed);
+      pr.changed = t;
+      rel_events(low, high, pr.rel, false, pr.road, t);
       pr.rel = next;
-      rel_events(low, high, pr.rel, true, pr.road);
+      rel_events(low, high, pr.rel, true, pr.road, t);
     }
   }
 
@@ -1007,11 +1044,15 @@ struct TrafficPipeline::Impl {
         Pair pr;
         pr.road = c.road.road;
         pr.rel = d < -B ? -1 : (d > B ? 1 : 0);
+        pr.lo.observe(now, d, -B, H);
+        pr.hi.observe(now, d, B, H);
         pairs.emplace(key, pr);
         rel_events(low, high, pr.rel, true, pr.road);
         continue;
       }
       Pair& pr = it->second;
+      pr.lo.observe(now, d, -B, H);
+      pr.hi.observe(now, d, B, H);
       if (std::fabs(d) > config.pair_range_m + 10) {
         rel_events(low, high, pr.rel, false, pr.road);
         pairs.erase(it);

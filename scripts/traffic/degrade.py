@@ -24,9 +24,14 @@ def _interp(st, k, t):
     return a["x"] + f * (b["x"] - a["x"]), a["y"] + f * (b["y"] - a["y"])
 
 
-def write_tracks(states, net, frame, out, rnd, clean=False):
+def write_tracks(states, net, frame, out, rnd, clean=False, bias_scale=1.0, noise_scale=1.0):
+    """bias_scale / noise_scale multiply every track's bias and every fix's white spread (1, 1: the
+    standard degradation). The random draws are the same whatever the scales, so runs with bias 0 (noise
+    only) or noise 0 (bias only) have the same rates, losses, outliers and the same bias directions /
+    noise samples as the standard run: they isolate one error source on the same scenario."""
     rows = []     # (track, t, lat, lon, oracle fields)
     mapping = []
+    biases = []   # (track, bias east, bias north) as applied: for analysis only, like tracks_map.csv
     next_id = [100000]
 
     def new_track(vid):
@@ -35,9 +40,11 @@ def write_tracks(states, net, frame, out, rnd, clean=False):
         mapping.append((tid, vid))
         if clean:
             return tid, (0.0, 0.0), 10.0
-        mag = max(0.0, rnd.gauss(*BIAS_M))
+        mag = max(0.0, rnd.gauss(*BIAS_M)) * bias_scale
         ang = rnd.uniform(0, 2 * math.pi)
-        return tid, (mag * math.cos(ang), mag * math.sin(ang)), rnd.uniform(*RATE_HZ)
+        bias = (mag * math.cos(ang), mag * math.sin(ang))
+        biases.append((tid, bias[0], bias[1]))
+        return tid, bias, rnd.uniform(*RATE_HZ)
 
     sigma = SPREAD_M
     for vid in sorted(states):
@@ -54,8 +61,8 @@ def write_tracks(states, net, frame, out, rnd, clean=False):
                     k += 1
                 x, y = _interp(st, k, t)
                 if not clean:
-                    x += bias[0] + rnd.gauss(0, sigma)
-                    y += bias[1] + rnd.gauss(0, sigma)
+                    x += bias[0] + noise_scale * rnd.gauss(0, sigma)
+                    y += bias[1] + noise_scale * rnd.gauss(0, sigma)
                     if rnd.random() < OUTLIER_P:
                         r, a = rnd.uniform(*OUTLIER_M), rnd.uniform(0, 2 * math.pi)
                         x += r * math.cos(a)
@@ -94,3 +101,7 @@ def write_tracks(states, net, frame, out, rnd, clean=False):
         f.write("track_id,vehicle\n")
         for tid, vid in mapping:
             f.write(f"{tid},{vid}\n")
+    with open(f"{out}/tracks_bias.csv", "w") as f:
+        f.write("track_id,bias_east_m,bias_north_m\n")
+        for tid, bx, by in biases:
+            f.write(f"{tid},{bx:.3f},{by:.3f}\n")

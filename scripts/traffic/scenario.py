@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Generate a SUMO traffic scenario for Kestrel's stream reasoning and its ground truth.
 
-  scenario.py KIND OUT_DIR [--duration S] [--seed N] [--period S]
+  scenario.py KIND OUT_DIR [--duration S] [--seed N] [--period S] [--fringe-only]
+              [--bias-scale F] [--noise-scale F] [--degrade-only]
 
 KIND: rural    two-lane rural road (one lane per direction) with one crossing; cars overtake slow trucks
                on the opposite lane (SUMO opposite-direction overtaking);
@@ -205,10 +206,21 @@ def main():
                     help="grid: 100 m roads attached around the grid and every trip entering and leaving on "
                          "them, so no vehicle appears or vanishes in the middle of the grid (SUMO's "
                          "departures and arrivals on inner streets look like tracker losses)")
+    ap.add_argument("--bias-scale", type=float, default=1.0,
+                    help="multiply every track's constant bias (0: white spread only); default 1")
+    ap.add_argument("--noise-scale", type=float, default=1.0,
+                    help="multiply every fix's white spread (0: constant per-track bias only); default 1. "
+                         "The random draws do not depend on the scales: rates, losses, outliers, bias "
+                         "directions and noise samples are those of the standard run with the same seed")
+    ap.add_argument("--degrade-only", action="store_true",
+                    help="reuse the network and fcd.xml already in OUT_DIR (the same KIND and --seed) and only "
+                         "rewrite truth and the degraded tracks, e.g. with other --bias-scale / --noise-scale")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     out = args.out
-    if args.kind == "rural":
+    if args.degrade_only:
+        pass
+    elif args.kind == "rural":
         plain_network(out, {"W": (0, 0), "C": (1500, 0), "E": (3000, 40), "N": (1500, 700), "S": (1480, -700)},
                       [("W", "C", 1, 1, 25.0), ("C", "E", 1, 1, 25.0), ("N", "C", 1, 1, 13.89), ("C", "S", 1, 1, 13.89)])
         flows(out, args.duration, 1.0, args.seed, [
@@ -233,7 +245,8 @@ def main():
     else:
         grid_network(out, args.fringe_only)
         grid_routes(out, args.duration, args.period or 2.0, args.seed, args.fringe_only)
-    run_sumo(out, args.duration, args.seed)
+    if not args.degrade_only:
+        run_sumo(out, args.duration, args.seed)
     net = Net(os.path.join(out, "net.net.xml"))
     frame = geo.LocalFrame(*ORIGIN)
     write_geojson(net, frame, os.path.join(out, "roads.geojson"))
@@ -242,7 +255,8 @@ def main():
     with open(os.path.join(out, "truth.jsonl"), "w") as f:
         for e in events:
             f.write(json.dumps(e) + "\n")
-    degrade.write_tracks(states, net, frame, out, random.Random(args.seed * 7919 + 1), clean=args.no_degrade)
+    degrade.write_tracks(states, net, frame, out, random.Random(args.seed * 7919 + 1), clean=args.no_degrade,
+                         bias_scale=args.bias_scale, noise_scale=args.noise_scale)
     counts = {}
     for e in events:
         counts[e["type"]] = counts.get(e["type"], 0) + 1

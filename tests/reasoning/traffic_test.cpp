@@ -69,19 +69,24 @@ struct Scene : PipelineScene {
     std::normal_distribution<double> n(0, noise);
     return position(t, track, sym.intern(road), s + (noise > 0 ? n(rng) : 0));
   }
+  /// "car" at car_v m/s from s = 0 and "truck" at truck_v from truck_s0 on r1 for `duration` s at 20 Hz
+  /// (the car's samples 0.01 s after the truck's), positions with `noise`; the overtakes recognised.
+  std::vector<const Event*> pass(double duration, double truck_s0, double truck_v, double car_v, double noise) {
+    for (int i = 0; i < static_cast<int>(duration * 20); ++i) {
+      const double t = i * 0.05;
+      pipe->push(at(t, "truck", "r1", truck_s0 + truck_v * t, noise), out);
+      pipe->push(at(t + 0.01, "car", "r1", car_v * (t + 0.01), noise), out);
+    }
+    pipe->finish(out);
+    return named("overtake");
+  }
 };
 }  // namespace
 
 TEST(TrafficPipeline, OvertakeOnNoisyPositions) {
   Scene sc;
   // Truck at 20 m/s starting 60 m ahead, car at 28 m/s: the car passes it at t = 7.5 s.
-  for (int i = 0; i < 400; ++i) {
-    double t = i * 0.05;
-    sc.pipe->push(sc.at(t, "truck", "r1", 60 + 20 * t, 1.5), sc.out);
-    sc.pipe->push(sc.at(t + 0.01, "car", "r1", 28 * t, 1.5), sc.out);
-  }
-  sc.pipe->finish(sc.out);
-  auto ov = sc.named("overtake");
+  auto ov = sc.pass(20, 60, 20, 28, 1.5);
   ASSERT_EQ(ov.size(), 1u);
   EXPECT_EQ(sc.sym.text(ov[0]->args[0]), "car");
   EXPECT_EQ(sc.sym.text(ov[0]->args[1]), "truck");
@@ -91,6 +96,19 @@ TEST(TrafficPipeline, OvertakeOnNoisyPositions) {
   std::string json = w.to_json(*ov[0], false);
   EXPECT_NE(json.find("\"overtaker\":{\"car\":\"car\",\"tracks\":[\"car\"]}"), std::string::npos) << json;
   EXPECT_NE(json.find("\"road\":\"r1\""), std::string::npos);
+}
+
+// A slow pass (0.5 m/s relative, as a lane-change overtake on a 2+2 road): the relation is decided only
+// 0.5 m beyond its border (hysteresis), 1 s after the border at this speed; the overtake reports the
+// estimated border crossings (last behind at -3 m, first in front at +3 m), not the decisions.
+TEST(TrafficPipeline, SlowPassIsTimedAtTheBorderCrossings) {
+  Scene sc;
+  // Truck at 20 m/s 10 m ahead, car at 20.5 m/s: d = -10 + 0.5 t; -3 m at t = 14 s, +3 m at t = 26 s.
+  auto ov = sc.pass(40, 10, 20, 20.5, 0);
+  ASSERT_EQ(ov.size(), 1u);
+  EXPECT_EQ(sc.sym.text(ov[0]->args[0]), "car");
+  EXPECT_NEAR(ov[0]->t_start, 14.0, 0.2);
+  EXPECT_NEAR(ov[0]->t_end, 26.0, 0.2);
 }
 
 TEST(TrafficPipeline, TrackLossKeepsTheCarIdentity) {
