@@ -242,9 +242,15 @@ struct OnlineMatcher::Impl {
   // a path coordinate u (cumulative route distance). Projections put each fix's along-road error
   // (sigma) straight into its state, so near a junction a fix is often put on the wrong side of
   // it. A least-squares fit of u over time (quadratic within +-smooth_window_s) estimates where
-  // the vehicle was along the path; when that is beyond the decided state's edge, the result is
-  // moved to the neighbouring edge of the path.
-  void smooth(const Track& tr, const Column& c0, const State& x0, MatchResult& m) {
+  // the vehicle was along the path (u at the decided state's time, relative to the state) and how
+  // fast it moved; when that is beyond the decided state's edge, the result is moved to the
+  // neighbouring edge of the path (locate). The fit also places a grouped column's fixes (expand).
+  struct PathFit {
+    bool ok = false;
+    double delta_m = 0;   // smoothed path coordinate at the column's time, relative to its state
+    double speed_mps = 0; // along the path
+  };
+  PathFit smooth(const Track& tr, const Column& c0, const State& x0, MatchResult& m) {
     const double w = cfg.smooth_window_s;
     pts.clear();
     pts.emplace_back(0.0, 0.0);
@@ -268,31 +274,40 @@ struct OnlineMatcher::Impl {
         u -= it->st.link_m;
       }
     }
-    if (pts.size() < 3) return;
-    const double delta = fit_at_zero(pts.size() >= 5);
+    PathFit f;
+    if (pts.size() < 3) return f;
+    f.ok = fit_at_zero(pts.size() >= 5, f.delta_m, f.speed_mps);
+    if (f.ok) locate(tr, x0, f.delta_m, c0.p, m);
+    return f;
+  }
+
+  // Place m at path coordinate delta (relative to the decided state x0) when that lies on another
+  // edge of the path than x0's: the next one the chain goes to (chain_) or the one it came from
+  // (history). Returns false (m unchanged) when delta is on x0's edge or the path does not say.
+  bool locate(const Track& tr, const State& x0, double delta, const Enu& p, MatchResult& m) const {
     const Edge& e0 = net.edges()[x0.edge];
     const bool f0 = x0.dir == Direction::forward;
     const double rem0 = f0 ? e0.s_end_m - x0.s_m : x0.s_m - e0.s_begin_m;
     const double prog0 = f0 ? x0.s_m - e0.s_begin_m : e0.s_end_m - x0.s_m;
     if (delta > rem0) {
       // the first later state on another edge of the path
-      u = 0;
+      double u = 0;
       for (auto it = chain_.rbegin(); it != chain_.rend(); ++it) {
         const State& st = tr.columns[static_cast<size_t>(it->first)].states[static_cast<size_t>(it->second)];
-        if (!std::isfinite(st.link_m)) return;
+        if (!std::isfinite(st.link_m)) return false;
         u += st.link_m;
         if (st.edge == x0.edge && st.dir == x0.dir) continue;
         const Edge& e = net.edges()[st.edge];
         const bool f = st.dir == Direction::forward;
         const double prog = f ? st.s_m - e.s_begin_m : e.s_end_m - st.s_m;
         const double along = delta - (u - prog);  // metres past the entry of st's edge
-        if (along < 0) return;  // between the two: on an edge the chain does not name
+        if (along < 0) return false;  // between the two: on an edge the chain does not name
         const double sa = f ? std::min(e.s_begin_m + along, e.s_end_m) : std::max(e.s_end_m - along, e.s_begin_m);
-        place(m, st.road, st.dir, sa, net.project(st.road, c0.p, st.dir).offset_m);
-        return;
+        place(m, st.road, st.dir, sa, net.project(st.road, p, st.dir).offset_m);
+        return true;
       }
     } else if (-delta > prog0 && std::isfinite(x0.link_m)) {
-      u = -x0.link_m;
+      double u = -x0.link_m;
       for (auto it = tr.history.rbegin(); it != tr.history.rend(); ++it) {
         const State& st = it->st;
         if (!(st.edge == x0.edge && st.dir == x0.dir)) {
@@ -300,19 +315,20 @@ struct OnlineMatcher::Impl {
           const bool f = st.dir == Direction::forward;
           const double rem = f ? e.s_end_m - st.s_m : st.s_m - e.s_begin_m;
           const double before = (u + rem) - delta;  // metres before the exit of st's edge
-          if (before < 0) return;
+          if (before < 0) return false;
           const double sb = f ? std::max(e.s_end_m - before, e.s_begin_m) : std::min(e.s_begin_m + before, e.s_end_m);
-          place(m, st.road, st.dir, sb, net.project(st.road, c0.p, st.dir).offset_m);
-          return;
+          place(m, st.road, st.dir, sb, net.project(st.road, p, st.dir).offset_m);
+          return true;
         }
-        if (!std::isfinite(st.link_m)) return;
+        if (!std::isfinite(st.link_m)) return false;
         u -= st.link_m;
       }
     }
+    return false;
   }
 
-  // Least-squares fit of u(t) (pts) with a line or a parabola; its value at t = 0.
-  double fit_at_zero(bool quadratic) const {
+  // Least-squares fit of u(t) (pts) with a line or a parabola: its value and slope at t = 0.
+  bool fit_at_zero(bool quadratic, double& value, double& slope) const {
     // normal equations in t (centred on the decided fix)
     double s[5] = {0, 0, 0, 0, 0}, r[3] = {0, 0, 0};
     for (const auto& [t, u] : pts) {
@@ -321,16 +337,20 @@ struct OnlineMatcher::Impl {
     }
     if (!quadratic) {
       const double det = s[0] * s[2] - s[1] * s[1];
-      if (std::abs(det) < 1e-9) return 0;
-      return (r[0] * s[2] - s[1] * r[1]) / det;
+      if (std::abs(det) < 1e-9) return false;
+      value = (r[0] * s[2] - s[1] * r[1]) / det;
+      slope = (s[0] * r[1] - s[1] * r[0]) / det;
+      return true;
     }
-    // 3x3: [s0 s1 s2; s1 s2 s3; s2 s3 s4] [a b c] = r, Cramer's rule for a
+    // 3x3: [s0 s1 s2; s1 s2 s3; s2 s3 s4] [a b c] = r, Cramer's rule for a and b
     const auto det3 = [](double a, double b, double c, double d, double e, double f, double g, double h, double i) {
       return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
     };
     const double det = det3(s[0], s[1], s[2], s[1], s[2], s[3], s[2], s[3], s[4]);
-    if (std::abs(det) < 1e-9) return 0;
-    return det3(r[0], s[1], s[2], r[1], s[2], s[3], r[2], s[3], s[4]) / det;
+    if (std::abs(det) < 1e-9) return false;
+    value = det3(r[0], s[1], s[2], r[1], s[2], s[3], r[2], s[3], s[4]) / det;
+    slope = det3(s[0], r[0], s[2], s[1], r[1], s[3], s[2], r[2], s[4]) / det;
+    return true;
   }
 
   MatchResult result(const std::string& track_id, const Column& c, int chosen) const {
@@ -439,10 +459,14 @@ struct OnlineMatcher::Impl {
     tr.columns.pop_front();
   }
 
-  // The results of a decided column: its own, or one per fix it stands for, each placed on the
-  // decided road at its own position (the column's along-road position and offset shifted by the
-  // fix's displacement from the column's mean, along and across the decided state's heading).
-  void expand(const Column& c, const State* st, const MatchResult& m, std::vector<MatchResult>& out) const {
+  // The results of a decided column: its own, or one per fix it stands for. With a path fit
+  // (smooth), each fix is put at the fitted path coordinate of its own time: on the decided state's
+  // edge, or on the path's neighbouring edge when it has passed its end (a group spans 0.5 s, some
+  // metres, and often a junction), beside the road by its own lateral displacement. Without one,
+  // each is placed on the decided road at the column's along-road position and offset shifted by
+  // the fix's displacement from the column's mean, along and across the decided state's heading.
+  void expand(const Track& tr, const Column& c, const State* st, const MatchResult& m, const PathFit& fit,
+              std::vector<MatchResult>& out) const {
     if (c.members.empty()) {
       out.push_back(m);
       return;
@@ -455,6 +479,16 @@ struct OnlineMatcher::Impl {
       if (m.on_road() && st) {
         const double de = q.e_m - c.p.e_m, dn = q.n_m - c.p.n_m;
         const double along = de * st->hx + dn * st->hy, across = de * st->hy - dn * st->hx;
+        if (fit.ok) {
+          const double delta = fit.delta_m + fit.speed_mps * (t - c.t_s);
+          if (!locate(tr, *st, delta, q, r)) {
+            const Edge& e = net.edges()[st->edge];
+            const double sa = std::clamp(st->s_m + (st->dir == Direction::forward ? delta : -delta), e.s_begin_m, e.s_end_m);
+            place(r, st->road, st->dir, sa, st->offset_m + across);
+          }
+          out.push_back(std::move(r));
+          continue;
+        }
         const Road& road = net.roads()[static_cast<size_t>(m.road_index)];
         const double sa = std::clamp(m.s_m + (m.direction == Direction::forward ? along : -along), 0.0, road.length_m);
         place(r, static_cast<std::uint32_t>(m.road_index), m.direction, sa, m.offset_m + across);
@@ -473,8 +507,8 @@ struct OnlineMatcher::Impl {
     auto& cols = tr.columns;
     while (!cols.empty() && cols.front().outlier) {
       const int b = best_state(cols.front());
-      expand(cols.front(), b >= 0 ? &cols.front().states[static_cast<size_t>(b)] : nullptr,
-             result(id, cols.front(), b), out);
+      expand(tr, cols.front(), b >= 0 ? &cols.front().states[static_cast<size_t>(b)] : nullptr,
+             result(id, cols.front(), b), PathFit{}, out);
       pop_front(tr);
     }
     if (!cols.empty())
@@ -499,16 +533,19 @@ struct OnlineMatcher::Impl {
     const bool on_chain = k == 0 && b >= 0;
     const int chosen = on_chain ? b : best_state(cols.front());
     MatchResult m = result(id, cols.front(), chosen);
-    if (chosen >= 0) {
-      const State& x0 = cols.front().states[static_cast<size_t>(chosen)];
+    PathFit fit;
+    const State* x0 = chosen >= 0 ? &cols.front().states[static_cast<size_t>(chosen)] : nullptr;
+    if (x0) {
       if (!on_chain) chain_.clear();
-      if (cfg.smooth_window_s > 0) smooth(tr, cols.front(), x0, m);
-      tr.history.push_back(Decided{cols.front().t_s, x0});
-      if (cfg.bias_estimation && on_chain) update_bias(tr, cols.front(), x0, m);
+      if (cfg.smooth_window_s > 0) fit = smooth(tr, cols.front(), *x0, m);
+    }
+    expand(tr, cols.front(), x0, m, fit, out);  // before x0 joins the history (locate walks it)
+    if (x0) {
+      tr.history.push_back(Decided{cols.front().t_s, *x0});
+      if (cfg.bias_estimation && on_chain) update_bias(tr, cols.front(), *x0, m);
       while (!tr.history.empty() && tr.history.front().t_s < cols.front().t_s - cfg.smooth_window_s)
         tr.history.pop_front();
     }
-    expand(cols.front(), chosen >= 0 ? &cols.front().states[static_cast<size_t>(chosen)] : nullptr, m, out);
     // prune states that do not descend from the decision, so later decisions stay consistent
     if (chosen >= 0) {
       for (size_t i = 0; i < cols.front().states.size(); ++i)

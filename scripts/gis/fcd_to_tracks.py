@@ -69,8 +69,10 @@ def main():
                 dn = bn + nn
                 nlat = lat + dn / 111320.0
                 nlon = lon + de / (111320.0 * math.cos(math.radians(lat)))
-                tr.write(f"{t:.1f},{vid},{nlat:.8f},{nlon:.8f}\n")
-                tt.write(f"{t:.1f},{vid},{way},{direction},{int(junction)},{lat:.8f},{lon:.8f},"
+                ts = f"{t:.3f}".rstrip("0")  # 3.0, 3.05 (SUMO steps below 0.1 s)
+                ts += "0" if ts.endswith(".") else ""
+                tr.write(f"{ts},{vid},{nlat:.8f},{nlon:.8f}\n")
+                tt.write(f"{ts},{vid},{way},{direction},{int(junction)},{lat:.8f},{lon:.8f},"
                          f"{float(el.get('angle', 'nan')):.2f}\n")
                 el.clear()
             elif ev == "end" and el.tag == "timestep":

@@ -338,7 +338,8 @@ TEST_F(Matching, NonsenseSettingsAreTamed) {
 // road alternate 3 m ahead of and behind the true position, and the fix 3 m before the joint is 9 m
 // ahead, 6 m beyond the joint: the plain decision puts it on the next road, the along-path smoothing
 // of the decided chain puts it back.
-TEST(MatchingSmoothing, RoadChangeAtAJointIsPlacedAtTheRightFix) {
+// Two one-way roads A and B, about 200 m each, meeting straight on at a joint (15.6034 E).
+RoadNetwork joint_network() {
   const char* text = R"({"type":"FeatureCollection","features":[
     {"type":"Feature","properties":{"id":"A","oneway":true,"lanes":1},
      "geometry":{"type":"LineString","coordinates":[[15.6,58.4],[15.6034,58.4]]}},
@@ -347,7 +348,11 @@ TEST(MatchingSmoothing, RoadChangeAtAJointIsPlacedAtTheRightFix) {
   ImportReport rep;
   RoadNetworkBuilder b;
   read_geojson_text(text, "joint.geojson", b, rep);
-  const RoadNetwork net = std::move(b).build(rep);
+  return std::move(b).build(rep);
+}
+
+TEST(MatchingSmoothing, RoadChangeAtAJointIsPlacedAtTheRightFix) {
+  const RoadNetwork net = joint_network();
   const Enu a0 = net.to_local({58.4, 15.6, 0}), joint = net.to_local({58.4, 15.6034, 0});
   const auto run = [&](double smooth_s) {
     MatcherConfig cfg;
@@ -371,6 +376,32 @@ TEST(MatchingSmoothing, RoadChangeAtAJointIsPlacedAtTheRightFix) {
   };
   EXPECT_GE(run(0), 1);  // the plain decision follows the fix over the joint
   EXPECT_EQ(run(5), 0);
+}
+
+// At a tracker's 20 Hz, fixes are matched in groups of half a second (aggregate_s): 5 m at 10 m/s,
+// so a group often spans a joint. Each fix is put on its own side of it, from the fitted motion
+// along the path at its own time, not on the road its group was decided on.
+TEST(MatchingSmoothing, FixesOfAGroupSpanningAJointAreEachOnTheirSide) {
+  const RoadNetwork net = joint_network();
+  const Enu a0 = net.to_local({58.4, 15.6, 0}), joint = net.to_local({58.4, 15.6034, 0});
+  OnlineMatcher m(net);
+  std::vector<MatchResult> out;
+  std::vector<std::string> truth;
+  const double first = joint.e_m - 0.5 * 205 - 0.25;  // the joint falls inside the group of fixes 200-209
+  for (int k = 0; k < 400; ++k) {
+    const double e = first + 0.5 * k;
+    const double across = (k % 3 - 1) * 0.8;
+    const auto ll = net.to_wgs84({e, a0.n_m + across, 0});
+    m.push({k * 0.05, "car", ll.lat_deg, ll.lon_deg}, out);
+    truth.push_back(e < joint.e_m ? "A" : "B");
+  }
+  m.flush(out);
+  ASSERT_EQ(out.size(), truth.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].road_id, truth[i]) << "fix " << i;
+    const double s_true = first + 0.5 * static_cast<double>(i) - (truth[i] == "A" ? a0.e_m : joint.e_m);
+    EXPECT_NEAR(out[i].s_m, s_true, 0.3) << "fix " << i;
+  }
 }
 
 }  // namespace
