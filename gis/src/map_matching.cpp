@@ -459,12 +459,13 @@ struct OnlineMatcher::Impl {
     tr.columns.pop_front();
   }
 
-  // The results of a decided column: its own, or one per fix it stands for. With a path fit
-  // (smooth), each fix is put at the fitted path coordinate of its own time: on the decided state's
-  // edge, or on the path's neighbouring edge when it has passed its end (a group spans 0.5 s, some
-  // metres, and often a junction), beside the road by its own lateral displacement. Without one,
-  // each is placed on the decided road at the column's along-road position and offset shifted by
-  // the fix's displacement from the column's mean, along and across the decided state's heading.
+  // The results of a decided column: its own, or one per fix it stands for. Each is placed on the
+  // decided road at the column's along-road position and offset shifted by the fix's displacement
+  // from the column's mean, along and across the decided state's heading. A group spans 0.5 s, some
+  // metres, and often a junction: with a path fit (smooth), the fitted path coordinate at the fix's
+  // own time says on which side of it the fix is, and one past the edge's end goes on the path's
+  // neighbouring edge (locate). The along-road position itself stays the fix's own: a smoothed one
+  // made `kestrel traffic`'s own along-road filter and re-linking worse (grid turns 0.953 -> 0.943).
   void expand(const Track& tr, const Column& c, const State* st, const MatchResult& m, const PathFit& fit,
               std::vector<MatchResult>& out) const {
     if (c.members.empty()) {
@@ -483,7 +484,7 @@ struct OnlineMatcher::Impl {
           const double delta = fit.delta_m + fit.speed_mps * (t - c.t_s);
           if (!locate(tr, *st, delta, q, r)) {
             const Edge& e = net.edges()[st->edge];
-            const double sa = std::clamp(st->s_m + (st->dir == Direction::forward ? delta : -delta), e.s_begin_m, e.s_end_m);
+            const double sa = std::clamp(st->s_m + (st->dir == Direction::forward ? along : -along), e.s_begin_m, e.s_end_m);
             place(r, st->road, st->dir, sa, st->offset_m + across);
           }
           out.push_back(std::move(r));
