@@ -631,22 +631,45 @@ struct TrafficPipeline::Impl {
       }
     }
     if (best < 0) return false;
+    // Where the car was last seen and where the new track was first seen (before linking merges them).
+    const Car& lost = cars[static_cast<std::size_t>(best)];
+    const Fix seen0{lost.last_t, lost.e_m, lost.n_m};
+    const Fix seen1 = tr.fixes.empty() ? Fix{p.t_s, p.e_m, p.n_m} : tr.fixes.front();
     Car& c = link_track(tr, best);
     // Lost on the way in and found on the way out: the car went through X while unseen. Its entry and
-    // exit are stamped now (the first moment it is known to have passed) and the turn is decided from
-    // the arms of its positions before and after.
+    // exit are decided now (the first moment it is known to have passed) and carry the times estimated
+    // from the way through the gap at constant speed (t_change); the turn is decided from the arms of
+    // its positions before and after.
     const CrossingFacts& f = *crossing_facts(best_x);
     if (c.crossing.value == kNoSymbol && c.turn_crossing != best_x && p.crossing != best_x && best_in >= 0 &&
         std::hypot(p.e_m - f.e_m, p.n_m - f.n_m) > f.radius_m) {
       if (c.turn_crossing != kNoSymbol) decide_turn(c);
       c.entry = road_held_longest(c, c.last_t - config.turn_lookback_s, c.last_t);
       c.entry_arm = best_in;
-      emit(kInXS, now, {c.id, best_x});
-      emit(kInXE, now, {c.id, best_x});
+      const auto [t_in, t_out] = gap_visit_times(f, seen0, seen1);
+      emit(kInXS, now, {c.id, best_x}, t_in);
+      emit(kInXE, now, {c.id, best_x}, t_out);
       c.turn_crossing = best_x;
       c.turn_leave_t = now;
     }
     return true;
+  }
+
+  // When a car unseen between a (outside crossing x, on the way in) and b (outside it, on the way out)
+  // entered and left x: at constant speed along a -> centre -> b, the area's border at each end taken
+  // from the positions' distances to it (positions inside the area count as at the border; without a
+  // polygon, the distance beyond the area's radius).
+  static std::pair<double, double> gap_visit_times(const CrossingFacts& x, const Fix& a, const Fix& b) {
+    const double la = std::hypot(a.e - x.e_m, a.n - x.n_m), lb = std::hypot(b.e - x.e_m, b.n - x.n_m);
+    const double dt = b.t - a.t, len = la + lb;
+    if (dt <= 0 || len <= 0) return {b.t, b.t};
+    auto to_area = [&](const Fix& f, double l) {  // without a polygon: the area's radius
+      if (x.polygon.size() < 3) return std::max(0.0, l - x.radius_m);
+      return in_polygon(x.polygon, f.e, f.n) ? 0.0 : std::min(l, to_border(x.polygon, f.e, f.n));
+    };
+    const double da = to_area(a, la), db = to_area(b, lb);
+    const double t_in = a.t + dt * da / len, t_out = b.t - dt * db / len;
+    return t_in <= t_out ? std::pair{t_in, t_out} : std::pair{0.5 * (t_in + t_out), 0.5 * (t_in + t_out)};
   }
 
   void update_car(int idx, const Track& tr, const RoadPosition& p) {

@@ -256,8 +256,10 @@ TEST(TrafficPipeline, CarLostAtACrossingIsReLinkedOnTheExitRoad) {
   auto turns = sc.named("turn");
   ASSERT_EQ(turns.size(), 1u);
   EXPECT_EQ(sc.sym.text(turns[0]->args[2]), "left");
-  // Entered and left while unseen: both stamped when the new track is linked, shortly after it appears.
-  EXPECT_NEAR(turns[0]->t_start, (60 + 8) / 12.0 + 0.25, 0.2);
+  // Entered (8 m from the centre, 52 m from the start) and left (at 68 m) while unseen: decided when the
+  // new track is linked, the times estimated along the way through the gap at constant speed.
+  EXPECT_NEAR(turns[0]->t_start, 52 / 12.0, 0.3);
+  EXPECT_NEAR(turns[0]->t_end, 68 / 12.0, 0.3);
 }
 
 TEST(TrafficPipeline, NewTrackFarFromALostCarIsANewCar) {
