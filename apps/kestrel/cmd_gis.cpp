@@ -30,7 +30,7 @@ constexpr const char* kUsage =
     "         [--png OUT.png] [--size PX]  ... and/or render it to a PNG\n"
     "  render --roads R --png OUT.png [--size PX] [--labels]   render any network file\n"
     "  match --roads R --tracks T.csv --out M.csv   map-match tracks (t,track_id,lat,lon)\n"
-    "        [--radius-m 25] [--sigma-m 5] [--beta-m 10] [--lag 12] [--lag-s 2] [--max-candidates 10] [--max-gap-s 60]\n"
+    "        [--radius-m 25] [--sigma-m 5] [--beta-m 10] [--lag 12] [--lag-s 4] [--max-candidates 10] [--max-gap-s 60]\n"
     "        (a fix is decided once --lag newer fixes spanning --lag-s seconds exist)\n"
     "        [--aggregate-s 0.5]  (fixes closer than this are matched as one, each still reported; 0 = off)\n"
     "        [--speed-window 4]  (fixes back for the speed estimate; 0 = off)\n"

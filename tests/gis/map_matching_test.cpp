@@ -118,6 +118,7 @@ TEST_F(Matching, AnOutlierDoesNotBreakTheTrack) {
 TEST_F(Matching, ResultsComeWithinTheLagAndTracksInterleave) {
   MatcherConfig cfg;
   cfg.lag = 3;
+  cfg.lag_s = 2;  // at 1 Hz the 3 fixes (3 s) are the longer bound
   OnlineMatcher m(net, cfg);
   std::vector<MatchResult> out;
   Enu w = node(58.4, 15.6), x = node(58.4, 15.6038);
@@ -147,11 +148,12 @@ TEST_F(Matching, ResultsComeWithinTheLagAndTracksInterleave) {
 }
 
 // At 20 Hz, lag 3 would be 0.15 s of look-ahead: a fix also waits until its newer fixes span
-// lag_s (2 s), and no more than 16 x lag fixes are ever kept.
+// lag_s (2 s here), and no more than 16 x lag fixes are ever kept.
 TEST_F(Matching, AtHighRatesTheLagIsAlsoATime) {
   const Enu w = node(58.4, 15.6);
   MatcherConfig cfg;
   cfg.lag = 3;
+  cfg.lag_s = 2;
   cfg.aggregate_s = 0;  // one column per fix
   OnlineMatcher m(net, cfg);
   std::vector<MatchResult> out;

@@ -54,15 +54,17 @@ struct MatcherConfig {
   int lag = 12;                 ///< observations kept undecided per track (at least)
   /// ... and at least this long: at a tracker's 10-25 Hz, 12 fixes are half a second, too short a
   /// look-ahead to place a turn; a fix is decided once `lag` newer fixes exist that span lag_s
-  /// (at most 16 * lag fixes are kept).
-  double lag_s = 2;
+  /// (at most 16 * lag fixes are kept). At 10-20 Hz with 5 m of noise per axis, 2 s decided
+  /// 97.7-98.5 % of positions right on SUMO traffic, 4 s 99.2-99.4 %, 6 s 0.1 % more (docs/GIS.md).
+  double lag_s = 4;
   /// Fixes of a track less than this apart (from the first of a group) are matched as one HMM
   /// column at their mean time and position, and each still gets its own result; at 1 Hz every fix
   /// is its own column. A fix waits for the next one of its track (or a flush) before it is matched.
   double aggregate_s = 0.5;
   /// How long after a fix its result can come out at most in normal flow: the decision lag, the
   /// grouping window and the wait for the group's next fix (half a second of slack). Consumers that
-  /// reorder results (kestrel traffic) size their buffers by it.
+  /// reorder results (kestrel traffic) size their buffers by it. Below lag / lag_s fixes per second
+  /// (3 Hz with the defaults) the `lag` fixes take longer: at 1 Hz results come 12 s after their fix.
   double output_delay_s() const { return lag_s + aggregate_s + 0.5; }
   double max_gap_s = 60;        ///< a longer time step starts a new chain
   double max_speed_mps = 70;    ///< a transition needing a faster route is impossible
