@@ -6,6 +6,8 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <unordered_map>
+#include <vector>
 
 #include "cli.hpp"
 #include "commands.hpp"
@@ -37,6 +39,31 @@ void report_issues(const std::string& path, const std::vector<reasoning::CsvIssu
     std::fprintf(stderr, "%s:%d: warning: %s (row skipped)\n", path.c_str(), issues[i].line, issues[i].what.c_str());
   if (issues.size() > kShown)
     std::fprintf(stderr, "%s: warning: %zu more malformed rows skipped\n", path.c_str(), issues.size() - kShown);
+}
+
+// The longest usual fix interval among the tracks (each track's mean step, gaps over 5 s left
+// out; tracks with fewer than 5 steps ignored): the matcher holds a result back for `lag` fixes.
+double slowest_fix_interval(const std::vector<reasoning::TrackRow>& rows) {
+  struct Steps {
+    double last_t = 0, sum = 0;
+    int n = -1;
+  };
+  std::unordered_map<std::string, Steps> per_track;
+  for (const auto& r : rows) {
+    Steps& s = per_track[r.track];
+    const double dt = r.t_s - s.last_t;
+    if (s.n >= 0 && dt > 0 && dt <= 5) {
+      s.sum += dt;
+      ++s.n;
+    } else if (s.n < 0) {
+      s.n = 0;
+    }
+    s.last_t = r.t_s;
+  }
+  double slowest = 0;
+  for (const auto& [id, s] : per_track)
+    if (s.n >= 5) slowest = std::max(slowest, s.sum / s.n);
+  return slowest;
 }
 
 }  // namespace
@@ -84,10 +111,21 @@ int cmd_traffic(const Words& words) {
     out = owned.get();
   }
 
-  // The reorder bound must cover the matcher's output delay (its decision lag, the grouping of
-  // high-rate fixes and the wait for a group's next fix), or matched positions arrive "late".
+  CsvRead<TrackRow> track_rows;
+  if (tracks) {
+    try {
+      track_rows = parse_track_rows(read_text_file(*tracks), *tracks, strict);
+    } catch (const CsvError& e) {
+      throw InputError(e.what());
+    }
+  }
+  // The reorder bound must cover the delay of the GIS feed at the tracks' rate (the matcher's decision
+  // lag, its grouping of high-rate fixes, the flush of a silent track), or matched positions arrive
+  // "late".
   TrafficConfig config;
-  config.reorder.max_delay_s = std::max(config.reorder.max_delay_s, gis::MatcherConfig{}.output_delay_s());
+  if (tracks)
+    config.reorder.max_delay_s = std::max(config.reorder.max_delay_s,
+                                          gis_feed_delay_s(gis::MatcherConfig{}, slowest_fix_interval(track_rows.rows)));
   TrafficPipeline pipe(ctx, sym, set, config);
   EventWriter writer(set, sym, [&](Symbol c) -> const std::vector<Symbol>& { return pipe.tracks_of(c); });
   std::uint64_t late_reported = 0;
@@ -113,7 +151,7 @@ int cmd_traffic(const Words& words) {
   Progress progress("traffic");
   try {
     if (tracks) {
-      auto read = parse_track_rows(read_text_file(*tracks), *tracks, strict);
+      const auto& read = track_rows;
       report_issues(*tracks, read.issues);
       rows = read.rows.size();
       skipped = read.issues.size();

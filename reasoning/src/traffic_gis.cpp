@@ -80,6 +80,10 @@ RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols)
   return ctx;
 }
 
+double gis_feed_delay_s(const gis::MatcherConfig& config, double fix_interval_s, double silent_flush_s) {
+  return config.output_delay_s(fix_interval_s) + std::max(silent_flush_s, 2.5 * fix_interval_s) + 0.25;
+}
+
 GisMatchFeed::GisMatchFeed(const gis::RoadNetwork& net, SymbolTable& symbols, gis::MatcherConfig config)
     : net_(net), sym_(symbols), matcher_(net, config) {
   for (const auto& r : net.roads()) road_symbols_.push_back(symbols.intern(r.id));
@@ -89,12 +93,24 @@ void GisMatchFeed::push(double t_s, Symbol track, double lat_deg, double lon_deg
   gis::Enu e = net_.to_local({lat_deg, lon_deg, 0});
   positions_[track].push_back({t_s, e.e_m, e.n_m});
   results_.clear();
-  last_seen_[track] = t_s;
+  auto [seen, fresh] = last_seen_.try_emplace(track, Seen{t_s, 0, false});
+  if (!fresh) {
+    // the track's usual fix interval (a running mean; gaps of a lost track do not count)
+    const double dt = t_s - seen->second.t_s;
+    double& iv = seen->second.interval_s;
+    if (dt > 0 && dt <= 5) iv = iv > 0 ? iv + 0.1 * (dt - iv) : dt;
+    seen->second.t_s = t_s;
+    seen->second.flushed = false;
+  }
   if (t_s >= next_flush_s_) {
     next_flush_s_ = t_s + 0.25;
     for (auto it = last_seen_.begin(); it != last_seen_.end();) {
-      if (it->second < t_s - silent_flush_s) {
+      Seen& s = it->second;
+      if (!s.flushed && s.t_s < t_s - std::max(silent_flush_s, 2.5 * s.interval_s)) {
         matcher_.flush(sym_.text(it->first), results_);
+        s.flushed = true;  // its interval is kept: a 1 Hz track flushed after its first fix comes back
+      }
+      if (s.flushed && s.t_s < t_s - 60) {
         it = last_seen_.erase(it);
       } else {
         ++it;

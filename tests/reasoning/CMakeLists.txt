@@ -4,7 +4,8 @@ kestrel_test(NAME reasoning_mtl_test SRCS mtl_test.cpp DEPS kestrel::reasoning)
 kestrel_test(NAME reasoning_chronicle_test SRCS chronicle_parser_test.cpp chronicle_engine_test.cpp
   DEPS kestrel::reasoning)
 kestrel_test(NAME reasoning_stream_test SRCS stream_test.cpp DEPS kestrel::reasoning)
-kestrel_test(NAME reasoning_traffic_test SRCS traffic_test.cpp csv_input_test.cpp DEPS kestrel::reasoning)
+kestrel_test(NAME reasoning_traffic_test SRCS traffic_test.cpp csv_input_test.cpp traffic_gis_test.cpp
+  DEPS kestrel::reasoning)
 
 # CLI golden tests on small fixtures.
 set(R ${CMAKE_CURRENT_SOURCE_DIR}/data)

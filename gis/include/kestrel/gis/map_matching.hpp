@@ -63,9 +63,12 @@ struct MatcherConfig {
   double aggregate_s = 0.5;
   /// How long after a fix its result can come out at most in normal flow: the decision lag, the
   /// grouping window and the wait for the group's next fix (half a second of slack). Consumers that
-  /// reorder results (kestrel traffic) size their buffers by it. Below lag / lag_s fixes per second
-  /// (3 Hz with the defaults) the `lag` fixes take longer: at 1 Hz results come 12 s after their fix.
-  double output_delay_s() const { return lag_s + aggregate_s + 0.5; }
+  /// reorder results (kestrel traffic) size their buffers by it. With fixes `fix_interval_s` apart,
+  /// `lag` of them can take longer than lag_s: at 1 Hz results come 12 s after their fix.
+  double output_delay_s(double fix_interval_s = 0) const {
+    const double by_fixes = lag * fix_interval_s;
+    return (by_fixes > lag_s ? by_fixes : lag_s) + aggregate_s + 0.5;
+  }
   double max_gap_s = 60;        ///< a longer time step starts a new chain
   double max_speed_mps = 70;    ///< a transition needing a faster route is impossible
   double backward_tolerance_m = 30;  ///< jitter backwards along the same road piece allowed

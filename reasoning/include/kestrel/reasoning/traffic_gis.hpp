@@ -19,11 +19,18 @@ RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols)
 
 /// Map-matches raw positions (time-ordered per track) into RoadPositions, emitted per track in order
 /// with the matcher's lag. The network must outlive the feed.
+/// How long after its fix a position can come out of a GisMatchFeed, for tracks reporting every
+/// `fix_interval_s`: the matcher's output delay plus the wait before a silent track is flushed
+/// (GisMatchFeed::silent_flush_s, or 2.5 intervals) and the quarter second between flush checks.
+/// A reorder buffer after the feed needs at least this bound.
+double gis_feed_delay_s(const gis::MatcherConfig& config, double fix_interval_s, double silent_flush_s = 0.5);
+
 class GisMatchFeed {
  public:
   GisMatchFeed(const gis::RoadNetwork& net, SymbolTable& symbols, gis::MatcherConfig config = {});
   /// Observations must come in time order overall (the CLI sorts its input). A track silent for
-  /// `silent_flush_s` is flushed, so its last positions are not held back by the matcher's lag.
+  /// `silent_flush_s`, or 2.5 of its usual fix intervals if that is longer (a 1 Hz track is not
+  /// lost between two fixes), is flushed, so its last positions are not held back by the matcher's lag.
   void push(double t_s, Symbol track, double lat_deg, double lon_deg, std::vector<RoadPosition>& out);
   double silent_flush_s = 0.5;
   void flush(std::vector<RoadPosition>& out);
@@ -39,7 +46,12 @@ class GisMatchFeed {
     double t_s, e_m, n_m;
   };
   std::unordered_map<Symbol, std::deque<Pending>> positions_;
-  std::unordered_map<Symbol, double> last_seen_;
+  struct Seen {
+    double t_s;         // the track's last fix
+    double interval_s;  // its usual fix interval; 0 until it has two
+    bool flushed;       // silent since its last flush
+  };
+  std::unordered_map<Symbol, Seen> last_seen_;
   double next_flush_s_ = -1e300;
   std::vector<Symbol> road_symbols_;
   std::unordered_map<std::string, Symbol> crossing_symbols_;
