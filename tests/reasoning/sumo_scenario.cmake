@@ -24,8 +24,8 @@ string(JSON f_turn GET "${score}" turn f1)
 string(JSON f_enter GET "${score}" enter_crossing f1)
 string(JSON f_leave GET "${score}" leave_crossing f1)
 # Measured 2026-12-15 02:50 UTC (reasoning d141a75, gis a2f3c88; degradation 2.5 m per axis since
-# 0ad226e): overtake 1.000 (9 true), turn 1.000 (17), enter 0.971, leave 0.971. Each floor allows about
-# one more error than measured.
+# 0ad226e): overtake 1.000 (9 true), turn 1.000 (17), enter 0.971, leave 0.971; the same at 0374c52
+# with gis 1ddddc3. Each floor allows about one more error than measured.
 if(f_ov LESS 0.9 OR f_turn LESS 0.93 OR f_enter LESS 0.93 OR f_leave LESS 0.93)
   message(FATAL_ERROR "F1 below the floor: overtake ${f_ov}, turn ${f_turn}, enter_crossing ${f_enter}, leave_crossing ${f_leave}")
 endif()
