@@ -244,6 +244,7 @@ void RoadNetwork::hits_within(const Enu& p, double radius_m, std::vector<RoadHit
   });
   // Expand into allowed directions, apply the heading filter.
   const size_t n = out.size();
+  out.reserve(2 * n);  // push_back below must not move the hit `h` refers to
   for (size_t i = 0; i < n; ++i) {
     RoadHit& h = out[i];
     h.distance_m = std::sqrt(h.distance_m);
@@ -257,8 +258,8 @@ void RoadNetwork::hits_within(const Enu& p, double radius_m, std::vector<RoadHit
                     (!filter || heading_difference(h.heading_deg, filter->heading_deg) <= filter->tolerance_deg);
     bool keep_bwd = road.allows(Direction::backward) &&
                     (!filter || heading_difference(back.heading_deg, filter->heading_deg) <= filter->tolerance_deg);
-    if (keep_bwd) out.push_back(back);
     if (!keep_fwd) h.distance_m = -1;  // marked for removal
+    if (keep_bwd) out.push_back(back);
   }
   out.erase(std::remove_if(out.begin(), out.end(), [](const RoadHit& h) { return h.distance_m < 0; }), out.end());
   std::sort(out.begin(), out.end(), [](const RoadHit& a, const RoadHit& b) {

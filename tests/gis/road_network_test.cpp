@@ -131,6 +131,28 @@ TEST_F(TJunction, OneWayRoadOnlyMatchesItsDirection) {
   EXPECT_EQ(hits[0].direction, Direction::forward);
 }
 
+// A road one-way against its geometry (lanes_forward 0) is a hit only backward, also into a fresh
+// vector, which grows while the directions are expanded (found by the GeoJSON fuzzer under ASan: the
+// forward hit was marked for removal through a reference the growth had left dangling, so it stayed).
+TEST(RoadQueries, BackwardOnlyRoadIsHitOnlyBackward) {
+  const char* text = R"({"type":"FeatureCollection","features":[
+    {"type":"Feature","properties":{"id":"back","lanes_forward":0,"lanes_backward":1},
+     "geometry":{"type":"LineString","coordinates":[[15.6,58.4],[15.602,58.4]]}}]})";
+  ImportReport rep;
+  RoadNetworkBuilder b;
+  read_geojson_text(text, "back.geojson", b, rep);
+  const RoadNetwork net = std::move(b).build(rep);
+  const Enu p = net.to_local({58.40002, 15.601, 0});
+  std::vector<RoadHit> hits;
+  net.roads_within(p, 10, hits);
+  ASSERT_EQ(hits.size(), 1u);
+  EXPECT_EQ(hits[0].direction, Direction::backward);
+  std::vector<RoadHit> edges;
+  net.edges_within(p, 10, edges);
+  ASSERT_EQ(edges.size(), 1u);
+  EXPECT_EQ(edges[0].direction, Direction::backward);
+}
+
 TEST_F(TJunction, RoadsWithinListsBothDirectionsSortedByDistance) {
   Enu j = at(58.4, 15.602);
   std::vector<RoadHit> hits;
