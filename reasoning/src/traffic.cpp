@@ -266,6 +266,8 @@ struct TrafficPipeline::Impl {
     std::deque<Fix> fixes;             // recent observed positions (local metres)
     AlongFilter pe, pn;                // constant-velocity filter of the observed position, east and north
     Symbol pos_track = kNoSymbol;      // ... of this track (a new track has a new bias: the filter restarts)
+    std::deque<std::pair<double, double>> u_hist;  // (time, u) of the last limit_window_s on this road ...
+    Symbol u_track = kNoSymbol;                    // ... and track (a new track has a new bias)
     int pos_rejected = 0;
     explicit Car(MtlMonitor m) : keep(std::move(m)) {}
   };
@@ -759,15 +761,26 @@ struct TrafficPipeline::Impl {
         c.stopped = st;
         emit(st ? kStopS : kStopE, now, {c.id});
       }
+      // Over the limit: from the mean speed over the last limit_window_s (the filtered speed from noisy
+      // positions crosses the threshold back and forth and would cut one episode into several), each
+      // change stamped (t_change) at the middle of the window, where that mean speed is the speed.
+      if (c.u_track != c.track) {
+        c.u_hist.clear();
+        c.u_track = c.track;
+      }
+      c.u_hist.push_back({now, c.u});
+      while (c.u_hist.size() > 2 && c.u_hist[1].first <= now - config.limit_window_s) c.u_hist.pop_front();
+      const double span = now - c.u_hist.front().first;
       const RoadFacts* f = c.road.road != kNoSymbol ? facts(c.road.road) : nullptr;
-      bool over = false;
-      if (f) {
-        double lim = f->speed_limit_mps + config.over_limit_mps;
-        over = c.over_limit ? speed > lim - 1.0 : speed > lim;
+      bool over = c.over_limit;
+      if (f && span >= 0.5 * config.limit_window_s) {
+        const double mean_v = std::fabs(c.u - c.u_hist.front().second) / span;
+        const double lim = f->speed_limit_mps + config.over_limit_mps;
+        over = c.over_limit ? mean_v > lim - 1.0 : mean_v > lim;
       }
       if (over != c.over_limit) {
         c.over_limit = over;
-        emit(over ? kLimS : kLimE, now, {c.id, c.road.road != kNoSymbol ? c.road.road : c.limit_road});
+        emit(over ? kLimS : kLimE, now, {c.id, c.road.road != kNoSymbol ? c.road.road : c.limit_road}, now - 0.5 * span);
       }
       if (over) c.limit_road = c.road.road;
     }
@@ -1011,6 +1024,7 @@ struct TrafficPipeline::Impl {
     }
     c.road = rd;
     c.have_u = false;
+    c.u_hist.clear();
     c.offset_ema = 0;
     if (rd.road != kNoSymbol) {
       groups[rd.key()].push_back(idx);

@@ -111,6 +111,30 @@ TEST(TrafficPipeline, SlowPassIsTimedAtTheBorderCrossings) {
   EXPECT_NEAR(ov[0]->t_end, 26.0, 0.2);
 }
 
+// Speeding on noisy positions (2.5 m spread at 20 Hz): 1 m/s above the threshold (limit 25 + 2 m/s) for
+// 30 s is one episode, starting when the true speed passes the threshold; the filtered speed alone dips
+// below the end threshold (limit + 1) now and then and cut it into several.
+TEST(TrafficPipeline, SpeedingOnNoisyPositionsIsOneEpisode) {
+  int episodes = 0, on_time = 0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    Scene sc;
+    sc.rng.seed(seed);
+    double s = 0;
+    for (int i = 0; i < 900; ++i) {
+      const double t = i * 0.05;
+      const double v = t < 5 ? 24 : std::min(28.0, 24 + (t - 5));  // 27 m/s (the threshold) at t = 8 s
+      s += v * 0.05;
+      sc.pipe->push(sc.at(t, "7", "r1", s, 2.5), sc.out);
+    }
+    sc.pipe->finish(sc.out);
+    auto sp = sc.named("speeding");
+    episodes += static_cast<int>(sp.size());
+    if (sp.size() == 1 && std::fabs(sp[0]->t_start - 8.0) <= 1.5) ++on_time;
+  }
+  EXPECT_LE(episodes, 11);  // one per run, one spare
+  EXPECT_GE(on_time, 9);
+}
+
 TEST(TrafficPipeline, TrackLossKeepsTheCarIdentity) {
   Scene sc;
   for (int i = 0; i < 300; ++i) {

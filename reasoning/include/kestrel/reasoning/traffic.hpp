@@ -94,7 +94,8 @@ struct TrafficConfig {
   double oncoming_near_m = 150;
   double near_crossing_m = 25;     // distance from a crossing's area (approximated by its radius)
   double stopped_mps = 1.0, moving_mps = 2.0;
-  double over_limit_mps = 2.0;     // tolerance above the speed limit
+  double over_limit_mps = 2.0;     // tolerance above the speed limit (ends 1 m/s lower) ...
+  double limit_window_s = 4;     // ... on the mean speed over this window
 };
 
 /// Counts for the end-of-run report.
