@@ -89,15 +89,16 @@ struct Confirmed {
   }
 };
 
-// A value decided by majority over the samples of the last `window_s` seconds (at least two votes).
+// A value decided by majority over the samples of the last `window_s` seconds, and at least the last
+// two (at least two votes: a track slower than two samples per window still decides).
 template <class T>
 struct Majority {
   T value{};
   std::deque<std::pair<double, T>> votes;
   /// Returns true when the decided value changed.
-  bool observe(const T& raw, double t_s, double window_s, bool allow_change = true) {
+  bool observe(const T& raw, double t_s, double window_s, bool allow_change = true, std::size_t min_votes = 2) {
     votes.push_back({t_s, raw});
-    while (!votes.empty() && votes.front().first < t_s - window_s) votes.pop_front();
+    while (votes.size() > min_votes && votes.front().first < t_s - window_s) votes.pop_front();
     std::size_t best = 0;
     T best_v{};
     for (const auto& [t, v] : votes) {
@@ -108,7 +109,7 @@ struct Majority {
         best_v = v;
       }
     }
-    if (!allow_change || best_v == value || best < 2 || 2 * best <= votes.size()) return false;
+    if (!allow_change || best_v == value || best < min_votes || 2 * best <= votes.size()) return false;
     value = best_v;
     return true;
   }
@@ -225,6 +226,7 @@ struct TrafficPipeline::Impl {
     int car = -1;
     MtlMonitor anchor;
     double first_t = 0, last_t = 0;
+    double interval_s = 0;  // the track's usual sample interval (running mean; 0 until two samples)
     Confirmed<RoadDir> road;
     AlongFilter f;
     int rejected = 0;
@@ -243,6 +245,7 @@ struct TrafficPipeline::Impl {
     MtlMonitor keep;
     bool active = true;
     double last_t = 0, retired_t = 0;
+    double interval_s = 0;  // its current track's sample interval
     RoadDir road;  // confirmed, kNoSymbol when off-road
     double u = 0, v = 0;  // along-road position in the direction of travel, speed
     bool have_u = false;
@@ -414,7 +417,7 @@ struct TrafficPipeline::Impl {
       } else if (tr.road.value == rd) {
         tr.f.predict(p.t_s, q);
         double y = tr.f.innovation(along(p));
-        if (std::fabs(y) > config.outlier_gate_m + std::fabs(tr.f.v) * 0.2) {
+        if (std::fabs(y) > std::max(config.outlier_gate_m + std::fabs(tr.f.v) * 0.2, 3 * std::sqrt(tr.f.p00 + r))) {
           ++stats.outliers;
           usable = false;
           if (++tr.rejected >= 4) {
@@ -431,6 +434,10 @@ struct TrafficPipeline::Impl {
       }
     } else if (tr.f.init) {
       tr.f.predict(p.t_s, q);
+    }
+    if (p.t_s > tr.first_t) {
+      const double dt = p.t_s - tr.last_t;
+      if (dt > 0 && dt <= 5) tr.interval_s = tr.interval_s > 0 ? tr.interval_s + 0.1 * (dt - tr.interval_s) : dt;
     }
     tr.last_t = p.t_s;
     if (on_road && tr.f.init && tr.road.value == rd) {
@@ -552,7 +559,7 @@ struct TrafficPipeline::Impl {
       // A track seen while the car was still seen is another object.
       if (!c.active || !c.have_u || !(c.road == tr.road.value) || tr.first_t <= c.last_t) continue;
       double gap = p.t_s - c.last_t;
-      if (gap < config.lost_after_s || gap > config.relink_max_gap_s) continue;
+      if (gap < lost_after(c) || gap > config.relink_max_gap_s) continue;
       double gate = config.relink_gate_m + config.relink_gate_mps * gap;
       double d = std::fabs(tr.f.x - (c.u + c.v * gap));
       double dv = std::fabs(tr.f.v - c.v);
@@ -596,7 +603,7 @@ struct TrafficPipeline::Impl {
       const Car& c = cars[i];
       if (!c.active || std::isnan(c.e_m) || c.fixes.size() < 2 || tr.first_t <= c.last_t) continue;
       const double gap = p.t_s - c.last_t;
-      if (gap < config.lost_after_s || gap > config.relink_crossing_max_gap_s) continue;
+      if (gap < lost_after(c) || gap > config.relink_crossing_max_gap_s) continue;
       const bool left = c.crossing.value == kNoSymbol && c.turn_crossing != kNoSymbol;
       Symbol x = c.crossing.value != kNoSymbol ? c.crossing.value : (left ? c.turn_crossing : c.near);
       const CrossingFacts* f = x != kNoSymbol ? crossing_facts(x) : nullptr;
@@ -677,6 +684,7 @@ struct TrafficPipeline::Impl {
   void update_car(int idx, const Track& tr, const RoadPosition& p) {
     Car& c = cars[static_cast<std::size_t>(idx)];
     c.last_t = p.t_s;
+    c.interval_s = tr.interval_s;
     Symbol in_x = p.crossing;
     if (!std::isnan(p.e_m)) {
       if (c.fixes.empty() || p.t_s > c.fixes.back().t) {  // (the sample that linked the track is in already)
@@ -705,7 +713,8 @@ struct TrafficPipeline::Impl {
     // the area must not flicker in and out with the noise.
     const bool moved = !c.have_u || !(c.road == c.crossing_road) ||
                        std::fabs(c.u - c.crossing_u) >= config.crossing_move_m;
-    if (c.crossing.observe(in_x, p.t_s, config.crossing_window_s, moved)) {
+    // (a track at 2 Hz or slower decides on each sample: a crossing may hold only one of them)
+    if (c.crossing.observe(in_x, p.t_s, config.crossing_window_s, moved, c.interval_s >= 0.4 ? 1 : 2)) {
       c.crossing_road = c.road;
       c.crossing_u = c.u;
       Symbol old = c.crossing_prev;
@@ -791,7 +800,7 @@ struct TrafficPipeline::Impl {
   // geolocation's spread, which is as large as a small junction's area.
   void filter_position(Car& c, Symbol track, double t_s, double e, double n) {
     const double r = config.fix_sigma_m * config.fix_sigma_m, q = config.fix_accel_mps2 * config.fix_accel_mps2;
-    if (c.pos_track != track || !c.pe.init || t_s - c.pe.t > 1.0) {
+    if (c.pos_track != track || !c.pe.init || t_s - c.pe.t > std::max(1.0, 2.5 * c.interval_s)) {
       c.pe.reset(t_s, e, 0, r);
       c.pn.reset(t_s, n, 0, r);
       c.pos_track = track;
@@ -800,11 +809,16 @@ struct TrafficPipeline::Impl {
     }
     c.pe.predict(t_s, q);
     c.pn.predict(t_s, q);
-    if (std::hypot(c.pe.innovation(e), c.pn.innovation(n)) > config.outlier_gate_m && ++c.pos_rejected < 4) return;
+    const double gate = std::max(config.outlier_gate_m, 3 * std::sqrt(c.pe.p00 + c.pn.p00 + 2 * r));
+    if (std::hypot(c.pe.innovation(e), c.pn.innovation(n)) > gate && ++c.pos_rejected < 4) return;
     c.pos_rejected = 0;
     c.pe.update(e, r);
     c.pn.update(n, r);
   }
+
+  // A car silent this long may be re-linked: lost_after_s, or more than one of its track's sample
+  // intervals (a 1 Hz car is not lost between two samples).
+  double lost_after(const Car& c) const { return std::max(config.lost_after_s, 1.5 * c.interval_s); }
 
   // The crossing whose area holds the car's filtered position; a car inside stays inside until it is
   // crossing_exit_m beyond the border. Crossings without a polygon: the input's own flag.
@@ -1173,7 +1187,8 @@ struct TrafficPipeline::Impl {
   // turn is decided as usual (from a re-linked track's positions, or when it is given up).
   void close_lost_visits() {
     for (auto& c : cars) {
-      if (!c.active || c.crossing.value == kNoSymbol || now - c.last_t < config.crossing_lost_s) continue;
+      if (!c.active || c.crossing.value == kNoSymbol || now - c.last_t < std::max(config.crossing_lost_s, 2.5 * c.interval_s))
+        continue;
       emit(kInXE, now, {c.id, c.crossing.value});
       c.turn_crossing = c.crossing.value;
       c.turn_leave_t = c.last_t;

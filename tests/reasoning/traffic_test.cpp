@@ -457,3 +457,49 @@ TEST(TrafficPipeline, ACarQueuedAtTheBorderEntersWhenItDrivesOn) {
   EXPECT_NEAR(enter[0]->t_end, 16.5 + 1, 1.0);  // the true centre is inside 1 s after driving on
   EXPECT_EQ(sc.single_turn(), "straight");
 }
+
+// Below a tracker's 10-25 Hz, filters, gates and windows must not assume many samples per second.
+// At 1 Hz a car at 25 m/s moves 25 m between samples: its along-road filter starts with an unknown
+// speed, and a fixed 12 m gate rejected every sample (the speed was never learnt, no relation, no
+// overtake). The gate now also allows for the filter's own uncertainty.
+TEST(TrafficAtLowRates, OvertakeSeenAtOneHertz) {
+  Scene sc;
+  for (int i = 0; i < 40; ++i) {
+    sc.pipe->push(sc.at(i, "truck", "r1", 100 + 15.0 * i), sc.out);
+    sc.pipe->push(sc.at(i + 0.01, "car", "r1", 25.0 * (i + 0.01)), sc.out);
+  }
+  sc.pipe->finish(sc.out);
+  EXPECT_EQ(sc.named("overtake").size(), 1u);
+  EXPECT_EQ(sc.pipe->stats().outliers, 0u);
+}
+
+// A car on r1 at 20 m/s reaching crossing X (s = 1000) at t = 5 s and leaving on r2, sampled every
+// `period` s; the samples with t in [in_from, in_to] carry the crossing flag.
+void drive_through_x(Scene& sc, double period, int samples, double in_from, double in_to) {
+  const Symbol x = sc.sym.intern("X");
+  for (int i = 0; i < samples; ++i) {
+    const double t = i * period;
+    RoadPosition p = t <= 5 ? sc.at(t, "9", "r1", 900 + 20 * t) : sc.at(t, "9", "r2", 20 * (t - 5));
+    if (t >= in_from && t <= in_to) p.crossing = x;
+    sc.pipe->push(p, sc.out);
+  }
+  sc.pipe->finish(sc.out);
+}
+
+// At 4 Hz the 0.2 s majority window over the in-crossing flag holds one sample, and it needs two
+// votes: no crossing was ever entered; it now keeps at least the last two samples. At 1 Hz a car may
+// be seen only once inside a crossing: a track that slow decides on each sample.
+TEST(TrafficAtLowRates, TurnAtACrossingAtFourAndAtOneHertz) {
+  struct Case {
+    double period;
+    int samples;
+    double in_from, in_to;
+  };
+  for (const Case& k : {Case{0.25, 40, 4.6, 5.3}, Case{1, 12, 5, 5}}) {
+    Scene sc;
+    drive_through_x(sc, k.period, k.samples, k.in_from, k.in_to);
+    EXPECT_EQ(sc.named("enter_crossing").size(), 1u) << k.period;
+    EXPECT_EQ(sc.named("leave_crossing").size(), 1u) << k.period;
+    EXPECT_EQ(sc.single_turn(), "left") << k.period;
+  }
+}
