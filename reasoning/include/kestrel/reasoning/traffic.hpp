@@ -31,8 +31,8 @@ namespace kestrel::reasoning {
 /// Thresholds of the pipeline (metres, seconds, metres per second). Defaults are tuned on the SUMO
 /// scenarios of scripts/traffic with the geolocation noise of the original system.
 struct TrafficConfig {
-  // Reorder bound 3 s: above the GIS matcher's decision lag (MatcherConfig::lag_s, 2 s) plus its flush of
-  // silent tracks; a smaller bound drops matched positions as late.
+  // Reorder bound 3 s for matched input; behind the GIS matcher (`kestrel traffic --tracks`) it must be
+  // at least gis_feed_delay_s at the tracks' rate (5.75 s at 10-25 Hz), or matched positions are late.
   StreamPolicy reorder{0.04, 3, 3.0, 1 << 16};
   // Anchoring: a track becomes a car when `anchor_formula` is satisfied; a car loses its track when
   // `keep_formula` is violated. Signals: on_network (0/1), speed_mps, match_p.
