@@ -161,3 +161,27 @@ TEST(ChronicleEngine, MemoryFlatOverALongStream) {
   EXPECT_LE(f.engine->stats().live, peak_mid + 50);
   EXPECT_LT(f.engine->stats().live, 2000u);
 }
+
+// The standard traffic chronicles on one pair of cars cycling behind -> beside -> in front -> beside ->
+// behind and through crossings for 10 minutes: partial instances stay few. With `from t to d` events
+// (estimated and decision times) an instance started by a later event (in_front_start,
+// in_crossing_end) could wait up to two minutes for an earlier one that might still be decided late,
+// unless the chronicle says the decisions come in order (d2 - d1 >= 0); without that, the chronicle
+// benchmark kept 14x the partial instances and ran 10x slower.
+TEST(ChronicleEngine, StandardChroniclesKeepFewPartialInstances) {
+  Fixture f(standard_traffic_chronicles());
+  const char* rel[][2] = {{"behind_end", "beside_start"}, {"beside_end", "in_front_start"},
+                          {"in_front_end", "beside_start"}, {"beside_end", "behind_start"}};
+  const char* visit[] = {"near_crossing_start", "in_crossing_start", "in_crossing_end", "near_crossing_end"};
+  for (int i = 0; i < 2400; ++i) {
+    const double t = i * 0.25;
+    f.push(rel[i % 4][0], {"a", "b", "r"}, t);
+    f.push(rel[i % 4][1], {"a", "b", "r"}, t);
+    const std::string x = "x" + std::to_string(i / 4 % 3);
+    f.push(visit[i % 4], {"a", x}, t + 0.1);
+    if (i % 4 == 2) f.push("turned", {"a", x, "left"}, t + 0.2);
+  }
+  EXPECT_EQ(f.named("overtake").size(), 600u);
+  EXPECT_EQ(f.named("turn").size(), 600u);
+  EXPECT_LT(f.engine->stats().peak_live, 40u);
+}
