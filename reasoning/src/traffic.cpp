@@ -90,7 +90,7 @@ struct Confirmed {
 };
 
 // A value decided by majority over the samples of the last `window_s` seconds, and at least the last
-// two (at least two votes: a track slower than two samples per window still decides).
+// `min_votes` (at least that many votes: a track with fewer samples per window still decides).
 template <class T>
 struct Majority {
   T value{};
