@@ -26,6 +26,12 @@ add_test(NAME reasoning_cli_traffic_strict
   COMMAND kestrel traffic --roads ${R}/road.geojson --tracks ${R}/bad_tracks.csv --strict)
 set_tests_properties(reasoning_cli_traffic_strict PROPERTIES LABELS cli
   PASS_REGULAR_EXPRESSION "bad_tracks.csv:3: lat: expected a number")
+# Two 1 Hz tracks, the second starting at 30 s: the matcher holds 1 Hz results for 12 fixes (12 s), so
+# the reorder bound follows the tracks' rate; with the fixed 5 s bound 7 positions arrived late.
+add_test(NAME reasoning_cli_traffic_one_hertz_not_late
+  COMMAND kestrel traffic --roads ${R}/road.geojson --tracks ${R}/one_hertz_tracks.csv)
+set_tests_properties(reasoning_cli_traffic_one_hertz_not_late PROPERTIES LABELS cli
+  PASS_REGULAR_EXPRESSION "\"late\":0,")
 
 # A small SUMO scenario generated at test time (about 20 s), scored against SUMO's ground truth.
 find_program(KESTREL_SUMO sumo)
