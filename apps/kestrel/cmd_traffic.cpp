@@ -41,8 +41,9 @@ void report_issues(const std::string& path, const std::vector<reasoning::CsvIssu
     std::fprintf(stderr, "%s: warning: %zu more malformed rows skipped\n", path.c_str(), issues.size() - kShown);
 }
 
-// The longest usual fix interval among the tracks (each track's mean step, gaps over 5 s left
-// out; tracks with fewer than 5 steps ignored): the matcher holds a result back for `lag` fixes.
+// The longest usual fix interval among the tracks (each track's mean step over the whole file, gaps
+// left out as in next_sample_interval; tracks with fewer than 5 steps ignored): the matcher holds a
+// result back for `lag` fixes.
 double slowest_fix_interval(const std::vector<reasoning::TrackRow>& rows) {
   struct Steps {
     double last_t = 0, sum = 0;
@@ -52,7 +53,7 @@ double slowest_fix_interval(const std::vector<reasoning::TrackRow>& rows) {
   for (const auto& r : rows) {
     Steps& s = per_track[r.track];
     const double dt = r.t_s - s.last_t;
-    if (s.n >= 0 && dt > 0 && dt <= 5) {
+    if (s.n >= 0 && dt > 0 && dt <= reasoning::kMaxSampleStepS) {
       s.sum += dt;
       ++s.n;
     } else if (s.n < 0) {

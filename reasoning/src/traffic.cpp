@@ -435,10 +435,7 @@ struct TrafficPipeline::Impl {
     } else if (tr.f.init) {
       tr.f.predict(p.t_s, q);
     }
-    if (p.t_s > tr.first_t) {
-      const double dt = p.t_s - tr.last_t;
-      if (dt > 0 && dt <= 5) tr.interval_s = tr.interval_s > 0 ? tr.interval_s + 0.1 * (dt - tr.interval_s) : dt;
-    }
+    if (p.t_s > tr.first_t) tr.interval_s = next_sample_interval(tr.interval_s, p.t_s - tr.last_t);
     tr.last_t = p.t_s;
     if (on_road && tr.f.init && tr.road.value == rd) {
       if (tr.f.v < -config.wrong_direction_mps) {

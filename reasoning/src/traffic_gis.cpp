@@ -95,10 +95,7 @@ void GisMatchFeed::push(double t_s, Symbol track, double lat_deg, double lon_deg
   results_.clear();
   auto [seen, fresh] = last_seen_.try_emplace(track, Seen{t_s, 0, false});
   if (!fresh) {
-    // the track's usual fix interval (a running mean; gaps of a lost track do not count)
-    const double dt = t_s - seen->second.t_s;
-    double& iv = seen->second.interval_s;
-    if (dt > 0 && dt <= 5) iv = iv > 0 ? iv + 0.1 * (dt - iv) : dt;
+    seen->second.interval_s = next_sample_interval(seen->second.interval_s, t_s - seen->second.t_s);
     seen->second.t_s = t_s;
     seen->second.flushed = false;
   }

@@ -75,4 +75,13 @@ struct RoadContext {
   }
 };
 
+/// A track's usual sample interval, kept as a running mean of its steps: a step over kMaxSampleStepS is
+/// a gap (a lost track), not its rate; 0 until the track has two samples. Rate-dependent timeouts of
+/// the GIS feed and the traffic pipeline scale with it.
+constexpr double kMaxSampleStepS = 5;
+inline double next_sample_interval(double interval_s, double step_s) {
+  if (!(step_s > 0 && step_s <= kMaxSampleStepS)) return interval_s;
+  return interval_s > 0 ? interval_s + 0.1 * (step_s - interval_s) : step_s;
+}
+
 }  // namespace kestrel::reasoning
