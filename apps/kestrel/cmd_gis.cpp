@@ -39,7 +39,8 @@ constexpr const char* kUsage =
     "        [--turn-cost 1.5]  (transition cost of a change of road piece: 0 straight on .. this for a U-turn)\n"
     "        [--heading-weight 2]  (emission cost of a road direction opposite to the motion of the last seconds)\n"
     "        [--u-turn-cost 2]  (extra transition cost of turning round on a road piece)\n"
-    "        [--bias-prior-m 2] [--bias-memory-s 300] [--no-bias]  (per-track bias estimation)\n"
+    "        [--bias-prior-m 2] [--bias-memory-s 300] [--no-bias] [--per-track-bias]  (bias estimation;\n"
+    "        --per-track-bias: each track on its own, not also the sensor's bias shared by all tracks)\n"
     "  R is a .sqlite store, .osm, .osm.pbf or .geojson file.\n";
 
 void print_warnings(const gis::ImportReport& rep) {
@@ -168,7 +169,7 @@ int cmd_render(const Words& w) {
 int cmd_match(const Words& w) {
   Args a(w, {"roads", "tracks", "out", "radius-m", "sigma-m", "beta-m", "lag", "lag-s", "aggregate-s", "max-candidates", "max-gap-s", "speed-window",
                  "smooth-s", "backward-tolerance-m", "turn-cost", "heading-weight",
-                 "u-turn-cost", "bias-prior-m", "bias-memory-s"}, {"no-bias"});
+                 "u-turn-cost", "bias-prior-m", "bias-memory-s"}, {"no-bias", "per-track-bias"});
   if (a.help()) { std::fputs(kUsage, stdout); return kExitOk; }
   auto roads = a.get("roads"), tracks = a.get("tracks"), out = a.get("out");
   if (!roads || !tracks || !out) throw UsageError("match needs --roads R --tracks T.csv --out M.csv");
@@ -190,6 +191,7 @@ int cmd_match(const Words& w) {
   cfg.bias_prior_m = a.number("bias-prior-m", cfg.bias_prior_m);
   cfg.bias_memory_s = a.number("bias-memory-s", cfg.bias_memory_s);
   cfg.bias_estimation = !a.flag("no-bias") && cfg.bias_prior_m > 0;
+  cfg.shared_bias = !a.flag("per-track-bias");
   if (!(cfg.search_radius_m > 0) || !(cfg.sigma_m > 0) || !(cfg.beta_m > 0) || cfg.lag < 0 || cfg.max_candidates < 1)
     throw UsageError("match: radius, sigma and beta must be positive, lag >= 0, max-candidates >= 1");
   gis::ImportReport rep;

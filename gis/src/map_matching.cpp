@@ -68,6 +68,31 @@ struct Column {
   int back_cols = 1;     // distance (in columns) to the chain column its states' `back` refers to
 };
 
+// Bias evidence (east, north) from the lateral residuals of decided fixes: information matrix
+// A = sum n n^T and vector y = sum n * residual (n: right normal of the road), with forgetting, and the
+// regularised least-squares estimate (A + lambda I) b = y + lambda b0 for a prior centred on b0.
+struct BiasEvidence {
+  double a_ee = 0, a_en = 0, a_nn = 0, y_e = 0, y_n = 0;
+  double t = 0;        // time of the last update
+  double e = 0, n = 0;  // the estimate
+  void add(double t_s, double ne, double nn, double residual, double memory_s) {
+    if (memory_s > 0 && t < t_s) {
+      const double f = std::exp(-(t_s - t) / memory_s);
+      a_ee *= f; a_en *= f; a_nn *= f; y_e *= f; y_n *= f;
+    }
+    if (t < t_s) t = t_s;
+    a_ee += ne * ne; a_en += ne * nn; a_nn += nn * nn;
+    y_e += ne * residual; y_n += nn * residual;
+  }
+  void solve(double lambda, double e0, double n0) {
+    const double a = a_ee + lambda, b = a_en, d = a_nn + lambda;
+    const double ye = y_e + lambda * e0, yn = y_n + lambda * n0;
+    const double det = a * d - b * b;
+    e = (d * ye - b * yn) / det;
+    n = (a * yn - b * ye) / det;
+  }
+};
+
 struct Track {
   std::deque<Column> columns;  // undecided, oldest first; columns.front() may be a chain start
   double last_t = 0;
@@ -80,11 +105,7 @@ struct Track {
   std::deque<std::pair<double, Enu>> trail;   // valid positions at least 0.5 s apart over the last
                                               // 5 s, for the direction of motion at any fix rate
   std::deque<Decided> history;  // decided chain states, oldest first (along-path smoothing)
-  // Bias estimate (east, north) from the lateral residuals of decided fixes: information matrix
-  // A = sum n n^T and vector y = sum n * residual (n: right normal of the road), with forgetting.
-  double a_ee = 0, a_en = 0, a_nn = 0, y_e = 0, y_n = 0;
-  double bias_t = 0;  // time of the last update
-  double bias_e = 0, bias_n = 0;
+  BiasEvidence bias;  // the track's own bias estimate
 };
 
 }  // namespace
@@ -101,6 +122,7 @@ struct OnlineMatcher::Impl {
   std::size_t pending = 0;   // fixes in columns not yet decided
   std::size_t buffered = 0;  // fixes waiting to become a column
   std::uint64_t next_order = 0;
+  BiasEvidence sensor;  // every track's bias evidence (shared_bias): the sensor's own bias
 
   Impl(const RoadNetwork& n, MatcherConfig c) : net(n), cfg(c), routes(n) {
     cfg.max_candidates = std::max(1, cfg.max_candidates);
@@ -418,7 +440,7 @@ struct OnlineMatcher::Impl {
   // decisions (p >= 0.9) of a vehicle seen moving along its road (the direction of motion over the
   // last seconds within 45 degrees of the road's) and within 3 sigma of the current estimate count,
   // so a wrong road or direction does not drag the estimate towards itself.
-  void update_bias(Track& tr, const Column& c, const State& x, const MatchResult& m) const {
+  void update_bias(Track& tr, const Column& c, const State& x, const MatchResult& m) {
     if (!(m.p >= 0.9) || m.road_index != static_cast<int>(x.road)) return;
     // only while the vehicle is seen moving along the road: a stopped or just-started vehicle is
     // placed by its side of the road alone, which is what the bias distorts
@@ -429,19 +451,21 @@ struct OnlineMatcher::Impl {
     // the state's offset is of the corrected fix; the observed fix lies the applied correction further
     const double ne = x.hy, nn = -x.hx;  // right of the direction of travel (east, north)
     const double lateral = x.offset_m + ne * (c.raw.e_m - c.p.e_m) + nn * (c.raw.n_m - c.p.n_m) - mid;
-    if (std::abs(lateral - (ne * tr.bias_e + nn * tr.bias_n)) > 3 * cfg.sigma_m) return;
-    if (cfg.bias_memory_s > 0 && tr.bias_t < c.t_s) {
-      const double f = std::exp(-(c.t_s - tr.bias_t) / cfg.bias_memory_s);
-      tr.a_ee *= f; tr.a_en *= f; tr.a_nn *= f; tr.y_e *= f; tr.y_n *= f;
+    if (std::abs(lateral - (ne * tr.bias.e + nn * tr.bias.n)) > 3 * cfg.sigma_m) return;
+    tr.bias.add(c.t_s, ne, nn, lateral, cfg.bias_memory_s);
+    if (cfg.shared_bias) {
+      sensor.add(c.t_s, ne, nn, lateral, cfg.bias_memory_s);
+      sensor.solve(bias_lambda(), 0, 0);
     }
-    tr.bias_t = c.t_s;
-    tr.a_ee += ne * ne; tr.a_en += ne * nn; tr.a_nn += nn * nn;
-    tr.y_e += ne * lateral; tr.y_n += nn * lateral;
-    const double lambda = cfg.sigma_m * cfg.sigma_m / (cfg.bias_prior_m * cfg.bias_prior_m);
-    const double a = tr.a_ee + lambda, b = tr.a_en, d = tr.a_nn + lambda;
-    const double det = a * d - b * b;
-    tr.bias_e = (d * tr.y_e - b * tr.y_n) / det;
-    tr.bias_n = (a * tr.y_n - b * tr.y_e) / det;
+    refresh_bias(tr);
+  }
+
+  double bias_lambda() const { return cfg.sigma_m * cfg.sigma_m / (cfg.bias_prior_m * cfg.bias_prior_m); }
+  // The track's estimate: its own evidence against a prior centred on the sensor's estimate (shared_bias)
+  // or on zero, so a new track starts from what the sensor's other tracks have shown.
+  void refresh_bias(Track& tr) const {
+    if (cfg.shared_bias) tr.bias.solve(bias_lambda(), sensor.e, sensor.n);
+    else tr.bias.solve(bias_lambda(), 0, 0);
   }
 
   // Index of the newest chain (non-outlier) column, or -1.
@@ -621,7 +645,11 @@ struct OnlineMatcher::Impl {
     if (members) col.members.assign(members->begin(), members->end());
     col.raw = raw;
     col.p = col.raw;
-    if (valid && cfg.bias_estimation) { col.p.e_m -= tr.bias_e; col.p.n_m -= tr.bias_n; }
+    if (valid && cfg.bias_estimation) {
+      refresh_bias(tr);  // the sensor's estimate may have moved since this track's last update
+      col.p.e_m -= tr.bias.e;
+      col.p.n_m -= tr.bias.n;
+    }
     if (out_of_order) tr.trail.clear();
     if (valid) candidates(col.p, col.states);
     if (valid && cfg.heading_weight > 0) motion_heading(tr, col);

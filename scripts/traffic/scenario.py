@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Generate a SUMO traffic scenario for Kestrel's stream reasoning and its ground truth.
 
-  scenario.py KIND OUT_DIR [--duration S] [--seed N] [--period S] [--fringe-only]
-              [--bias-scale F] [--noise-scale F] [--degrade-only]
+  scenario.py KIND OUT_DIR [--duration S] [--seed N] [--period S] [--inner-trips] [--track-bias-m M]
+              [--bias-model uav|track] [--bias-scale F] [--noise-scale F] [--degrade-only]
 
 KIND: rural    two-lane rural road (one lane per direction) with one crossing; cars overtake slow trucks
                on the opposite lane (SUMO opposite-direction overtaking);
       arterial road with two lanes per direction and three crossings (lane-change overtakes, turns);
-      grid     city grid, 5 x 5 junctions 150 m apart, one lane per direction (turns).
+      grid     city grid, 5 x 5 junctions 150 m apart, one lane per direction, 100 m roads attached around
+               it on which every trip enters and leaves (turns); --inner-trips: trips also on inner streets.
 
 Writes to OUT_DIR: the SUMO network and routes, fcd.xml (SUMO's exact output), roads.geojson (the network
 for Kestrel per the GIS GeoJSON contract, crossings as explicit polygons), tracks.csv (degraded tracks
@@ -202,10 +203,20 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--period", type=float, default=None, help="mean seconds between departures (grid)")
     ap.add_argument("--no-degrade", action="store_true", help="tracks without noise or losses")
-    ap.add_argument("--fringe-only", action="store_true",
-                    help="grid: 100 m roads attached around the grid and every trip entering and leaving on "
-                         "them, so no vehicle appears or vanishes in the middle of the grid (SUMO's "
-                         "departures and arrivals on inner streets look like tracker losses)")
+    ap.add_argument("--inner-trips", action="store_true",
+                    help="grid: trips may also start and end on inner streets (no roads attached around the "
+                         "grid). SUMO then removes a vehicle at the end of an inner street and inserts another "
+                         "a few metres on, which to a tracker (and to any estimator) is one car lost and found "
+                         "again; the default grid has 100 m roads attached around it and every trip entering "
+                         "and leaving on them")
+    ap.add_argument("--fringe-only", action="store_true", help="grid: the default (kept for old command lines)")
+    ap.add_argument("--bias-model", choices=["uav", "track"], default="uav",
+                    help="uav (default): the observing system's bias, shared by the tracks seen at the same "
+                         "time, plus each track's own smaller part (the thesis' error budget); track: an "
+                         "independent bias of about 2 m per track (the stress case). See degrade.py")
+    ap.add_argument("--track-bias-m", type=float, default=None,
+                    help="uav bias model: mean magnitude of each track's own part of the bias (default %.1f m)"
+                         % degrade.TRACK_PART_M)
     ap.add_argument("--bias-scale", type=float, default=1.0,
                     help="multiply every track's constant bias (0: white spread only); default 1")
     ap.add_argument("--noise-scale", type=float, default=1.0,
@@ -243,8 +254,8 @@ def main():
                       (f"N{i}A{i}", f"A{i}S{i}", "car", 20)]
         flows(out, args.duration, 1.0, args.seed, specs)
     else:
-        grid_network(out, args.fringe_only)
-        grid_routes(out, args.duration, args.period or 2.0, args.seed, args.fringe_only)
+        grid_network(out, not args.inner_trips)
+        grid_routes(out, args.duration, args.period or 2.0, args.seed, not args.inner_trips)
     if not args.degrade_only:
         run_sumo(out, args.duration, args.seed)
     net = Net(os.path.join(out, "net.net.xml"))
@@ -256,7 +267,8 @@ def main():
         for e in events:
             f.write(json.dumps(e) + "\n")
     degrade.write_tracks(states, net, frame, out, random.Random(args.seed * 7919 + 1), clean=args.no_degrade,
-                         bias_scale=args.bias_scale, noise_scale=args.noise_scale)
+                         bias_scale=args.bias_scale, noise_scale=args.noise_scale, bias_model=args.bias_model,
+                         system_seed=args.seed * 104729 + 3, track_part_m=args.track_bias_m)
     counts = {}
     for e in events:
         counts[e["type"]] = counts.get(e["type"], 0) + 1

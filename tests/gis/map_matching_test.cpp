@@ -23,6 +23,16 @@ class Matching : public ::testing::Test {
     return {t, id, ll.lat_deg, ll.lon_deg};
   }
   Enu node(double lat, double lon) { return net.to_local({lat, lon, 0}); }
+  // Track `id` with a constant bias (be, bn) along the middle of main's eastbound lane to the
+  // junction, then north along side, a fix every 2.5 m and 0.25 s from time t (advanced).
+  void drive_east_then_north(OnlineMatcher& m, const std::string& id, double& t, double be, double bn,
+                             std::vector<MatchResult>& out) {
+    const Enu w = node(58.4, 15.6), j = node(58.4, 15.602);
+    for (double e = w.e_m + 5; e < j.e_m - 8; e += 2.5, t += 0.25)
+      m.push(obs(t, id, e + be, w.n_m - 1.75 + bn, 0.5), out);
+    for (double n = j.n_m + 10; n < j.n_m + 215; n += 2.5, t += 0.25)
+      m.push(obs(t, id, j.e_m + be, n + bn, 0.5), out);
+  }
   ImportReport rep;
   RoadNetwork net;
   std::mt19937 rng{7};
@@ -279,7 +289,6 @@ TEST_F(Matching, AChainOnTheWrongDirectionTurnsRoundOnceTheCarMoves) {
 // Seen on both headings, the estimate recovers both components and later fixes are corrected, so
 // their offsets come back to the middle of the lane.
 TEST_F(Matching, ConstantBiasIsEstimatedAndRemoved) {
-  const Enu w = node(58.4, 15.6), j = node(58.4, 15.602);
   const double be = 2.5, bn = -2.0;
   const auto run = [&](bool estimate) {
     MatcherConfig cfg;
@@ -288,10 +297,7 @@ TEST_F(Matching, ConstantBiasIsEstimatedAndRemoved) {
     std::vector<MatchResult> out;
     rng.seed(11);
     double t = 0;
-    for (double e = w.e_m + 5; e < j.e_m - 8; e += 2.5, t += 0.25)
-      m.push(obs(t, "car", e + be, w.n_m - 1.75 + bn, 0.5), out);  // the eastbound lane's middle
-    for (double n = j.n_m + 10; n < j.n_m + 215; n += 2.5, t += 0.25)
-      m.push(obs(t, "car", j.e_m + be, n + bn, 0.5), out);
+    drive_east_then_north(m, "car", t, be, bn, out);
     m.flush(out);
     return out;
   };
@@ -314,6 +320,44 @@ TEST_F(Matching, ConstantBiasIsEstimatedAndRemoved) {
   EXPECT_LT(off_with, 0.8);
   // the estimate only ever uses decided fixes: the first results carry no correction
   EXPECT_EQ(with.front().bias_e_m, 0);
+}
+
+// The tracks come from one sensor: a tracker loss restarts the car under a new track id with the same
+// camera offset. With shared_bias the new track's first fixes are already corrected by what the earlier
+// track showed (its offsets back in the middle of the lane); each track on its own starts from zero.
+TEST_F(Matching, ANewTrackStartsFromTheSensorsBias) {
+  const Enu j = node(58.4, 15.602);
+  const double be = 2.5, bn = -2.0;
+  const auto run = [&](bool shared) {
+    MatcherConfig cfg;
+    cfg.shared_bias = shared;
+    OnlineMatcher m(net, cfg);
+    std::vector<MatchResult> out;
+    rng.seed(12);
+    double t = 0;
+    drive_east_then_north(m, "first", t, be, bn, out);
+    m.flush(out);
+    out.clear();
+    t += 2;
+    for (double n = j.n_m + 10; n < j.n_m + 60; n += 2.5, t += 0.25)
+      m.push(obs(t, "second", j.e_m + be, n + bn, 0.5), out);
+    m.flush(out);
+    return out;
+  };
+  const auto shared = run(true), own = run(false);
+  ASSERT_EQ(shared.size(), own.size());
+  ASSERT_GE(shared.size(), 10u);
+  EXPECT_NEAR(shared.front().bias_e_m, be, 0.8);
+  EXPECT_NEAR(shared.front().bias_n_m, bn, 0.8);
+  EXPECT_EQ(own.front().bias_e_m, 0);
+  double off_shared = 0, off_own = 0;
+  for (size_t i = 0; i < 8; ++i) {
+    ASSERT_EQ(shared[i].road_id, "side");
+    off_shared += std::abs(shared[i].offset_m) / 8;
+    off_own += std::abs(own[i].offset_m) / 8;
+  }
+  EXPECT_LT(off_shared, 1.0);
+  EXPECT_GT(off_own, 1.5);
 }
 
 // Settings that make no sense do not make the matcher divide by zero or stall.

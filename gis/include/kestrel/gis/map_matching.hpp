@@ -94,6 +94,12 @@ struct MatcherConfig {
   bool bias_estimation = true;
   double bias_prior_m = 2;     ///< prior standard deviation of the bias per axis (regularisation)
   double bias_memory_s = 300;  ///< the evidence fades with this time constant (a drifting bias); 0: never
+  /// The tracks come from one sensor (one UAV's camera): most of their bias is the sensor's (GPS,
+  /// mounting, PTU, calibration; thesis ch. 2), so every track's evidence also goes into one sensor
+  /// estimate, and each track's estimate is regularised towards it instead of towards zero — a new track
+  /// (a tracker loss) starts from the sensor's bias instead of from no estimate. With independent
+  /// per-track biases the sensor estimate stays near their mean, about zero.
+  bool shared_bias = true;
 };
 
 class OnlineMatcher {
