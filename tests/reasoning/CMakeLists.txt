@@ -42,4 +42,9 @@ if(KESTREL_SUMO AND Python3_FOUND)
             -DSCRIPTS=${CMAKE_SOURCE_DIR}/scripts/traffic -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sumo_rural
             -P ${CMAKE_CURRENT_SOURCE_DIR}/sumo_scenario.cmake)
   set_tests_properties(reasoning_sumo_rural_scenario PROPERTIES LABELS scenario TIMEOUT 300)
+  add_test(NAME reasoning_sumo_rural_scenario_track_bias
+    COMMAND ${CMAKE_COMMAND} -DKESTREL=$<TARGET_FILE:kestrel> -DPYTHON=${Python3_EXECUTABLE}
+            -DSCRIPTS=${CMAKE_SOURCE_DIR}/scripts/traffic -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sumo_rural_track
+            -DBIAS_MODEL=track -P ${CMAKE_CURRENT_SOURCE_DIR}/sumo_scenario.cmake)
+  set_tests_properties(reasoning_sumo_rural_scenario_track_bias PROPERTIES LABELS scenario TIMEOUT 300)
 endif()
