@@ -10,6 +10,7 @@
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/kernel/clock.hpp"
+#include "kestrel/kernel/monitor_rule.hpp"
 #include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/mission.hpp"
 #include "kestrel/tasks/mission_report.hpp"
@@ -39,7 +40,49 @@ options:
   --chart FILE       mission chart (default: kernel/charts/push_button_mission.scxml)
   --out DIR          output folder (default: a new folder under runs/)
   --realtime         fly in real time instead of as fast as the machine allows
+  --monitor 'NAME: FORMULA'
+                     an execution-monitoring rule (metric temporal logic, docs/REASONING.md) over the
+                     flight node's signals, e.g. 'low: always (in.scan -> state.alt_m > 10)';
+                     repeatable. A violation is the chart event monitor.NAME and is listed in
+                     summary.json ("monitor_violations")
+  --monitors FILE    rules from a file, one 'NAME: FORMULA' per line ('#' starts a comment)
+  --no-default-monitors
+                     leave out the standard rules (scan_height, ceiling, speed_envelope, landing_done)
 )";
+
+// "NAME: FORMULA" -> rule; origin names the place for errors (file:line or the option).
+kernel::MonitorRule parse_rule(const std::string& text, const std::string& origin, int first_column) {
+  const auto colon = text.find(':');
+  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  if (colon == std::string::npos)
+    throw InputError(origin + ": expected 'NAME: FORMULA', got '" + text + "'");
+  std::size_t a = 0, b = colon;
+  while (a < b && blank(text[a])) ++a;
+  while (b > a && blank(text[b - 1])) --b;
+  std::size_t f = colon + 1;
+  while (f < text.size() && blank(text[f])) ++f;
+  if (a == b) throw InputError(origin + ": the rule has no name before ':'");
+  if (f >= text.size()) throw InputError(origin + ": the rule '" + text.substr(a, b - a) + "' has no formula");
+  kernel::MonitorRule r;
+  r.name = text.substr(a, b - a);
+  r.formula = text.substr(f);
+  r.origin = origin;
+  r.origin_column = first_column + static_cast<int>(f);
+  return r;
+}
+
+std::vector<kernel::MonitorRule> read_rules_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read the monitoring rules");
+  std::vector<kernel::MonitorRule> rules;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    std::string body = line.substr(0, line.find('#'));
+    if (body.find_first_not_of(" \t\r") == std::string::npos) continue;
+    rules.push_back(parse_rule(body, path + ":" + std::to_string(n), 1));
+  }
+  return rules;
+}
 
 std::filesystem::path default_out_dir() {
   // The CLI is where wall time enters: it only names the folder.
@@ -67,7 +110,8 @@ gis::LatLonAlt parse_home(const std::string& s) {
 }
 
 int mission_run(const Words& words) {
-  Args args(words, {"area", "home", "alt", "speed", "fov", "overlap", "chart", "out"}, {"realtime"});
+  Args args(words, {"area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors"},
+            {"realtime", "no-default-monitors"});
   if (args.help()) {
     std::fputs(kHelp, stdout);
     return kExitOk;
@@ -93,6 +137,10 @@ int mission_run(const Words& words) {
   cfg.camera.overlap = args.number("overlap", cfg.camera.overlap);
   if (cfg.camera.overlap < 0 || cfg.camera.overlap > 0.9) throw UsageError("--overlap must be in 0..0.9");
   cfg.chart = args.get_or("chart", std::string(KESTREL_CHART_DIR) + "/push_button_mission.scxml");
+  if (args.flag("no-default-monitors")) cfg.monitors.clear();
+  for (const auto& file : args.all("monitors"))
+    for (auto& r : read_rules_file(file)) cfg.monitors.push_back(std::move(r));
+  for (const auto& text : args.all("monitor")) cfg.monitors.push_back(parse_rule(text, "--monitor '" + text + "'", 1));
 
   std::filesystem::path out = args.get("out") ? std::filesystem::path(*args.get("out")) : default_out_dir();
   std::error_code ec;
@@ -117,6 +165,8 @@ int mission_run(const Words& words) {
     });
   } catch (const hcsm::LoadError& e) {
     throw InputError(e.what());
+  } catch (const kernel::MonitorRuleError& e) {
+    throw InputError(e.what());
   } catch (const tasks::AreaError& e) {
     throw InputError(e.what());
   }
@@ -136,6 +186,17 @@ int mission_run(const Words& words) {
               r.flight_time_s, r.flown_length_m, r.planned_scan_length_m, r.scan_path_en.size(), r.line_spacing_m);
   std::printf("  coverage   %.1f%% of %.0f m2, landed %.2f m from home\n", r.coverage * 100,
               tasks::polygon_area_m2(r.area_en), r.landing_error_m);
+  if (r.violations.empty()) {
+    std::printf("  monitor    %zu rules, no violation\n", cfg.monitors.size());
+  } else {
+    std::string list;
+    for (const auto& v : r.violations) {
+      char one[160];
+      std::snprintf(one, sizeof one, "%s%s at %.2f s", list.empty() ? "" : ", ", v.rule.c_str(), v.t_s);
+      list += one;
+    }
+    std::printf("  monitor    %zu violation%s: %s\n", r.violations.size(), r.violations.size() == 1 ? "" : "s", list.c_str());
+  }
   std::printf("  output     %s/ (trace.jsonl telemetry.csv summary.json flight.png)\n", out.string().c_str());
   return ok ? kExitOk : kExitJobFailed;
 }

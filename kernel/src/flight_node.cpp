@@ -2,6 +2,8 @@
 // flight_node.hpp). Single-threaded: the host calls submit(), tick() and the setters from one loop.
 #include "kestrel/kernel/flight_node.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <deque>
 #include <numbers>
@@ -12,6 +14,7 @@
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/hcsm/value.hpp"
 #include "kestrel/kernel/sim/simulated_vehicle.hpp"
+#include "kestrel/reasoning/mtl.hpp"
 
 namespace kestrel::kernel {
 
@@ -60,6 +63,13 @@ struct FlightNode::Impl {
   hcsm::HostBindings bindings;
   std::shared_ptr<const hcsm::Chart> chart;
   std::unique_ptr<hcsm::Interpreter> interp;
+
+  // Execution monitoring: the rules over the signals (named as the chart sees them) and in.<state>.
+  std::unique_ptr<reasoning::MtlRuleSet> rules;
+  std::vector<std::string> state_ids;  // the in.<state> signals, after the fixed ones
+  std::vector<double> values;
+  std::vector<reasoning::MtlViolation> fresh;
+  std::vector<MonitorViolation> violations;
 
   explicit Impl(FlightNodeConfig c)
       : config(std::move(c)), frame(config.home), monitor(config.failsafe, &config.geofence) {
@@ -221,6 +231,76 @@ struct FlightNode::Impl {
     for (auto& [name, value] : config.parameters) b.signal("mission." + name, &value);
   }
 
+  // The signals the rules see, in the order of monitor_signals().
+  static constexpr const char* kMonitorSignals[] = {
+      "state.alt_m", "state.speed_mps", "state.climb_mps", "state.dist_home_m", "state.on_ground", "battery.pct",
+      "gps.ok", "link.ground_up", "link.node_up", "fence.inside"};
+
+  void load_rules() {
+    if (config.monitors.empty()) return;
+    std::vector<std::string> names(std::begin(kMonitorSignals), std::end(kMonitorSignals));
+    for (const auto& [name, value] : config.parameters) names.push_back("mission." + name);
+    state_ids = chart->state_ids();
+    for (const auto& id : state_ids) names.push_back("in." + id);
+    rules = std::make_unique<reasoning::MtlRuleSet>(names);
+    for (const auto& r : config.monitors) {
+      if (r.optional && names_missing_state(r.formula)) continue;
+      const bool good_name = !r.name.empty() && std::all_of(r.name.begin(), r.name.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+      });
+      const std::string where = r.origin.empty() ? std::string() : r.origin + ": ";
+      if (!good_name)
+        throw MonitorRuleError(where + "monitor rule '" + r.name + "': a name is letters, digits, '_', '-' or '.'");
+      try {
+        rules->add(r.name, r.formula);
+      } catch (const reasoning::MtlParseError& e) {
+        const std::string at = r.origin.empty() ? "column " + std::to_string(e.column) + ": "
+                                                : r.origin + ":" + std::to_string(r.origin_column + e.column - 1) + ": ";
+        std::string why = e.what();  // "col N: what was expected": the column is in `at` already
+        if (why.rfind("col ", 0) == 0 && why.find(": ") != std::string::npos) why = why.substr(why.find(": ") + 2);
+        throw MonitorRuleError(at + "monitor rule '" + r.name + "': " + why);
+      }
+    }
+    values.assign(names.size(), 0.0);
+  }
+
+  // Does the formula name a chart state (in.<id>) the chart does not have?
+  bool names_missing_state(const std::string& f) const {
+    const auto ident = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.'; };
+    for (std::size_t i = f.find("in."); i != std::string::npos; i = f.find("in.", i + 1)) {
+      if (i > 0 && ident(f[i - 1])) continue;
+      std::size_t j = i + 3;
+      while (j < f.size() && ident(f[j])) ++j;
+      if (std::find(state_ids.begin(), state_ids.end(), f.substr(i + 3, j - i - 3)) == state_ids.end()) return true;
+    }
+    return false;
+  }
+
+  void run_monitors(Time now) {
+    if (!rules) return;
+    const auto& s = est();
+    std::size_t k = 0;
+    values[k++] = alt_m;
+    values[k++] = speed_mps;
+    values[k++] = -s.vel_ned_mps.z();
+    values[k++] = dist_home_m;
+    values[k++] = on_ground;
+    values[k++] = battery_pct;
+    values[k++] = gps_ok;
+    values[k++] = ground_up;
+    values[k++] = node_up;
+    values[k++] = fence_inside;
+    for (const auto& [name, value] : config.parameters) values[k++] = value;
+    for (const auto& id : state_ids) values[k++] = interp->is_active(id) ? 1.0 : 0.0;
+    fresh.clear();
+    const double t = to_seconds(now);
+    rules->step(t, values, fresh);
+    for (const auto& v : fresh) {
+      violations.push_back({v.name, v.t_s});
+      interp->enqueue({"monitor." + v.name, Value(v.t_s)});
+    }
+  }
+
   void refresh_signals() {
     const auto& s = est();
     alt_m = s.alt_m();
@@ -326,6 +406,7 @@ FlightNode::FlightNode(FlightNodeConfig config, hcsm::TraceSink* trace)
   hcsm::InterpreterOptions iopts;
   iopts.trace = trace;
   impl_->interp = std::make_unique<hcsm::Interpreter>(impl_->chart, iopts);
+  impl_->load_rules();
 }
 
 FlightNode::~FlightNode() = default;
@@ -343,6 +424,7 @@ void FlightNode::tick(Time now, double dt_s) {
   auto& m = *impl_;
   m.refresh_signals();
   m.run_failsafes(now);
+  m.run_monitors(now);
   m.interp->step(now);
   m.deliver_commands(now);
   if (m.ptu_pending && m.rigid && m.rigid->body().ptu().at_target()) {
@@ -397,6 +479,7 @@ bool FlightNode::finished() const { return impl_->interp->finished(); }
 const VehicleState& FlightNode::state() const { return impl_->truth(); }
 const VehicleState& FlightNode::estimate() const { return impl_->est(); }
 std::string FlightNode::mode() const { return impl_->mode_text(); }
+const std::vector<MonitorViolation>& FlightNode::violations() const { return impl_->violations; }
 std::string FlightNode::control_law() const { return impl_->mode ? impl_->mode->name() : "idle"; }
 sim::SimulatedVehicle* FlightNode::simulated() { return impl_->rigid.get(); }
 const FailsafeMonitor& FlightNode::failsafes() const { return impl_->monitor; }

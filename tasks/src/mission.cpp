@@ -1,6 +1,7 @@
 // Push-button mission: plan the lawnmower, fly it with the flight node in injected time.
 #include "kestrel/tasks/mission.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -47,6 +48,15 @@ double path_length(const std::vector<Eigen::Vector2d>& p) {
 
 }  // namespace
 
+std::vector<kernel::MonitorRule> default_mission_monitors() {
+  return {
+      {"scan_height", "always (in.scan -> state.alt_m > mission.scan_alt_min_m && state.alt_m < mission.scan_alt_max_m)", true},
+      {"ceiling", "always state.alt_m < mission.ceiling_m", true},
+      {"speed_envelope", "always state.speed_mps < mission.max_speed_mps", true},
+      {"landing_done", "always (in.land -> eventually[0,120] state.on_ground)", true},
+  };
+}
+
 MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::TraceSink* trace,
                           const MissionProgress& progress) {
   validate_area(cfg.area);
@@ -71,7 +81,12 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
   fc.chart = cfg.chart;
   fc.parameters = {{"alt_m", cfg.alt_m},
                    {"scan_speed_mps", cfg.scan_speed_mps},
-                   {"transit_speed_mps", cfg.transit_speed_mps}};
+                   {"transit_speed_mps", cfg.transit_speed_mps},
+                   {"scan_alt_min_m", cfg.alt_m - 5},
+                   {"scan_alt_max_m", cfg.alt_m + 5},
+                   {"ceiling_m", cfg.alt_m + 20},
+                   {"max_speed_mps", std::max(cfg.transit_speed_mps, cfg.scan_speed_mps) + 3}};
+  fc.monitors = cfg.monitors;
   RecordingSink sink(trace);
   kernel::FlightNode node(fc, &sink);
   node.set_path("scan", scan_ned);
@@ -128,6 +143,7 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
   r.flight_time_s = lift_off && touchdown ? *touchdown - *lift_off : 0;
   r.modes_visited = sink.entered();
   r.landing_error_m = node.state().pos_ned_m.head<2>().norm();
+  r.violations = node.violations();
 
   std::vector<Eigen::Vector2d> flown, scanned;
   for (const auto& ts : r.telemetry) {

@@ -298,3 +298,57 @@ TEST(Scenario, SameRunTwiceGivesByteIdenticalTraceAndTelemetry) {
   EXPECT_GT(a.size(), 1000u);
   EXPECT_EQ(a, b);
 }
+
+// Execution monitoring: a rule over the node's signals, violated while climbing through 20 m, is the
+// chart event monitor.<rule> in the tick that sees it, and the chart reacts (stops climbing, hovers);
+// without the rule the same chart climbs on to 40 m.
+TEST(ExecutionMonitor, AViolationIsAChartEventInTheTickThatSeesIt) {
+  const auto climb = [](bool monitored, double* first_above, double* max_alt) {
+    auto fc = scenario_config();
+    fc.chart = std::string(KESTREL_SOURCE_DIR) + "/tests/kernel/data/monitored_climb.scxml";
+    if (monitored) fc.monitors = {{"ceiling", "always state.alt_m < 20"}};
+    Rig rig(fc, true);
+    *first_above = NAN;
+    *max_alt = 0;
+    rig.run(40, [&] {
+      const double alt = rig.node().estimate().alt_m();
+      if (alt >= 20 && std::isnan(*first_above)) *first_above = rig.t_s();
+      *max_alt = std::max(*max_alt, rig.node().state().alt_m());
+    });
+    std::vector<MonitorViolation> v = rig.node().violations();
+    EXPECT_EQ(rig.node().mode(), monitored ? "hold" : "climb");
+    if (monitored) EXPECT_NE(rig.trace().find("\"event\":\"monitor.ceiling\""), std::string::npos);
+    return v;
+  };
+  double first = 0, max_alt = 0;
+  const auto v = climb(true, &first, &max_alt);
+  // the first episode; hovering at the altitude where it stopped, the estimate goes back and forth
+  // across 20 m, and each new episode is reported again
+  ASSERT_GE(v.size(), 1u);
+  EXPECT_EQ(v[0].rule, "ceiling");
+  EXPECT_GE(v[0].t_s, first - 1e-9);  // the next tick sees the state the previous one ended in
+  EXPECT_LE(v[0].t_s, first + 0.011);
+  EXPECT_LT(max_alt, 26);
+  double first_free = 0, max_free = 0;
+  EXPECT_TRUE(climb(false, &first_free, &max_free).empty());
+  EXPECT_GT(max_free, 38);
+}
+
+// A rule that does not parse names the rule and the column; an optional rule naming a state the
+// chart does not have is left out instead.
+TEST(ExecutionMonitor, BadRulesAreErrorsAndOptionalOnesFollowTheChart) {
+  auto fc = scenario_config();
+  fc.monitors = {{"broken", "always (state.alt_m > )"}};
+  try {
+    FlightNode node(fc, nullptr);
+    ADD_FAILURE() << "a broken rule was accepted";
+  } catch (const MonitorRuleError& e) {
+    EXPECT_NE(std::string(e.what()).find("column 23: monitor rule 'broken'"), std::string::npos) << e.what();
+  }
+  fc.monitors = {{"scan_only", "always (in.scan -> state.alt_m > 10)", true}};  // flight_modes has no scan
+  EXPECT_NO_THROW(FlightNode(fc, nullptr));
+  fc.monitors[0].optional = false;
+  EXPECT_THROW(FlightNode(fc, nullptr), MonitorRuleError);
+  fc.monitors = {{"bad name", "always true"}};
+  EXPECT_THROW(FlightNode(fc, nullptr), MonitorRuleError);
+}

@@ -95,3 +95,33 @@ TEST(PushButtonMission, ABrokenChartIsALoadError) {
   c.chart = bad;
   EXPECT_THROW(fly(c), kestrel::hcsm::LoadError);
 }
+
+// Execution monitoring on the real mission: the standard rules hold on the default mission; a rule
+// broken while climbing through 20 m is reported once, at the time the vehicle passes 20 m, and the
+// chart receives it as an event (the trace); summary.json lists the rules and the violations.
+TEST(PushButtonMission, StandardMonitorsHoldAndAViolationIsReportedWhenItHappens) {
+  auto c = default_config();
+  auto r = fly(c);
+  EXPECT_EQ(c.monitors.size(), 4u);
+  EXPECT_TRUE(r.violations.empty());
+  c.monitors.push_back({"below_20", "always state.alt_m < 20"});
+  std::string trace;
+  r = fly(c, &trace);
+  ASSERT_TRUE(r.finished && r.landed);  // the mission chart ignores the event
+  ASSERT_EQ(r.violations.size(), 1u);
+  EXPECT_EQ(r.violations[0].rule, "below_20");
+  double first = NAN;
+  for (const auto& s : r.telemetry)
+    if (s.position.alt_m >= 20) {
+      first = s.t_s;
+      break;
+    }
+  EXPECT_NEAR(r.violations[0].t_s, first, 0.5);  // telemetry is the truth at 10 Hz, the rule sees the estimate
+  EXPECT_NE(trace.find("\"event\":\"monitor.below_20\""), std::string::npos);
+  auto file = std::filesystem::temp_directory_path() / "kestrel_monitor_summary.json";
+  kestrel::tasks::write_summary_json(r, c, file);
+  std::ifstream in(file);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("\"rule\": \"below_20\""), std::string::npos);
+  EXPECT_NE(text.find("\"monitor_violations\""), std::string::npos);
+}

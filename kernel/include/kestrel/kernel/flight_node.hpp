@@ -15,7 +15,15 @@
 //   events     mode.done (data: the mode's name) when a mode completes, mode.failed when it fails;
 //              cmd.<name> for a validated command (submit); failsafe events from the monitor
 //              (failsafe.hpp): battery.low battery.critical gps.lost gps.restored geofence.breach
-//              link.ground_lost link.ground_restored link.node_lost link.node_restored
+//              link.ground_lost link.ground_restored link.node_lost link.node_restored;
+//              monitor.<rule> (data: the time) when an execution-monitoring rule is violated
+//
+// Execution monitoring (FlightNodeConfig::monitors): metric temporal logic rules (reasoning/mtl.hpp,
+// evaluated by progression every tick, before the chart's step) over the signals above (not
+// mission.*'s bindings but their values), state.climb_mps (vertical speed, up positive) and in.<state>
+// (1 while that chart state is active), e.g. `always (in.scan -> state.alt_m > 10)`. A
+// violation is the chart event monitor.<rule> in the same tick and a MonitorViolation; the rule then
+// starts again, so each violation episode is reported once.
 //
 // Named paths (e.g. "scan") are set by the task that plans them before start().
 #pragma once
@@ -34,6 +42,7 @@
 #include "kestrel/kernel/estimation/ekf.hpp"
 #include "kestrel/kernel/failsafe/failsafe.hpp"
 #include "kestrel/kernel/failsafe/geofence.hpp"
+#include "kestrel/kernel/monitor_rule.hpp"
 #include "kestrel/kernel/server/protocol.hpp"
 #include "kestrel/kernel/sim/vehicle_params.hpp"
 #include "kestrel/kernel/vehicle.hpp"
@@ -61,6 +70,7 @@ struct FlightNodeConfig {
   Geofence geofence;                        ///< disabled by default
   FailsafeConfig failsafe;
   double default_speed_mps = 5.0;           ///< goto/follow_path/return_home without speed_mps
+  std::vector<MonitorRule> monitors;        ///< execution monitoring (see above); none by default
 };
 
 /// Sends one reply line (JSON, no newline) to whoever submitted a command.
@@ -68,7 +78,8 @@ using ReplyFn = std::function<void(const std::string& line)>;
 
 class FlightNode {
  public:
-  /// Loads and validates the chart (throws hcsm::LoadError naming file:line:col).
+  /// Loads and validates the chart (throws hcsm::LoadError naming file:line:col) and the monitoring
+  /// rules (MonitorRuleError).
   FlightNode(FlightNodeConfig config, hcsm::TraceSink* trace);
   ~FlightNode();
   FlightNode(const FlightNode&) = delete;
@@ -110,6 +121,8 @@ class FlightNode {
   bool set_ptu(double pan_deg, double tilt_deg);
   void set_landing_target_source(const LandingTargetSource* source);
   const FailsafeMonitor& failsafes() const;
+  /// Every violation of a monitoring rule so far, in order.
+  const std::vector<MonitorViolation>& violations() const;
 
  private:
   struct Impl;

@@ -14,6 +14,7 @@
 
 #include "kestrel/gis/geodesy.hpp"
 #include "kestrel/kernel/clock.hpp"
+#include "kestrel/kernel/monitor_rule.hpp"
 #include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/coverage.hpp"
 
@@ -22,6 +23,16 @@ class TraceSink;
 }
 
 namespace kestrel::tasks {
+
+/// The mission's standard execution-monitoring rules (flight_node.hpp for the signals; the mission
+/// sets the parameters mission.scan_alt_min_m / scan_alt_max_m = scan height -/+ 5 m, ceiling_m = scan
+/// height + 20 m and max_speed_mps = transit speed + 3 m/s):
+///   scan_height     always (in.scan -> state.alt_m > mission.scan_alt_min_m && state.alt_m < mission.scan_alt_max_m)
+///   ceiling         always state.alt_m < mission.ceiling_m
+///   speed_envelope  always state.speed_mps < mission.max_speed_mps
+///   landing_done    always (in.land -> eventually[0,120] state.on_ground)   (a landing ends within 2 min)
+/// They are `optional`: with a chart that has no state `scan` or `land`, the rule is left out.
+std::vector<kernel::MonitorRule> default_mission_monitors();
 
 struct MissionConfig {
   Area area = default_area();
@@ -34,6 +45,9 @@ struct MissionConfig {
   double control_rate_hz = 100.0;
   double telemetry_rate_hz = 10.0;
   double max_time_s = 3600.0;          ///< simulated time after which the run is abandoned
+  /// Execution monitoring while flying: violations go to the chart (event monitor.<rule>) and into
+  /// MissionResult::violations.
+  std::vector<kernel::MonitorRule> monitors = default_mission_monitors();
 };
 
 struct TelemetrySample {
@@ -62,6 +76,7 @@ struct MissionResult {
   double planned_scan_length_m = 0;
   double landing_error_m = 0;                 ///< horizontal distance from home at the end
   double coverage = 0;                        ///< fraction of the area seen by the camera while scanning
+  std::vector<kernel::MonitorViolation> violations;  ///< execution-monitoring rules violated, in order
 };
 
 /// Called about once per simulated second: time, current mode, estimated fraction done.
