@@ -139,6 +139,7 @@ class Net:
             road["fw" if forward else "bw"] = e["lanes"]
             road["speed"] = max(road["speed"], e["speed"])
             self.edge_road[eid] = (rid, forward)
+        self.road_edge = {v: k for k, v in self.edge_road.items()}  # (road, forward) -> edge
         degree = {}
         for r in self.roads.values():
             degree[r["a"]] = degree.get(r["a"], 0) + 1

@@ -36,14 +36,19 @@ def read_fcd(fcd_path, routes_path, net):
             lane = el.get("lane", "")
             edge = None if lane.startswith(":") else lane.rsplit("_", 1)[0]
             road = forward = s = None
+            travel_edge = edge
             if edge in net.edge_road:
                 road = net.edge_road[edge][0]
                 ux, uy = net.roads[road]["u"]
                 forward = hx * ux + hy * uy > 0
                 s = net.project(road, x, y)[0]
+                # overtaking on the opposite lane: SUMO puts the vehicle on the other direction's edge,
+                # but it travels (and comes into a junction) on its own direction's edge
+                travel_edge = net.road_edge.get((road, forward), edge)
             states.setdefault(el.get("id"), []).append(
                 {"t": t, "x": x, "y": y, "heading": (hx, hy), "speed": float(el.get("speed")), "edge": edge,
-                 "road": road, "forward": forward, "s": s, "crossing": net.crossing_at(x, y)})
+                 "travel_edge": travel_edge, "road": road, "forward": forward, "s": s,
+                 "crossing": net.crossing_at(x, y)})
             el.clear()
         elif ev == "end" and el.tag == "timestep":
             el.clear()
@@ -67,8 +72,8 @@ def crossing_events(vid, st, net):
             break
         t2 = st[j]["t"]
         out.append({"type": "leave_crossing", "t": t2, "car": vid, "crossing": c})
-        e_in = next((st[k]["edge"] for k in range(i - 1, -1, -1) if st[k]["edge"]), None)
-        e_out = next((st[k]["edge"] for k in range(j, n) if st[k]["edge"]), None)
+        e_in = next((st[k]["travel_edge"] for k in range(i - 1, -1, -1) if st[k]["travel_edge"]), None)
+        e_out = next((st[k]["travel_edge"] for k in range(j, n) if st[k]["travel_edge"]), None)
         d = net.conn_dir.get((e_in, e_out))
         if d is None and e_in and e_out and e_in in net.edge_road and e_out in net.edge_road:
             if net.edge_road[e_in][0] == net.edge_road[e_out][0]:
