@@ -271,6 +271,10 @@ struct TrafficPipeline::Impl {
     Symbol pos_track = kNoSymbol;      // ... of this track (a new track has a new bias: the filter restarts)
     std::deque<std::pair<double, double>> u_hist;  // (time, u) of the last limit_window_s on this road ...
     Symbol u_track = kNoSymbol;                    // ... and track (a new track has a new bias)
+    std::deque<Fix> stop_fixes;  // observed positions of the last stop_window_s that passed the outlier gate ...
+    Symbol stop_track = kNoSymbol;  // ... of this track (a new track has a new bias: the window restarts)
+    double entry_e = kNaN, entry_n = kNaN;  // filtered position where the current visit was entered
+    bool held = false;  // a visit was undone (stopped at the border) and the car still stands
     int pos_rejected = 0;
     explicit Car(MtlMonitor m) : keep(std::move(m)) {}
   };
@@ -608,8 +612,11 @@ struct TrafficPipeline::Impl {
       const double b = std::hypot(p.e_m - f->e_m, p.n_m - f->n_m);
       if (b > f->radius_m + config.relink_crossing_reach_m) continue;
       const double de = p.e_m - c.e_m, dn = p.n_m - c.n_m, d = std::hypot(de, dn);
-      const double path = left ? d : std::hypot(c.e_m - f->e_m, c.n_m - f->n_m) + b;
-      const double expect = std::fabs(c.v) * gap;
+      // A car lost standing outside the area (waiting at the stop line, in a queue) is found where it
+      // stood or a little on: the path is the straight one, its length about nothing.
+      const bool waiting = c.stopped && c.crossing.value == kNoSymbol && !left;
+      const double path = left || waiting ? d : std::hypot(c.e_m - f->e_m, c.n_m - f->n_m) + b;
+      const double expect = waiting ? 0.0 : std::fabs(c.v) * gap;
       const double tol = config.relink_crossing_gate_m + config.relink_crossing_gate_fraction * expect +
                          config.relink_gate_mps * gap;
       if (std::fabs(path - expect) > tol) continue;
@@ -622,9 +629,9 @@ struct TrafficPipeline::Impl {
         }
       if (!old) continue;
       const double he = c.e_m - old->e, hn = c.n_m - old->n, hl = std::hypot(he, hn);
-      if (d > 5 && hl > 2 && (de * he + dn * hn) / (d * hl) < config.relink_crossing_min_cos) continue;
+      if (!waiting && d > 5 && hl > 2 && (de * he + dn * hn) / (d * hl) < config.relink_crossing_min_cos) continue;
       int arm_in = -1;
-      if (!left) {
+      if (!left && !waiting) {
         arm_in = c.crossing.value != kNoSymbol ? c.entry_arm : pick_arm(c, *f, c.last_t - config.turn_lookback_s, c.last_t, true);
         if (arm_in >= 0 && b > f->radius_m && nearest_arm(*f, p.e_m, p.n_m) == arm_in) continue;
       }
@@ -708,8 +715,11 @@ struct TrafficPipeline::Impl {
     // Crossing.
     // A crossing change also needs some travel since the previous one: a car waiting at the border of
     // the area must not flicker in and out with the noise.
-    const bool moved = !c.have_u || !(c.road == c.crossing_road) ||
-                       std::fabs(c.u - c.crossing_u) >= config.crossing_move_m;
+    bool moved = !c.have_u || !(c.road == c.crossing_road) || std::fabs(c.u - c.crossing_u) >= config.crossing_move_m;
+    // After a visit undone at the border, the car does not enter again while it stands (its matched road
+    // flickers between the crossing's roads, a new track has another bias): only once it drives on.
+    if (c.held && !c.stopped) c.held = false;
+    if (c.held) moved = false;
     // (a track at 2 Hz or slower decides on each sample: a crossing may hold only one of them)
     if (c.crossing.observe(in_x, p.t_s, config.crossing_window_s, moved, c.interval_s >= 0.4 ? 1 : 2)) {
       c.crossing_road = c.road;
@@ -759,14 +769,21 @@ struct TrafficPipeline::Impl {
         c.near = near;
       }
     }
-    // Speed states.
-    double speed = std::fabs(c.v);
-    if (c.have_u) {
-      bool st = c.stopped ? speed < config.moving_mps : speed < config.stopped_mps;
+    // Speed states. Stopped / moving again from the speed over the window of observed positions, each
+    // change stamped (t_change) at the middle of the window; a car without observed positions (matched
+    // input without lat/lon) from its filtered along-road speed. The state is the car's: it holds through
+    // tracker losses and re-links (a new track decides again once its window is long enough).
+    const auto [win_v, win_span] = window_speed(c);
+    if (win_span > 0 || (c.stop_fixes.empty() && c.have_u)) {
+      const double speed = win_span > 0 ? win_v : std::fabs(c.v);
+      const bool st = c.stopped ? speed < config.moving_mps : speed < config.stopped_mps;
       if (st != c.stopped) {
         c.stopped = st;
-        emit(st ? kStopS : kStopE, now, {c.id});
+        emit(st ? kStopS : kStopE, now, {c.id}, now - 0.5 * win_span);
+        if (st) stopped_at_the_border(c);
       }
+    }
+    if (c.have_u) {
       // Over the limit: from the mean speed over the last limit_window_s (the filtered speed from noisy
       // positions crosses the threshold back and forth and would cut one episode into several), each
       // change stamped (t_change) at the middle of the window, where that mean speed is the speed.
@@ -802,6 +819,7 @@ struct TrafficPipeline::Impl {
       c.pn.reset(t_s, n, 0, r);
       c.pos_track = track;
       c.pos_rejected = 0;
+      keep_stop_fix(c, track, t_s, e, n);
       return;
     }
     c.pe.predict(t_s, q);
@@ -811,6 +829,44 @@ struct TrafficPipeline::Impl {
     c.pos_rejected = 0;
     c.pe.update(e, r);
     c.pn.update(n, r);
+    keep_stop_fix(c, track, t_s, e, n);
+  }
+
+  // The positions the stopped state is decided from: those of the current track (a new track has another
+  // bias, which would look like motion) within stop_window_s, outliers left out.
+  void keep_stop_fix(Car& c, Symbol track, double t_s, double e, double n) {
+    if (c.stop_track != track) {
+      c.stop_fixes.clear();
+      c.stop_track = track;
+    }
+    c.stop_fixes.push_back({t_s, e, n});
+    while (c.stop_fixes.front().t < t_s - config.stop_window_s) c.stop_fixes.pop_front();
+  }
+
+  // The car's speed over the last stop_window_s: the slope of a least-squares line through its observed
+  // positions (east and north), and the span of the window; span 0 when too few positions. Single
+  // positions scatter by the geolocation's spread, and a filter tuned to follow braking and accelerating
+  // cars lets a standing car's speed swing across the stopped / moving thresholds; the line through a few
+  // seconds of positions does not.
+  std::pair<double, double> window_speed(const Car& c) const {
+    const auto& w = c.stop_fixes;
+    if (w.size() < 3) return {0, 0};
+    const double span = w.back().t - w.front().t;
+    if (span < config.stop_min_span_s) return {0, 0};
+    double st = 0, stt = 0, se = 0, ste = 0, sn = 0, stn = 0;
+    const double t0 = w.back().t;
+    for (const auto& f : w) {
+      const double t = f.t - t0;
+      st += t;
+      stt += t * t;
+      se += f.e;
+      ste += t * f.e;
+      sn += f.n;
+      stn += t * f.n;
+    }
+    const double k = static_cast<double>(w.size()), den = k * stt - st * st;
+    if (den <= 0) return {0, 0};
+    return {std::hypot(k * ste - st * se, k * stn - st * sn) / den, span};
   }
 
   // A car silent this long may be re-linked: lost_after_s, or more than one of its track's sample
@@ -875,7 +931,26 @@ struct TrafficPipeline::Impl {
     c.entry = road_held_longest(c, now - config.turn_lookback_s, now);
     const CrossingFacts* f = crossing_facts(x);
     c.entry_arm = f ? pick_arm(c, *f, now - config.turn_lookback_s, now, true) : -1;
+    c.entry_e = c.pe.init ? c.pe.x : kNaN;
+    c.entry_n = c.pn.init ? c.pn.x : kNaN;
     emit(kInXS, now, {c.id, x});
+  }
+
+  // A car that stops within crossing_move_m of where it entered an area has not gone through: braking to
+  // the stop line, its biased position reached into the area. Its visit ends now (without a turn) and it
+  // enters again when it drives on.
+  void stopped_at_the_border(Car& c) {
+    const Symbol x = c.crossing.value;
+    if (x == kNoSymbol || std::isnan(c.entry_e) || !c.pe.init) return;
+    if (std::hypot(c.pe.x - c.entry_e, c.pn.x - c.entry_n) >= config.crossing_move_m) return;
+    emit(kInXE, now, {c.id, x});
+    c.crossing.value = kNoSymbol;
+    c.crossing.votes.clear();
+    c.crossing_prev = kNoSymbol;
+    c.crossing_road = c.road;
+    c.crossing_u = c.u;
+    c.entry_e = c.entry_n = kNaN;
+    c.held = true;
   }
 
   // The turn after leaving a crossing is decided once the car is clear of it (turn_exit_m beyond its

@@ -503,3 +503,106 @@ TEST(TrafficAtLowRates, TurnAtACrossingAtFourAndAtOneHertz) {
     EXPECT_EQ(sc.single_turn(), "left") << k.period;
   }
 }
+
+namespace {
+// A car on the west arm of `sc` that drives east at 10 m/s, brakes at 4 m/s^2 to stand still with its
+// centre at `stop_d` (path metres, 0 = the crossing's centre) for `wait_s`, then drives on at 2 m/s^2
+// (straight on, or north when `north`). Observed at 10 Hz with a constant `bias_m` along the way and
+// `noise` (per axis). `track_at(t)` names the track of each position ("" = not seen).
+struct StopAndGo {
+  double stop_d = -100, wait_s = 30, bias_m = 0, noise = 2.5;
+  bool north = false;
+  // True path position at t; the car stands from t_stop = 5 + 2.5 s (speed below 1 m/s at t_stop - 0.25).
+  double d(double t) const {
+    const double brake = 5, stand = 7.5, go = 7.5 + wait_s;
+    const double d0 = stop_d - 10 * brake - 12.5;  // at t = 0
+    if (t < brake) return d0 + 10 * t;
+    if (t < stand) return d0 + 10 * brake + 10 * (t - brake) - 2 * (t - brake) * (t - brake);
+    if (t < go) return stop_d;
+    return stop_d + (t - go) * (t - go);
+  }
+  template <class TrackAt>
+  void run(Cross& sc, double duration, TrackAt track_at) const {
+    for (int i = 0; i < static_cast<int>(duration * 10); ++i) {
+      const double t = i * 0.1;
+      const std::string track = track_at(t);
+      if (track.empty()) continue;
+      RoadPosition p = sc.at(t, track, d(t) + bias_m, north, noise);
+      sc.pipe->push(p, sc.out);
+    }
+    sc.pipe->finish(sc.out);
+  }
+};
+}  // namespace
+
+// A car standing for 30 s, its positions scattered by 2.5 m per axis: one stop, from when it stood
+// still, and moving again only when it drives on. (The along-road filter's speed, which follows braking
+// and accelerating cars, swings across the 1 m/s / 2 m/s thresholds while the car stands: it gave
+// several stops per wait, the last one starting long after the car stood still.)
+TEST(TrafficPipeline, StandingCarOnNoisyPositionsIsOneStop) {
+  int one_stop = 0, on_time = 0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    Cross sc;
+    sc.rng.seed(seed);
+    std::vector<Event> stops, moves;
+    sc.pipe->on_primitive([&](const Event& e) {
+      if (sc.sym.text(e.name) == "stopped_start") stops.push_back(e);
+      if (sc.sym.text(e.name) == "stopped_end") moves.push_back(e);
+    });
+    StopAndGo car;  // stands from 7.5 s to 37.5 s, 100 m before the crossing
+    car.run(sc, 45, [](double) { return std::string("1"); });
+    if (stops.size() == 1 && moves.size() == 1 && moves[0].t_end > 37.5) ++one_stop;
+    if (!stops.empty() && std::fabs(stops[0].t_start - 7.25) <= 1.5) ++on_time;
+  }
+  EXPECT_GE(one_stop, 9);
+  EXPECT_GE(on_time, 9);
+}
+
+// A car brakes to the stop line and waits there 20 s, its observed position biased 3 m forward: 1.5 m
+// inside the area while it stands (the braking car's filtered position reaches in as well), so its entry
+// is decided while it brakes. It stops within crossing_move_m of where it entered: it has not gone
+// through, the visit is undone, and it enters when it drives on. The stop at the crossing starts when it
+// stood still and ends at that entry; the turn is timed from it. (Before, the early entry came before
+// the stop and no stop at the crossing was recognised; the turn started 20 s early.)
+TEST(TrafficPipeline, ACarStoppingAtTheBorderEntersWhenItDrivesOn) {
+  CrossWithArea sc;
+  StopAndGo car;
+  car.stop_d = -7.5, car.wait_s = 20, car.bias_m = 3, car.noise = 0.5;
+  car.run(sc, 40, [](double) { return std::string("2"); });
+  const double t_go = 7.5 + 20, t_in = t_go + std::sqrt(1.5);  // true centre at the border (-6 m)
+  auto stops = sc.named("stop_at_crossing");
+  ASSERT_EQ(stops.size(), 1u);
+  EXPECT_NEAR(stops[0]->t_start, 7.25, 1.5);
+  EXPECT_NEAR(stops[0]->t_end, t_in, 2.0);
+  auto turns = sc.named("turn");
+  ASSERT_EQ(turns.size(), 1u);
+  EXPECT_EQ(sc.sym.text(turns[0]->args[2]), "right");
+  EXPECT_NEAR(turns[0]->t_start, t_in, 2.0);
+}
+
+// A car waits 12 m before the crossing's centre for 30 s; the tracker loses it for 1.5 s and finds it
+// again under a new id, with another bias, matched to the crossing road (near a junction all roads
+// meet). Lost standing, it is found where it stood: re-linked, so the stop keeps its start. (Before, a
+// car lost outside the area had to be found at its speed times the gap along the way through the
+// crossing's centre, and on another arm than the one it came in on: the new track was a new car, and the
+// stop at the crossing started when it appeared, 13 s late.)
+TEST(TrafficPipeline, ACarLostWaitingAtACrossingIsFoundWhereItStood) {
+  Cross sc;
+  StopAndGo car;
+  car.stop_d = -12, car.wait_s = 30, car.noise = 1.0;
+  for (int i = 0; i < 500; ++i) {
+    const double t = i * 0.1;
+    if (t >= 20 && t < 21.5) continue;
+    const bool second = t >= 21.5;
+    RoadPosition p = sc.at(t, second ? "b" : "a", car.d(t) + (second ? 1.5 : 0), true, car.noise,
+                           second && car.d(t) < 0 ? sc.n : kNoSymbol);
+    sc.pipe->push(p, sc.out);
+  }
+  sc.pipe->finish(sc.out);
+  EXPECT_EQ(sc.pipe->stats().cars, 1u);
+  EXPECT_EQ(sc.pipe->stats().relinks, 1u);
+  auto stops = sc.named("stop_at_crossing");
+  ASSERT_EQ(stops.size(), 1u);
+  EXPECT_NEAR(stops[0]->t_start, 7.25, 1.5);
+  EXPECT_EQ(sc.single_turn(), "left");
+}

@@ -93,7 +93,9 @@ struct TrafficConfig {
   double opposite_lane_m = 0.6;    // offset left of the road geometry (negative) beyond this: opposite lane
   double oncoming_near_m = 150;
   double near_crossing_m = 25;     // distance from a crossing's area (approximated by its radius)
-  double stopped_mps = 1.0, moving_mps = 2.0;
+  double stopped_mps = 1.0, moving_mps = 2.0;  // stopped below, moving again above: the speed of a line
+  double stop_window_s = 3;        // through the observed positions of this window (of one track) ...
+  double stop_min_span_s = 2.7;    // ... once they span this long (a new track decides only then)
   double over_limit_mps = 2.0;     // tolerance above the speed limit (ends 1 m/s lower) ...
   double limit_window_s = 4;     // ... on the mean speed over this window
 };
