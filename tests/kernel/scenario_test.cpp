@@ -317,7 +317,9 @@ TEST(ExecutionMonitor, AViolationIsAChartEventInTheTickThatSeesIt) {
     });
     std::vector<MonitorViolation> v = rig.node().violations();
     EXPECT_EQ(rig.node().mode(), monitored ? "hold" : "climb");
-    if (monitored) EXPECT_NE(rig.trace().find("\"event\":\"monitor.ceiling\""), std::string::npos);
+    if (monitored) {
+      EXPECT_NE(rig.trace().find("\"event\":\"monitor.ceiling\""), std::string::npos);
+    }
     return v;
   };
   double first = 0, max_alt = 0;
@@ -345,7 +347,8 @@ TEST(ExecutionMonitor, BadRulesAreErrorsAndOptionalOnesFollowTheChart) {
   } catch (const MonitorRuleError& e) {
     EXPECT_NE(std::string(e.what()).find("column 23: monitor rule 'broken'"), std::string::npos) << e.what();
   }
-  fc.monitors = {{"scan_only", "always (in.scan -> state.alt_m > 10)", true}};  // flight_modes has no scan
+  // flight_modes has no state scan
+  fc.monitors = {{"scan_only", "always (in.scan -> state.alt_m > 10)", true}};
   EXPECT_NO_THROW(FlightNode(fc, nullptr));
   fc.monitors[0].optional = false;
   EXPECT_THROW(FlightNode(fc, nullptr), MonitorRuleError);

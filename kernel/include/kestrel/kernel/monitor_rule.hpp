@@ -4,12 +4,16 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace kestrel::kernel {
 
 /// An execution-monitoring rule: a name (the chart event is monitor.<name>) and a metric temporal logic
 /// formula (reasoning/mtl.hpp syntax).
 struct MonitorRule {
+  MonitorRule() = default;
+  MonitorRule(std::string rule_name, std::string rule_formula, bool is_optional = false)
+      : name(std::move(rule_name)), formula(std::move(rule_formula)), optional(is_optional) {}
   std::string name;
   std::string formula;
   /// Left out (not an error) when the formula names a chart state in.<id> the chart does not have: for
