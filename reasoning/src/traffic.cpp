@@ -275,6 +275,7 @@ struct TrafficPipeline::Impl {
     Symbol stop_track = kNoSymbol;  // ... of this track (a new track has a new bias: the window restarts)
     double entry_e = kNaN, entry_n = kNaN;  // filtered position where the current visit was entered
     bool held = false;  // a visit was undone (stopped at the border) and the car still stands
+    double road_since = 0;  // when the current road was confirmed
     int pos_rejected = 0;
     explicit Car(MtlMonitor m) : keep(std::move(m)) {}
   };
@@ -773,7 +774,7 @@ struct TrafficPipeline::Impl {
     // change stamped (t_change) at the middle of the window; a car without observed positions (matched
     // input without lat/lon) from its filtered along-road speed. The state is the car's: it holds through
     // tracker losses and re-links (a new track decides again once its window is long enough).
-    const auto [win_v, win_span] = window_speed(c);
+    const auto [win_v, win_span] = window_speed(c, config.stop_window_s, config.stop_min_span_s);
     if (win_span > 0 || (c.stop_fixes.empty() && c.have_u)) {
       const double speed = win_span > 0 ? win_v : std::fabs(c.v);
       const bool st = c.stopped ? speed < config.moving_mps : speed < config.stopped_mps;
@@ -796,14 +797,23 @@ struct TrafficPipeline::Impl {
       const double span = now - c.u_hist.front().first;
       const RoadFacts* f = c.road.road != kNoSymbol ? facts(c.road.road) : nullptr;
       bool over = c.over_limit;
-      if (f && span >= 0.5 * config.limit_window_s) {
-        const double mean_v = std::fabs(c.u - c.u_hist.front().second) / span;
+      // With observed positions, the speed of the line through those of the window: it does not restart
+      // where the matched road changes (the car's speed does not), so a car that comes onto a road above
+      // its limit is over it from the moment it is on it.
+      const auto [pos_v, pos_span] = window_speed(c, config.limit_window_s, 0.5 * config.limit_window_s);
+      const double w_span = pos_span > 0 ? pos_span : span;
+      if (f && (pos_span > 0 || span >= 0.5 * config.limit_window_s)) {
+        const double mean_v = pos_span > 0 ? pos_v : std::fabs(c.u - c.u_hist.front().second) / span;
         const double lim = f->speed_limit_mps + config.over_limit_mps;
         over = c.over_limit ? mean_v > lim - 1.0 : mean_v > lim;
       }
       if (over != c.over_limit) {
         c.over_limit = over;
-        emit(over ? kLimS : kLimE, now, {c.id, c.road.road != kNoSymbol ? c.road.road : c.limit_road}, now - 0.5 * span);
+        // Stamped at the middle of the window, where its mean speed is the speed; in a window not yet full
+        // (the car or its track just appeared) at its start: the car was that fast since it was seen.
+        const double t_est = w_span < 0.9 * config.limit_window_s ? now - w_span : now - 0.5 * w_span;
+        emit(over ? kLimS : kLimE, now, {c.id, c.road.road != kNoSymbol ? c.road.road : c.limit_road},
+             std::max(t_est, c.road_since));
       }
       if (over) c.limit_road = c.road.road;
     }
@@ -840,7 +850,7 @@ struct TrafficPipeline::Impl {
       c.stop_track = track;
     }
     c.stop_fixes.push_back({t_s, e, n});
-    while (c.stop_fixes.front().t < t_s - config.stop_window_s) c.stop_fixes.pop_front();
+    while (c.stop_fixes.front().t < t_s - std::max(config.stop_window_s, config.limit_window_s)) c.stop_fixes.pop_front();
   }
 
   // The car's speed over the last stop_window_s: the slope of a least-squares line through its observed
@@ -848,14 +858,19 @@ struct TrafficPipeline::Impl {
   // positions scatter by the geolocation's spread, and a filter tuned to follow braking and accelerating
   // cars lets a standing car's speed swing across the stopped / moving thresholds; the line through a few
   // seconds of positions does not.
-  std::pair<double, double> window_speed(const Car& c) const {
+  std::pair<double, double> window_speed(const Car& c, double window_s, double min_span_s) const {
     const auto& w = c.stop_fixes;
     if (w.size() < 3) return {0, 0};
-    const double span = w.back().t - w.front().t;
-    if (span < config.stop_min_span_s) return {0, 0};
-    double st = 0, stt = 0, se = 0, ste = 0, sn = 0, stn = 0;
     const double t0 = w.back().t;
-    for (const auto& f : w) {
+    auto first = w.begin();
+    while (first != w.end() && first->t < t0 - window_s) ++first;
+    if (w.end() - first < 3) return {0, 0};
+    const double span = t0 - first->t;
+    if (span < min_span_s) return {0, 0};
+    double st = 0, stt = 0, se = 0, ste = 0, sn = 0, stn = 0, k = 0;
+    for (auto it = first; it != w.end(); ++it) {
+      const auto& f = *it;
+      k += 1;
       const double t = f.t - t0;
       st += t;
       stt += t * t;
@@ -864,7 +879,7 @@ struct TrafficPipeline::Impl {
       sn += f.n;
       stn += t * f.n;
     }
-    const double k = static_cast<double>(w.size()), den = k * stt - st * st;
+    const double den = k * stt - st * st;
     if (den <= 0) return {0, 0};
     return {std::hypot(k * ste - st * se, k * stn - st * sn) / den, span};
   }
@@ -1109,6 +1124,7 @@ struct TrafficPipeline::Impl {
       emit(kOnRoadE, now, {c.id, c.road.road, dir_sym(c.road.dir)});
     }
     c.road = rd;
+    c.road_since = now;
     c.have_u = false;
     c.u_hist.clear();
     c.offset_ema = 0;

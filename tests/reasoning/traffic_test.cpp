@@ -606,3 +606,58 @@ TEST(TrafficPipeline, ACarLostWaitingAtACrossingIsFoundWhereItStood) {
   EXPECT_NEAR(stops[0]->t_start, 7.25, 1.5);
   EXPECT_EQ(sc.single_turn(), "left");
 }
+
+namespace {
+// How many of 10 runs (2.5 m spread per axis at 10 Hz) see one speeding episode, on road `exit`, starting
+// within 0.5 s of t = 5 s: a car at 20 m/s on w (limit set to 25 m/s) that reaches the crossing's centre
+// at 5 s and goes on along e (straight) or n (left), both limited to 14 m/s (threshold 16 m/s).
+int speeding_from_the_road_start(bool left) {
+  int on_time = 0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    Cross sc;
+    sc.rng.seed(seed);
+    sc.ctx.roads[sc.w].speed_limit_mps = 25;  // (the pipeline reads the facts as it goes)
+    std::normal_distribution<double> g(0, 2.5);
+    for (int i = 0; i < 200; ++i) {
+      const double t = i * 0.1, d = -100 + 20 * t;
+      const double e = (d < 0 || !left ? d : 0) + g(sc.rng), n = (d < 0 || !left ? 0 : d) + g(sc.rng);
+      const Symbol road = d < 0 ? sc.w : (left ? sc.n : sc.e);
+      RoadPosition p = sc.position(t, "1", road, d < 0 ? 1000 + e : (left ? n : e));
+      p.e_m = e;
+      p.n_m = n;
+      if (std::hypot(e, n) < 8) p.crossing = sc.sym.intern("X");
+      sc.pipe->push(p, sc.out);
+    }
+    sc.pipe->finish(sc.out);
+    auto sp = sc.named("speeding");
+    on_time += sp.size() == 1 && sc.sym.text(sp[0]->args[1]) == (left ? "n" : "e") && std::fabs(sp[0]->t_start - 5) <= 0.5;
+  }
+  return on_time;
+}
+}  // namespace
+
+// Speeding from observed positions: a car that comes onto a road above its limit (here straight on
+// through the crossing, from a 25 m/s road onto a 14 m/s one at 20 m/s) is speeding from the moment it
+// is on it. (The mean speed over the along-road travel of the window restarted where the matched road
+// changed, and the episode was stamped a second or more after the car came onto the road.)
+TEST(TrafficPipeline, ACarComingOntoASlowerRoadIsSpeedingFromItsStart) { EXPECT_GE(speeding_from_the_road_start(false), 9); }
+
+// A car 0.5 m/s below the speeding threshold (limit 25 + 2 m/s) for 35 s, its positions scattered by
+// 2.5 m per axis at 10 Hz, is not speeding: the mean speed over 8 s of positions stays below. (Over 4 s
+// of along-road travel the noise took it over the threshold now and then, and the end of an episode
+// at limit + 1 m/s then kept it for 5 s: several false episodes per run.)
+TEST(TrafficPipeline, ACarJustBelowTheThresholdIsNotSpeeding) {
+  std::size_t episodes = 0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    Cross sc;
+    sc.rng.seed(seed);
+    sc.ctx.roads[sc.w].speed_limit_mps = 25;
+    for (int i = 0; i < 350; ++i) {
+      const double t = i * 0.1;
+      sc.pipe->push(sc.at(t, "1", -990 + 26.5 * t, true, 2.5), sc.out);
+    }
+    sc.pipe->finish(sc.out);
+    episodes += sc.named("speeding").size();
+  }
+  EXPECT_LE(episodes, 1u);
+}

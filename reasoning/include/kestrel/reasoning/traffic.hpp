@@ -97,7 +97,8 @@ struct TrafficConfig {
   double stop_window_s = 3;        // through the observed positions of this window (of one track) ...
   double stop_min_span_s = 2.7;    // ... once they span this long (a new track decides only then)
   double over_limit_mps = 2.0;     // tolerance above the speed limit (ends 1 m/s lower) ...
-  double limit_window_s = 4;     // ... on the mean speed over this window
+  double limit_window_s = 8;     // ... on the mean speed over this window (the line through the observed
+                                 // positions of one track; without them, the along-road travel)
 };
 
 /// Counts for the end-of-run report.
