@@ -276,6 +276,7 @@ struct TrafficPipeline::Impl {
     double entry_e = kNaN, entry_n = kNaN;  // filtered position where the current visit was entered
     bool held = false;  // a visit was undone (stopped at the border) and the car still stands
     double road_since = 0;  // when the current road was confirmed
+    double limit_from = -1e300;  // the over-limit speed is from positions since then (the last turn's end)
     int pos_rejected = 0;
     explicit Car(MtlMonitor m) : keep(std::move(m)) {}
   };
@@ -797,10 +798,12 @@ struct TrafficPipeline::Impl {
       const double span = now - c.u_hist.front().first;
       const RoadFacts* f = c.road.road != kNoSymbol ? facts(c.road.road) : nullptr;
       bool over = c.over_limit;
-      // With observed positions, the speed of the line through those of the window: it does not restart
+      // With observed positions, the speed of the line through those of the window since the car left the
+      // crossing of its last turn (a line through a turn is shorter than the way): it does not restart
       // where the matched road changes (the car's speed does not), so a car that comes onto a road above
       // its limit is over it from the moment it is on it.
-      const auto [pos_v, pos_span] = window_speed(c, config.limit_window_s, 0.5 * config.limit_window_s);
+      const auto [pos_v, pos_span] =
+          window_speed(c, std::min(config.limit_window_s, now - c.limit_from), 0.5 * config.limit_window_s);
       const double w_span = pos_span > 0 ? pos_span : span;
       if (f && (pos_span > 0 || span >= 0.5 * config.limit_window_s)) {
         const double mean_v = pos_span > 0 ? pos_v : std::fabs(c.u - c.u_hist.front().second) / span;
@@ -810,8 +813,10 @@ struct TrafficPipeline::Impl {
       if (over != c.over_limit) {
         c.over_limit = over;
         // Stamped at the middle of the window, where its mean speed is the speed; in a window not yet full
-        // (the car or its track just appeared) at its start: the car was that fast since it was seen.
-        const double t_est = w_span < 0.9 * config.limit_window_s ? now - w_span : now - 0.5 * w_span;
+        // because the car or its track just appeared, at its start: the car was that fast since it was
+        // seen (after a turn it accelerates: the middle).
+        const bool since_seen = pos_span == 0 || c.stop_fixes.empty() || c.limit_from <= c.stop_fixes.front().t;
+        const double t_est = w_span < 0.9 * config.limit_window_s && since_seen ? now - w_span : now - 0.5 * w_span;
         emit(over ? kLimS : kLimE, now, {c.id, c.road.road != kNoSymbol ? c.road.road : c.limit_road},
              std::max(t_est, c.road_since));
       }
@@ -1069,6 +1074,7 @@ struct TrafficPipeline::Impl {
       ++turn_unknown;
       return;
     }
+    if (dir != s_straight) c.limit_from = c.turn_leave_t;  // (see the over-limit speed)
     emit(kTurned, now, {c.id, x, dir});
   }
 

@@ -642,6 +642,11 @@ int speeding_from_the_road_start(bool left) {
 // changed, and the episode was stamped a second or more after the car came onto the road.)
 TEST(TrafficPipeline, ACarComingOntoASlowerRoadIsSpeedingFromItsStart) { EXPECT_GE(speeding_from_the_road_start(false), 9); }
 
+// The same after a left turn: the line through the positions of a window that holds the turn is shorter
+// than the way the car went (at 20 m/s, the window's mean speed fell below the end threshold 2-3 s after
+// the turn and the episode restarted 1.5 s late), so the window starts after the turn.
+TEST(TrafficPipeline, ACarTurningOntoASlowerRoadIsSpeedingFromItsStart) { EXPECT_GE(speeding_from_the_road_start(true), 9); }
+
 // A car 0.5 m/s below the speeding threshold (limit 25 + 2 m/s) for 35 s, its positions scattered by
 // 2.5 m per axis at 10 Hz, is not speeding: the mean speed over 8 s of positions stays below. (Over 4 s
 // of along-road travel the noise took it over the threshold now and then, and the end of an episode
