@@ -172,6 +172,65 @@ std::pair<double, double> arm_heading(const CrossingArm& a) {
   return l > 0 ? std::pair{dx / l, dy / l} : std::pair{0.0, 0.0};
 }
 
+// The least-squares line through a window of observed positions (time, east, north), kept as running
+// sums: its slope is the mean velocity over the window. Times and coordinates are taken relative to the
+// first position (re-based every 30 s, the sums then recomputed) so the sums stay small.
+struct LineFit {
+  struct P {
+    double t, e, n;
+  };
+  std::deque<P> pts;
+  double t0 = 0, e0 = 0, n0 = 0;
+  double k = 0, st = 0, stt = 0, se = 0, ste = 0, sn = 0, stn = 0;
+
+  void clear() {
+    pts.clear();
+    k = st = stt = se = ste = sn = stn = 0;
+  }
+  void add(double t, double e, double n) {
+    if (pts.empty()) {
+      clear();
+      t0 = t, e0 = e, n0 = n;
+    }
+    pts.push_back({t, e, n});
+    if (t - t0 > 30) rebase();
+    else acc(pts.back(), 1);
+  }
+  void drop_before(double t) {
+    while (!pts.empty() && pts.front().t < t) {
+      acc(pts.front(), -1);
+      pts.pop_front();
+    }
+    if (pts.empty()) clear();
+  }
+  /// The speed of the line and the window's span; span 0 with fewer than 3 positions or a span below
+  /// `min_span_s`.
+  std::pair<double, double> speed(double min_span_s) const {
+    if (pts.size() < 3) return {0, 0};
+    const double span = pts.back().t - pts.front().t;
+    const double den = k * stt - st * st;
+    if (span < min_span_s || den <= 0) return {0, 0};
+    return {std::hypot(k * ste - st * se, k * stn - st * sn) / den, span};
+  }
+
+ private:
+  void acc(const P& p, double w) {
+    const double t = p.t - t0, e = p.e - e0, n = p.n - n0;
+    k += w;
+    st += w * t;
+    stt += w * t * t;
+    se += w * e;
+    ste += w * t * e;
+    sn += w * n;
+    stn += w * t * n;
+  }
+  void rebase() {
+    k = st = stt = se = ste = sn = stn = 0;
+    t0 = pts.front().t, e0 = pts.front().e, n0 = pts.front().n;
+    for (const auto& p : pts) acc(p, 1);
+  }
+};
+
 }  // namespace
 
 const std::vector<PrimitiveSpec>& traffic_primitives() {
@@ -271,8 +330,11 @@ struct TrafficPipeline::Impl {
     Symbol pos_track = kNoSymbol;      // ... of this track (a new track has a new bias: the filter restarts)
     std::deque<std::pair<double, double>> u_hist;  // (time, u) of the last limit_window_s on this road ...
     Symbol u_track = kNoSymbol;                    // ... and track (a new track has a new bias)
-    std::deque<Fix> stop_fixes;  // observed positions of the last stop_window_s that passed the outlier gate ...
-    Symbol stop_track = kNoSymbol;  // ... of this track (a new track has a new bias: the window restarts)
+    // Observed positions that passed the outlier gate, of the current track (a new track has another bias,
+    // which would look like motion): the last stop_window_s (stopped state) and limit_window_s (over limit).
+    LineFit stop_fit, limit_fit;
+    Symbol fit_track = kNoSymbol;
+    double fit_track_t = 0;  // the first position of that track
     double entry_e = kNaN, entry_n = kNaN;  // filtered position where the current visit was entered
     bool held = false;  // a visit was undone (stopped at the border) and the car still stands
     double road_since = 0;  // when the current road was confirmed
@@ -775,8 +837,11 @@ struct TrafficPipeline::Impl {
     // change stamped (t_change) at the middle of the window; a car without observed positions (matched
     // input without lat/lon) from its filtered along-road speed. The state is the car's: it holds through
     // tracker losses and re-links (a new track decides again once its window is long enough).
-    const auto [win_v, win_span] = window_speed(c, config.stop_window_s, config.stop_min_span_s);
-    if (win_span > 0 || (c.stop_fixes.empty() && c.have_u)) {
+    // The speed of the line through the positions of the last stop_window_s: single positions scatter by
+    // the geolocation's spread, and a filter tuned to follow braking and accelerating cars lets a standing
+    // car's speed swing across the stopped / moving thresholds; the line through a few seconds does not.
+    const auto [win_v, win_span] = c.stop_fit.speed(config.stop_min_span_s);
+    if (win_span > 0 || (c.stop_fit.pts.empty() && c.have_u)) {
       const double speed = win_span > 0 ? win_v : std::fabs(c.v);
       const bool st = c.stopped ? speed < config.moving_mps : speed < config.stopped_mps;
       if (st != c.stopped) {
@@ -802,8 +867,8 @@ struct TrafficPipeline::Impl {
       // crossing of its last turn (a line through a turn is shorter than the way): it does not restart
       // where the matched road changes (the car's speed does not), so a car that comes onto a road above
       // its limit is over it from the moment it is on it.
-      const auto [pos_v, pos_span] =
-          window_speed(c, std::min(config.limit_window_s, now - c.limit_from), 0.5 * config.limit_window_s);
+      c.limit_fit.drop_before(c.limit_from);  // (a turn decided since the last position)
+      const auto [pos_v, pos_span] = c.limit_fit.speed(0.5 * config.limit_window_s);
       const double w_span = pos_span > 0 ? pos_span : span;
       if (f && (pos_span > 0 || span >= 0.5 * config.limit_window_s)) {
         const double mean_v = pos_span > 0 ? pos_v : std::fabs(c.u - c.u_hist.front().second) / span;
@@ -815,7 +880,7 @@ struct TrafficPipeline::Impl {
         // Stamped at the middle of the window, where its mean speed is the speed; in a window not yet full
         // because the car or its track just appeared, at its start: the car was that fast since it was
         // seen (after a turn it accelerates: the middle).
-        const bool since_seen = pos_span == 0 || c.stop_fixes.empty() || c.limit_from <= c.stop_fixes.front().t;
+        const bool since_seen = pos_span == 0 || c.limit_from <= std::max(c.fit_track_t, now - config.limit_window_s);
         const double t_est = w_span < 0.9 * config.limit_window_s && since_seen ? now - w_span : now - 0.5 * w_span;
         emit(over ? kLimS : kLimE, now, {c.id, c.road.road != kNoSymbol ? c.road.road : c.limit_road},
              std::max(t_est, c.road_since));
@@ -834,7 +899,7 @@ struct TrafficPipeline::Impl {
       c.pn.reset(t_s, n, 0, r);
       c.pos_track = track;
       c.pos_rejected = 0;
-      keep_stop_fix(c, track, t_s, e, n);
+      keep_fix(c, track, t_s, e, n);
       return;
     }
     c.pe.predict(t_s, q);
@@ -844,49 +909,21 @@ struct TrafficPipeline::Impl {
     c.pos_rejected = 0;
     c.pe.update(e, r);
     c.pn.update(n, r);
-    keep_stop_fix(c, track, t_s, e, n);
+    keep_fix(c, track, t_s, e, n);
   }
 
-  // The positions the stopped state is decided from: those of the current track (a new track has another
-  // bias, which would look like motion) within stop_window_s, outliers left out.
-  void keep_stop_fix(Car& c, Symbol track, double t_s, double e, double n) {
-    if (c.stop_track != track) {
-      c.stop_fixes.clear();
-      c.stop_track = track;
+  // The positions the stopped and over-limit states are decided from.
+  void keep_fix(Car& c, Symbol track, double t_s, double e, double n) {
+    if (c.fit_track != track) {
+      c.stop_fit.clear();
+      c.limit_fit.clear();
+      c.fit_track = track;
+      c.fit_track_t = t_s;
     }
-    c.stop_fixes.push_back({t_s, e, n});
-    while (c.stop_fixes.front().t < t_s - std::max(config.stop_window_s, config.limit_window_s)) c.stop_fixes.pop_front();
-  }
-
-  // The car's speed over the last stop_window_s: the slope of a least-squares line through its observed
-  // positions (east and north), and the span of the window; span 0 when too few positions. Single
-  // positions scatter by the geolocation's spread, and a filter tuned to follow braking and accelerating
-  // cars lets a standing car's speed swing across the stopped / moving thresholds; the line through a few
-  // seconds of positions does not.
-  std::pair<double, double> window_speed(const Car& c, double window_s, double min_span_s) const {
-    const auto& w = c.stop_fixes;
-    if (w.size() < 3) return {0, 0};
-    const double t0 = w.back().t;
-    auto first = w.begin();
-    while (first != w.end() && first->t < t0 - window_s) ++first;
-    if (w.end() - first < 3) return {0, 0};
-    const double span = t0 - first->t;
-    if (span < min_span_s) return {0, 0};
-    double st = 0, stt = 0, se = 0, ste = 0, sn = 0, stn = 0, k = 0;
-    for (auto it = first; it != w.end(); ++it) {
-      const auto& f = *it;
-      k += 1;
-      const double t = f.t - t0;
-      st += t;
-      stt += t * t;
-      se += f.e;
-      ste += t * f.e;
-      sn += f.n;
-      stn += t * f.n;
-    }
-    const double den = k * stt - st * st;
-    if (den <= 0) return {0, 0};
-    return {std::hypot(k * ste - st * se, k * stn - st * sn) / den, span};
+    c.stop_fit.add(t_s, e, n);
+    c.stop_fit.drop_before(t_s - config.stop_window_s);
+    c.limit_fit.add(t_s, e, n);
+    c.limit_fit.drop_before(std::max(t_s - config.limit_window_s, c.limit_from));
   }
 
   // A car silent this long may be re-linked: lost_after_s, or more than one of its track's sample
