@@ -824,9 +824,12 @@ struct TrafficPipeline::Impl {
         emit(opp ? kOppS : kOppE, now, {c.id, rd.road});
       }
     }
-    // Near a crossing.
+    // Near a crossing: from the observed position; while the car stands, from the filtered one (the
+    // spread of a car waiting at the edge of the distance, or a single outlier, would end it and start
+    // it again).
     if (!std::isnan(c.e_m)) {
-      Symbol near = nearest_crossing(c.e_m, c.n_m, c.near);
+      const bool still = c.stopped && c.pe.init;
+      const Symbol near = nearest_crossing(still ? c.pe.x : c.e_m, still ? c.pn.x : c.n_m, c.near);
       if (near != c.near) {
         if (c.near != kNoSymbol) emit(kNearXE, now, {c.id, c.near});
         if (near != kNoSymbol) emit(kNearXS, now, {c.id, near});

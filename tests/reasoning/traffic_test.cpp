@@ -666,3 +666,23 @@ TEST(TrafficPipeline, ACarJustBelowTheThresholdIsNotSpeeding) {
   }
   EXPECT_LE(episodes, 1u);
 }
+
+// A car waits 22 m from the crossing's area (within near_crossing_m) for 30 s; one of its positions is an
+// outlier 25 m to the side. While the car stands, nearness is from its filtered position, which skips
+// the outlier: the stop at the crossing is recognised from when it stood. (From the single observed
+// position the outlier ended the nearness and started it again after the stop had begun.)
+TEST(TrafficPipeline, AnOutlierOfAWaitingCarDoesNotEndItsNearness) {
+  Cross sc;
+  StopAndGo car;
+  car.stop_d = -30, car.wait_s = 30, car.noise = 1.0;
+  for (int i = 0; i < 500; ++i) {
+    const double t = i * 0.1;
+    RoadPosition p = sc.at(t, "w1", car.d(t), true, car.noise);
+    if (i == 200) p.n_m += 25;  // across the road: the along-road outlier gate does not see it
+    sc.pipe->push(p, sc.out);
+  }
+  sc.pipe->finish(sc.out);
+  auto stops = sc.named("stop_at_crossing");
+  ASSERT_EQ(stops.size(), 1u);
+  EXPECT_NEAR(stops[0]->t_start, 7.25, 1.5);
+}
