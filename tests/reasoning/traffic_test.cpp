@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "kestrel/reasoning/event_json.hpp"
@@ -523,16 +524,27 @@ struct StopAndGo {
   }
   template <class TrackAt>
   void run(Cross& sc, double duration, TrackAt track_at) const {
-    for (int i = 0; i < static_cast<int>(duration * 10); ++i) {
-      const double t = i * 0.1;
+    run_with(sc, duration, [&](double t) -> std::optional<RoadPosition> {
       const std::string track = track_at(t);
-      if (track.empty()) continue;
-      RoadPosition p = sc.at(t, track, d(t) + bias_m, north, noise);
-      sc.pipe->push(p, sc.out);
-    }
+      if (track.empty()) return std::nullopt;
+      return sc.at(t, track, d(t) + bias_m, north, noise);
+    });
+  }
+  /// As run, each position made by `make(t)` (none: not seen).
+  template <class Make>
+  void run_with(Cross& sc, double duration, Make make) const {
+    for (int i = 0; i < static_cast<int>(duration * 10); ++i)
+      if (auto p = make(i * 0.1)) sc.pipe->push(*p, sc.out);
     sc.pipe->finish(sc.out);
   }
 };
+
+// The one stop at the crossing recognised, starting within 1.5 s of `t_start`.
+void expect_one_stop_from(const Cross& sc, double t_start) {
+  auto stops = sc.named("stop_at_crossing");
+  ASSERT_EQ(stops.size(), 1u);
+  EXPECT_NEAR(stops[0]->t_start, t_start, 1.5);
+}
 }  // namespace
 
 // A car standing for 30 s, its positions scattered by 2.5 m per axis: one stop, from when it stood
@@ -590,20 +602,15 @@ TEST(TrafficPipeline, ACarLostWaitingAtACrossingIsFoundWhereItStood) {
   Cross sc;
   StopAndGo car;
   car.stop_d = -12, car.wait_s = 30, car.noise = 1.0;
-  for (int i = 0; i < 500; ++i) {
-    const double t = i * 0.1;
-    if (t >= 20 && t < 21.5) continue;
+  car.run_with(sc, 50, [&](double t) -> std::optional<RoadPosition> {
+    if (t >= 20 && t < 21.5) return std::nullopt;
     const bool second = t >= 21.5;
-    RoadPosition p = sc.at(t, second ? "b" : "a", car.d(t) + (second ? 1.5 : 0), true, car.noise,
-                           second && car.d(t) < 0 ? sc.n : kNoSymbol);
-    sc.pipe->push(p, sc.out);
-  }
-  sc.pipe->finish(sc.out);
+    return sc.at(t, second ? "b" : "a", car.d(t) + (second ? 1.5 : 0), true, car.noise,
+                 second && car.d(t) < 0 ? sc.n : kNoSymbol);
+  });
   EXPECT_EQ(sc.pipe->stats().cars, 1u);
   EXPECT_EQ(sc.pipe->stats().relinks, 1u);
-  auto stops = sc.named("stop_at_crossing");
-  ASSERT_EQ(stops.size(), 1u);
-  EXPECT_NEAR(stops[0]->t_start, 7.25, 1.5);
+  expect_one_stop_from(sc, 7.25);
   EXPECT_EQ(sc.single_turn(), "left");
 }
 
@@ -675,14 +682,10 @@ TEST(TrafficPipeline, AnOutlierOfAWaitingCarDoesNotEndItsNearness) {
   Cross sc;
   StopAndGo car;
   car.stop_d = -30, car.wait_s = 30, car.noise = 1.0;
-  for (int i = 0; i < 500; ++i) {
-    const double t = i * 0.1;
+  car.run_with(sc, 50, [&](double t) -> std::optional<RoadPosition> {
     RoadPosition p = sc.at(t, "w1", car.d(t), true, car.noise);
-    if (i == 200) p.n_m += 25;  // across the road: the along-road outlier gate does not see it
-    sc.pipe->push(p, sc.out);
-  }
-  sc.pipe->finish(sc.out);
-  auto stops = sc.named("stop_at_crossing");
-  ASSERT_EQ(stops.size(), 1u);
-  EXPECT_NEAR(stops[0]->t_start, 7.25, 1.5);
+    if (std::fabs(t - 20) < 0.01) p.n_m += 25;  // across the road: the along-road outlier gate does not see it
+    return p;
+  });
+  expect_one_stop_from(sc, 7.25);
 }
