@@ -86,10 +86,10 @@ struct TrafficConfig {
   // Relations between cars on the same road and direction (centre to centre along the road).
   double beside_m = 3;             // |ds| <= beside_m: beside
   double hysteresis_m = 0.5;       // a relation changes only beyond its border by this much
-  double pair_range_m = 80;
+  double pair_range_m = 80;       // pairs farther apart along the road are not related
   double wrong_direction_mps = 2.0;  // moving backwards in the matched direction this fast ...
   double wrong_direction_s = 0.6;    // ... this long: the car travels the other way (direction corrected)
-  double backwards_mps = 1.0;      // a car this fast against its matched direction is not related        // pairs farther apart along the road are not related
+  double backwards_mps = 1.0;      // a car this fast against its matched direction is not related
   double opposite_lane_m = 0.6;    // offset left of the road geometry (negative) beyond this: opposite lane
   double oncoming_near_m = 150;
   double near_crossing_m = 25;     // distance from a crossing's area (approximated by its radius)
