@@ -7,9 +7,11 @@
 
 namespace {
 
+// range(0): 1 = with the standard execution-monitoring rules (the default), 0 = without.
 void BM_DefaultMission(benchmark::State& state) {
   kestrel::tasks::MissionConfig cfg;
   cfg.chart = std::string(KESTREL_SOURCE_DIR) + "/kernel/charts/push_button_mission.scxml";
+  if (state.range(0) == 0) cfg.monitors.clear();
   double sim_s = 0;
   for (auto _ : state) {
     kestrel::kernel::VirtualClock clock;
@@ -21,7 +23,7 @@ void BM_DefaultMission(benchmark::State& state) {
   // Simulated seconds per wall second: how much faster than real time the mission runs.
   state.counters["sim_s_per_s"] = benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_DefaultMission)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DefaultMission)->ArgName("monitors")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
 void BM_Lawnmower(benchmark::State& state) {
   const double side = static_cast<double>(state.range(0));
