@@ -1,4 +1,5 @@
 // kestrel mission run: plan and fly the push-button mission in the built-in simulator.
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -187,15 +188,19 @@ int mission_run(const Words& words) {
   std::printf("  coverage   %.1f%% of %.0f m2, landed %.2f m from home\n", r.coverage * 100,
               tasks::polygon_area_m2(r.area_en), r.landing_error_m);
   if (r.violations.empty()) {
-    std::printf("  monitor    %zu rules, no violation\n", cfg.monitors.size());
+    std::printf("  monitor    %zu rules, no violation\n", r.monitored.size());
   } else {
     std::string list;
-    for (const auto& v : r.violations) {
+    const std::size_t shown = std::min<std::size_t>(r.violations.size(), 10);  // all in summary.json
+    for (std::size_t i = 0; i < shown; ++i) {
       char one[160];
-      std::snprintf(one, sizeof one, "%s%s at %.2f s", list.empty() ? "" : ", ", v.rule.c_str(), v.t_s);
+      std::snprintf(one, sizeof one, "%s%s at %.2f s", list.empty() ? "" : ", ", r.violations[i].rule.c_str(),
+                    r.violations[i].t_s);
       list += one;
     }
-    std::printf("  monitor    %zu violation%s: %s\n", r.violations.size(), r.violations.size() == 1 ? "" : "s", list.c_str());
+    if (r.violation_count > shown) list += ", ... (summary.json)";
+    std::printf("  monitor    %llu violation%s: %s\n", static_cast<unsigned long long>(r.violation_count),
+                r.violation_count == 1 ? "" : "s", list.c_str());
   }
   std::printf("  output     %s/ (trace.jsonl telemetry.csv summary.json flight.png)\n", out.string().c_str());
   return ok ? kExitOk : kExitJobFailed;

@@ -69,7 +69,10 @@ struct FlightNode::Impl {
   std::vector<std::string> state_ids;  // the in.<state> signals, after the fixed ones
   std::vector<double> values;
   std::vector<reasoning::MtlViolation> fresh;
-  std::vector<MonitorViolation> violations;
+  std::vector<MonitorViolation> violations;  // the first kMaxKeptViolations of them
+  std::uint64_t violation_count = 0;
+  std::vector<MonitorRule> active_rules;     // the rules monitored (optional ones may be left out)
+  static constexpr std::size_t kMaxKeptViolations = 10000;
 
   explicit Impl(FlightNodeConfig c)
       : config(std::move(c)), frame(config.home), monitor(config.failsafe, &config.geofence) {
@@ -231,7 +234,7 @@ struct FlightNode::Impl {
     for (auto& [name, value] : config.parameters) b.signal("mission." + name, &value);
   }
 
-  // The signals the rules see, in the order of monitor_signals().
+  // The signals the rules see, in the order run_monitors() fills them in.
   static constexpr const char* kMonitorSignals[] = {
       "state.alt_m", "state.speed_mps", "state.climb_mps", "state.dist_home_m", "state.on_ground", "battery.pct",
       "gps.ok", "link.ground_up", "link.node_up", "fence.inside"};
@@ -260,6 +263,7 @@ struct FlightNode::Impl {
         if (why.rfind("col ", 0) == 0 && why.find(": ") != std::string::npos) why = why.substr(why.find(": ") + 2);
         throw MonitorRuleError(at + "monitor rule '" + r.name + "': " + why);
       }
+      active_rules.push_back(r);
     }
     values.assign(names.size(), 0.0);
   }
@@ -296,7 +300,8 @@ struct FlightNode::Impl {
     const double t = to_seconds(now);
     rules->step(t, values, fresh);
     for (const auto& v : fresh) {
-      violations.push_back({v.name, v.t_s});
+      ++violation_count;
+      if (violations.size() < kMaxKeptViolations) violations.push_back({v.name, v.t_s});
       interp->enqueue({"monitor." + v.name, Value(v.t_s)});
     }
   }
@@ -480,6 +485,8 @@ const VehicleState& FlightNode::state() const { return impl_->truth(); }
 const VehicleState& FlightNode::estimate() const { return impl_->est(); }
 std::string FlightNode::mode() const { return impl_->mode_text(); }
 const std::vector<MonitorViolation>& FlightNode::violations() const { return impl_->violations; }
+std::uint64_t FlightNode::violation_count() const { return impl_->violation_count; }
+const std::vector<MonitorRule>& FlightNode::monitored_rules() const { return impl_->active_rules; }
 std::string FlightNode::control_law() const { return impl_->mode ? impl_->mode->name() : "idle"; }
 sim::SimulatedVehicle* FlightNode::simulated() { return impl_->rigid.get(); }
 const FailsafeMonitor& FlightNode::failsafes() const { return impl_->monitor; }

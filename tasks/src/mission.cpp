@@ -144,6 +144,8 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
   r.modes_visited = sink.entered();
   r.landing_error_m = node.state().pos_ned_m.head<2>().norm();
   r.violations = node.violations();
+  r.violation_count = node.violation_count();
+  r.monitored = node.monitored_rules();
 
   std::vector<Eigen::Vector2d> flown, scanned;
   for (const auto& ts : r.telemetry) {

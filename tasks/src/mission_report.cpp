@@ -58,7 +58,9 @@ void write_summary_json(const MissionResult& r, const MissionConfig& c, const st
   j["landed"] = r.landed;
   j["landing_error_m"] = round_to(r.landing_error_m, 0.001);
   j["coverage"] = round_to(r.coverage, 0.0001);
-  for (const auto& m : c.monitors) j["monitors"].push_back({{"rule", m.name}, {"formula", m.formula}});
+  j["monitors"] = nlohmann::ordered_json::array();
+  for (const auto& m : r.monitored) j["monitors"].push_back({{"rule", m.name}, {"formula", m.formula}});
+  j["monitor_violation_count"] = r.violation_count;
   j["monitor_violations"] = nlohmann::ordered_json::array();
   for (const auto& v : r.violations) j["monitor_violations"].push_back({{"rule", v.rule}, {"t_s", round_to(v.t_s, 0.001)}});
   auto out = open_out(file);

@@ -349,7 +349,14 @@ TEST(ExecutionMonitor, BadRulesAreErrorsAndOptionalOnesFollowTheChart) {
   }
   // flight_modes has no state scan
   fc.monitors = {{"scan_only", "always (in.scan -> state.alt_m > 10)", true}};
-  EXPECT_NO_THROW(FlightNode(fc, nullptr));
+  EXPECT_TRUE(FlightNode(fc, nullptr).monitored_rules().empty());
+  fc.monitors.push_back({"low", "always state.alt_m < 200"});
+  {
+    FlightNode node(fc, nullptr);
+    ASSERT_EQ(node.monitored_rules().size(), 1u);
+    EXPECT_EQ(node.monitored_rules()[0].name, "low");
+  }
+  fc.monitors.pop_back();
   fc.monitors[0].optional = false;
   EXPECT_THROW(FlightNode(fc, nullptr), MonitorRuleError);
   fc.monitors = {{"bad name", "always true"}};

@@ -28,6 +28,7 @@
 // Named paths (e.g. "scan") are set by the task that plans them before start().
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -121,8 +122,11 @@ class FlightNode {
   bool set_ptu(double pan_deg, double tilt_deg);
   void set_landing_target_source(const LandingTargetSource* source);
   const FailsafeMonitor& failsafes() const;
-  /// Every violation of a monitoring rule so far, in order.
+  /// The violations of monitoring rules so far, in order (the first 10,000; violation_count() counts all).
   const std::vector<MonitorViolation>& violations() const;
+  std::uint64_t violation_count() const;
+  /// The rules monitored: FlightNodeConfig::monitors less the optional ones left out.
+  const std::vector<MonitorRule>& monitored_rules() const;
 
  private:
   struct Impl;

@@ -4,6 +4,7 @@
 // a SteadyClock in real time. Results are values; writing files is mission_report.hpp's job.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -76,7 +77,9 @@ struct MissionResult {
   double planned_scan_length_m = 0;
   double landing_error_m = 0;                 ///< horizontal distance from home at the end
   double coverage = 0;                        ///< fraction of the area seen by the camera while scanning
-  std::vector<kernel::MonitorViolation> violations;  ///< execution-monitoring rules violated, in order
+  std::vector<kernel::MonitorRule> monitored;        ///< the rules monitored (optional ones may be left out)
+  std::vector<kernel::MonitorViolation> violations;  ///< execution-monitoring rules violated, in order (first 10,000)
+  std::uint64_t violation_count = 0;                 ///< all of them
 };
 
 /// Called about once per simulated second: time, current mode, estimated fraction done.
