@@ -8,6 +8,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "monitor_rules.hpp"
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/kernel/clock.hpp"
@@ -50,40 +51,6 @@ options:
   --no-default-monitors
                      leave out the standard rules (scan_height, ceiling, speed_envelope, landing_done)
 )";
-
-// "NAME: FORMULA" -> rule; origin names the place for errors (file:line or the option).
-kernel::MonitorRule parse_rule(const std::string& text, const std::string& origin, int first_column) {
-  const auto colon = text.find(':');
-  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
-  if (colon == std::string::npos)
-    throw InputError(origin + ": expected 'NAME: FORMULA', got '" + text + "'");
-  std::size_t a = 0, b = colon;
-  while (a < b && blank(text[a])) ++a;
-  while (b > a && blank(text[b - 1])) --b;
-  std::size_t f = colon + 1;
-  while (f < text.size() && blank(text[f])) ++f;
-  if (a == b) throw InputError(origin + ": the rule has no name before ':'");
-  if (f >= text.size()) throw InputError(origin + ": the rule '" + text.substr(a, b - a) + "' has no formula");
-  kernel::MonitorRule r;
-  r.name = text.substr(a, b - a);
-  r.formula = text.substr(f);
-  r.origin = origin;
-  r.origin_column = first_column + static_cast<int>(f);
-  return r;
-}
-
-std::vector<kernel::MonitorRule> read_rules_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot read the monitoring rules");
-  std::vector<kernel::MonitorRule> rules;
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    std::string body = line.substr(0, line.find('#'));
-    if (body.find_first_not_of(" \t\r") == std::string::npos) continue;
-    rules.push_back(parse_rule(body, path + ":" + std::to_string(n), 1));
-  }
-  return rules;
-}
 
 std::filesystem::path default_out_dir() {
   // The CLI is where wall time enters: it only names the folder.
@@ -139,9 +106,7 @@ int mission_run(const Words& words) {
   if (cfg.camera.overlap < 0 || cfg.camera.overlap > 0.9) throw UsageError("--overlap must be in 0..0.9");
   cfg.chart = args.get_or("chart", std::string(KESTREL_CHART_DIR) + "/push_button_mission.scxml");
   if (args.flag("no-default-monitors")) cfg.monitors.clear();
-  for (const auto& file : args.all("monitors"))
-    for (auto& r : read_rules_file(file)) cfg.monitors.push_back(std::move(r));
-  for (const auto& text : args.all("monitor")) cfg.monitors.push_back(parse_rule(text, "--monitor '" + text + "'", 1));
+  add_monitor_rules(args, cfg.monitors);
 
   std::filesystem::path out = args.get("out") ? std::filesystem::path(*args.get("out")) : default_out_dir();
   std::error_code ec;

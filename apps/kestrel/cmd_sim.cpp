@@ -1,5 +1,6 @@
 // kestrel sim serve: one simulated vehicle (rigid body, EKF, flight-mode chart, failsafes) behind the
 // flight command server (JSON lines over TCP, kernel/include/kestrel/kernel/server/protocol.hpp).
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -8,6 +9,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "monitor_rules.hpp"
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/trace.hpp"
 #include "kestrel/kernel/flight_node.hpp"
@@ -38,6 +40,9 @@ options:
   --geofence FILE   {"polygon":[[lat,lon],...],"max_alt_m":M} (default: 1 km circle, 120 m)
   --chart FILE      flight-mode chart (default: kernel/charts/flight_modes.scxml)
   --trace FILE      write the chart's trace (JSONL)
+  --monitor 'NAME: FORMULA', --monitors FILE
+                    execution-monitoring rules (MTL over the flight node's signals, docs/KERNEL.md): a
+                    violation is the chart event monitor.NAME; the count goes to stderr on stop
   --heartbeat-timeout S  a client that sends {"cmd":"heartbeat"} keeps the ground link up only
                     while its heartbeats come at least every S real seconds (default 3)
   --realtime-priority  run the control loop under SCHED_FIFO (root or CAP_SYS_NICE; the way to
@@ -71,7 +76,7 @@ std::string random_token() {
 }
 
 int sim_serve(const Words& words) {
-  Args args(words, {"port", "bind", "token", "speed", "vehicle", "home", "geofence", "chart", "trace",
+  Args args(words, {"port", "bind", "token", "speed", "vehicle", "home", "geofence", "chart", "trace", "monitor", "monitors",
                     "heartbeat-timeout"},
             {"lockstep", "no-link-failsafe", "realtime-priority"});
   if (args.help()) {
@@ -102,6 +107,7 @@ int sim_serve(const Words& words) {
     throw InputError(e.what());
   }
   o.chart = args.get_or("chart", std::string(KESTREL_CHART_DIR) + "/flight_modes.scxml");
+  add_monitor_rules(args, o.monitors);
 
   std::unique_ptr<std::ofstream> trace_file;
   std::unique_ptr<hcsm::JsonlTraceSink> trace;
@@ -115,6 +121,8 @@ int sim_serve(const Words& words) {
     server = std::make_unique<kernel::SimServer>(o, trace.get());
   } catch (const hcsm::LoadError& e) {
     throw InputError(e.what());
+  } catch (const kernel::MonitorRuleError& e) {
+    throw InputError(e.what());
   }
   std::signal(SIGINT, on_sim_signal);
   std::signal(SIGTERM, on_sim_signal);
@@ -126,6 +134,14 @@ int sim_serve(const Words& words) {
   std::fprintf(stderr, "kestrel sim: stopped; control loop %llu periods, jitter p50 %.0f us p99 %.0f us max %.0f us, %llu overruns\n",
                static_cast<unsigned long long>(st.count()), st.quantile_us(0.5), st.quantile_us(0.99), st.max_us(),
                static_cast<unsigned long long>(st.overruns()));
+  if (!o.monitors.empty()) {
+    std::string first;
+    for (std::size_t i = 0; i < std::min<std::size_t>(server->violations().size(), 10); ++i)
+      first += (first.empty() ? ": " : ", ") + server->violations()[i].rule + " at " +
+               std::to_string(server->violations()[i].t_s) + " s";
+    std::fprintf(stderr, "kestrel sim: %llu monitoring violation(s)%s\n",
+                 static_cast<unsigned long long>(server->violation_count()), first.c_str());
+  }
   return kExitOk;
 }
 

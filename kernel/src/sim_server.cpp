@@ -82,6 +82,7 @@ SimServer::SimServer(SimServerOptions options, hcsm::TraceSink* trace) : impl_(s
                    {"ground_lost_rth_s", m.opt.ground_lost_rth_s},
                    {"gps_hold_s", m.opt.gps_hold_s},
                    {"node_lost_land_s", m.opt.node_lost_land_s}};
+  fc.monitors = m.opt.monitors;
   m.node = std::make_unique<FlightNode>(fc, trace);
   // In lockstep the client drives time, so a silent client cannot be told from a paused one:
   // heartbeat clients then count as connected clients.
@@ -96,6 +97,8 @@ SimServer::SimServer(SimServerOptions options, hcsm::TraceSink* trace) : impl_(s
 
 SimServer::~SimServer() = default;
 uint16_t SimServer::port() const { return impl_->server->port(); }
+const std::vector<MonitorViolation>& SimServer::violations() const { return impl_->node->violations(); }
+std::uint64_t SimServer::violation_count() const { return impl_->node->violation_count(); }
 void SimServer::on_tick(std::function<void(Time, const FlightNode&)> fn) { impl_->tick_fn = std::move(fn); }
 const JitterStats& SimServer::loop_stats() const { return impl_->exec.stats(0); }
 

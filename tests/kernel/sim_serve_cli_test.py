@@ -138,6 +138,28 @@ check("fs_link_hold" in modes, f"heartbeats stopped -> link hold: {sorted(set(mo
 c.sock.close()
 stop(p)
 
+# Execution monitoring on a commanded flight (lockstep): a rule the climb breaks is the chart event
+# monitor.<rule> in the trace and counted on stderr at stop; a broken rule is bad input naming
+# file:line:col.
+with tempfile.TemporaryDirectory() as d:
+    rules = os.path.join(d, "rules.txt")
+    with open(rules, "w") as f:
+        f.write("# commanded flight\nlow: always state.alt_m < 10\n")
+    trace = os.path.join(d, "mon.jsonl")
+    p, port = start("--lockstep", "--trace", trace, "--monitors", rules)
+    c = FlightClient(port, "t0k")
+    i = c.send({"cmd": "takeoff", "alt_m": 15})
+    c.wait(c.send({"cmd": "step", "seconds": 25}))
+    check(c.last(i) == "done", f"monitored takeoff: {c.status.get(i)}")
+    c.sock.close()
+    err = stop(p)
+    check("1 monitoring violation(s): low at" in err, f"violation count on stop: {err}")
+    check('"event":"monitor.low"' in open(trace).read(), "monitor.low in the trace")
+    with open(rules, "w") as f:
+        f.write("ok: always true\nbroken: always (state.alt_m > )\n")
+    r = subprocess.run([kestrel, "sim", "serve", "--monitors", rules], capture_output=True, text=True)
+    check(r.returncode == 2 and f"{rules}:2:31: monitor rule 'broken'" in r.stderr, f"broken rule: {r.returncode} {r.stderr}")
+
 # Bad usage and bad input.
 r = subprocess.run([kestrel, "sim", "serve", "--speed", "fast"], capture_output=True, text=True)
 check(r.returncode == 2 and "expects a number" in r.stderr, f"bad --speed: {r.returncode} {r.stderr}")

@@ -6,15 +6,18 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "kestrel/gis/geodesy.hpp"
 #include "kestrel/kernel/exec/executive.hpp"
 #include "kestrel/kernel/failsafe/geofence.hpp"
+#include "kestrel/kernel/monitor_rule.hpp"
 #include "kestrel/kernel/sim/vehicle_params.hpp"
 
 namespace kestrel::hcsm {
@@ -44,6 +47,9 @@ struct SimServerOptions {
   /// Real time: run the 100 Hz control loop under SCHED_FIFO (needs root or CAP_SYS_NICE; ignored
   /// without). On a 2-core machine with the other core busy this is what keeps p99 jitter < 1 ms.
   bool realtime_priority = false;
+  /// Execution-monitoring rules on the flight node (flight_node.hpp): violations are the chart events
+  /// monitor.<rule> and go to the trace.
+  std::vector<MonitorRule> monitors;
 };
 
 class SimServer {
@@ -54,6 +60,9 @@ class SimServer {
   uint16_t port() const;
   /// Serves until `stop` is set (from another thread or a signal handler).
   void run(const std::atomic<bool>& stop);
+  /// The execution-monitoring violations so far (first 10,000) and their count.
+  const std::vector<MonitorViolation>& violations() const;
+  std::uint64_t violation_count() const;
   /// Called after every control period with the virtual time (for logging; may be empty).
   void on_tick(std::function<void(Time, const FlightNode&)> fn);
   const JitterStats& loop_stats() const;
