@@ -19,6 +19,7 @@ include(KestrelDeps)
 
 enable_testing()
 
+add_subdirectory(core)
 add_subdirectory(hcsm)
 add_subdirectory(gis)
 add_subdirectory(reasoning)

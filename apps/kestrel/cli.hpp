@@ -11,6 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "kestrel/core/input_error.hpp"
+
 namespace kestrel::cli {
 
 /// Exit statuses shared by all commands.
@@ -23,9 +25,11 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Bad input file content; the message already names file, line and what was expected.
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+/// Bad input file content; the message already names file, line and what was expected. New code
+/// throws core::InputError (source, line, column, expected); this one takes a finished message.
+struct InputError : core::InputError {
+  explicit InputError(const std::string& message) : core::InputError("", message) {}
+  const char* what() const noexcept override { return expected.c_str(); }
 };
 
 /// Parses `--name value`, `--name=value`, `--flag` and positionals against a declared option set.

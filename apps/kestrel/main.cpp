@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
     } catch (const kestrel::cli::UsageError& e) {
       std::fprintf(stderr, "kestrel %s: %s\n", argv[1], e.what());
       return kestrel::cli::kExitBadInput;
-    } catch (const kestrel::cli::InputError& e) {
+    } catch (const kestrel::core::InputError& e) {
       std::fprintf(stderr, "kestrel %s: %s\n", argv[1], e.what());
       return kestrel::cli::kExitBadInput;
     } catch (const std::exception& e) {
