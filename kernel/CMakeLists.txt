@@ -1,13 +1,36 @@
-# kernel: periodic executive, nodes and links, simulator, state estimation, control modes, flight node
-# running HCSM charts, flight command server, failsafes. Boost.Asio stays inside src/ (pimpl).
+# kernel: three libraries, so that the flight software cannot lean on the simulator.
+#  - kestrel::flight  the flight stack: neutral I/O types (io/), the Vehicle and Airframe interfaces,
+#                     the EKF, the flight controller, paths and control laws, FlightStack. Links no
+#                     simulator; flight_stack_includes.cmake (run at configure time and as the test
+#                     kernel.flight_stack_is_sim_free) refuses any include of a simulator header in it or
+#                     in the flight node.
+#  - kestrel::sim     the simulator: rigid body, sensors, vehicle files, the simulated airframe and
+#                     UAV, the point mass. Depends on the flight stack's types, never the other way.
+#  - kestrel::kernel  the rest: executive and clocks, the flight node running charts, failsafes, links,
+#                     the command server, the nodes and `sim serve` (which put simulated UAVs behind
+#                     flight nodes). Boost.Asio stays inside src/ (pimpl).
+kestrel_module(NAME flight
+  SRCS
+    src/io/vehicle_state.cpp src/flight_stack.cpp src/control_modes.cpp
+    src/estimation/ekf.cpp src/control/flight_controller.cpp src/control/path.cpp
+  DEPS kestrel::gis Eigen3::Eigen)
+
+kestrel_module(NAME sim
+  SRCS
+    src/sim/vehicle_params.cpp src/sim/rigid_body.cpp src/sim/sensors.cpp src/sim/simulated_vehicle.cpp
+    src/sim/point_mass.cpp
+  DEPS kestrel::flight Eigen3::Eigen
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
 kestrel_module(NAME kernel
   SRCS
-    src/clock.cpp src/vehicle.cpp src/control_modes.cpp src/flight_node.cpp src/sim_server.cpp src/nodes.cpp
-    src/sim/vehicle_params.cpp src/sim/rigid_body.cpp src/sim/sensors.cpp src/sim/simulated_vehicle.cpp
-    src/estimation/ekf.cpp src/exec/executive.cpp
-    src/control/flight_controller.cpp src/control/path.cpp
+    src/clock.cpp src/flight_node.cpp src/sim_server.cpp src/nodes.cpp
+    src/flight_node/signals.cpp src/flight_node/monitoring.cpp src/flight_node/commands.cpp
+    src/exec/executive.cpp
     src/failsafe/geofence.cpp src/failsafe/failsafe.cpp
     src/link/frame.cpp src/link/link.cpp src/link/tcp.cpp src/link/udp.cpp
     src/server/protocol.cpp src/server/command_server.cpp
-  DEPS kestrel::hcsm kestrel::gis kestrel::reasoning Eigen3::Eigen
+  DEPS kestrel::flight kestrel::sim kestrel::hcsm kestrel::gis kestrel::reasoning Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/flight_stack_includes.cmake)

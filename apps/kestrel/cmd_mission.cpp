@@ -3,12 +3,13 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 
 #include "cli.hpp"
 #include "commands.hpp"
 #include "monitor_rules.hpp"
+#include "kestrel/core/atomic_file.hpp"
+#include "kestrel/core/latlon.hpp"
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/kernel/clock.hpp"
@@ -31,6 +32,12 @@ Plans a lawnmower scan of an area and flies it in the built-in simulator, driven
 chart: take-off, transit, scan, return, land. Writes trace.jsonl, telemetry.csv, summary.json and
 flight.png into the output folder and prints a short summary.
 
+The folder says whether the run finished: while it flies, a file INCOMPLETE stands there and the
+trace grows a line at a time; telemetry.csv and flight.png are written whole at the end, then
+summary.json (with "complete": true), then INCOMPLETE is removed. A run that is killed leaves
+INCOMPLETE and no summary.json. Reusing a folder clears it: the previous run's summary.json,
+flight.png, telemetry.csv and trace.jsonl are deleted before flying (other files are left alone).
+
 options:
   --area SPEC|FILE   lat1,lon1,lat2,lon2 (opposite corners), lat,lon;lat,lon;... (polygon), or a
                      QGroundControl .plan / GeoJSON file (default: built-in example area)
@@ -40,7 +47,8 @@ options:
   --fov DEG          camera across-track field of view (default 50)
   --overlap F        overlap between adjacent swaths, 0..0.9 (default 0.2)
   --chart FILE       mission chart (default: kernel/charts/push_button_mission.scxml)
-  --out DIR          output folder (default: a new folder under runs/)
+  --out DIR          output folder (default: a new folder under runs/); an existing one is
+                     cleared of a previous run's outputs first
   --realtime         fly in real time instead of as fast as the machine allows
   --monitor 'NAME: FORMULA'
                      an execution-monitoring rule (metric temporal logic, docs/REASONING.md) over the
@@ -64,18 +72,40 @@ std::filesystem::path default_out_dir() {
 }
 
 gis::LatLonAlt parse_home(const std::string& s) {
-  auto comma = s.find(',');
-  if (comma == std::string::npos) throw UsageError("--home expects LAT,LON, got '" + s + "'");
-  try {
-    size_t used1 = 0, used2 = 0;
-    double lat = std::stod(s.substr(0, comma), &used1), lon = std::stod(s.substr(comma + 1), &used2);
-    gis::LatLonAlt h{lat, lon, 0};
-    if (used1 != comma || used2 != s.size() - comma - 1 || !gis::is_valid(h)) throw std::invalid_argument("range");
-    return h;
-  } catch (const std::exception&) {
-    throw UsageError("--home expects LAT,LON in degrees, got '" + s + "'");
+  const auto h = core::parse_latlon(s);
+  if (!h) throw UsageError("--home expects LAT,LON in degrees, got '" + s + "'");
+  return {h->lat_deg, h->lon_deg, 0};
+}
+
+// The files one run writes into its folder, and the marker that stands there while it runs.
+constexpr const char* kOutputs[] = {"summary.json", "flight.png", "telemetry.csv", "trace.jsonl"};
+constexpr const char* kMarker = "INCOMPLETE";
+
+/// Clears what a previous run left in `out` (its outputs and marker; nothing else) and puts the
+/// marker there: the folder holds no finished run until the marker is gone and summary.json is back.
+void prepare_out_dir(const std::filesystem::path& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw std::runtime_error(out.string() + ": cannot create the output folder: " + ec.message());
+  // The marker first: a kill between here and the end leaves it behind.
+  core::write_file_atomic(out / kMarker,
+                          "kestrel mission run is writing this folder, or was stopped before it finished: the "
+                          "files here are not a complete run\n");
+  for (const char* name : kOutputs) {
+    std::filesystem::remove(out / name, ec);
+    if (ec) throw std::runtime_error((out / name).string() + ": cannot remove the previous run's file: " + ec.message());
   }
 }
+
+/// Streams the chart trace a line at a time (a kill loses at most the record being written).
+class LineTraceSink final : public hcsm::TraceSink {
+ public:
+  explicit LineTraceSink(const std::filesystem::path& file) : log_(file) {}
+  void macrostep(const hcsm::MacrostepRecord& r) override { log_.line(hcsm::to_json_line(r)); }
+
+ private:
+  core::LineLog log_;
+};
 
 int mission_run(const Words& words) {
   Args args(words, {"area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors"},
@@ -109,13 +139,8 @@ int mission_run(const Words& words) {
   add_monitor_rules(args, cfg.monitors);
 
   std::filesystem::path out = args.get("out") ? std::filesystem::path(*args.get("out")) : default_out_dir();
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw std::runtime_error(out.string() + ": cannot create the output folder: " + ec.message());
-
-  std::ofstream trace_file(out / "trace.jsonl", std::ios::binary);
-  if (!trace_file) throw std::runtime_error((out / "trace.jsonl").string() + ": cannot write");
-  hcsm::JsonlTraceSink trace(trace_file);
+  prepare_out_dir(out);
+  LineTraceSink trace(out / "trace.jsonl");
 
   std::unique_ptr<kernel::Clock> clock;
   if (args.flag("realtime")) clock = std::make_unique<kernel::SteadyClock>();
@@ -137,10 +162,10 @@ int mission_run(const Words& words) {
     throw InputError(e.what());
   }
   bar.finish();
-  trace_file.flush();
   tasks::write_telemetry_csv(r, out / "telemetry.csv");
-  tasks::write_summary_json(r, cfg, out / "summary.json");
   tasks::render_flight_png(r, out / "flight.png");
+  tasks::write_summary_json(r, cfg, out / "summary.json");  // last: its presence says the run finished
+  std::filesystem::remove(out / kMarker);
 
   std::string modes;
   for (const auto& m : r.modes_visited) modes += (modes.empty() ? "" : " > ") + m;

@@ -6,7 +6,8 @@
 //    thread keeps the other core busy, normal scheduling (R=0) or SCHED_FIFO (R=1), free or pinned
 //    (P=1: loop on CPU 0, busy thread on CPU 1); counters p50/p99/max lateness in microseconds and
 //    overruns.
-//  - micro: EKF predict, IMU-rate simulator step, protocol line parse, frame decode.
+//  - micro: EKF predict, one 10 ms step of the simulated UAV (airframe, sensors, EKF, controller),
+//    protocol line parse, frame decode.
 #include <benchmark/benchmark.h>
 
 #include <atomic>
@@ -18,17 +19,18 @@
 #include "kestrel/kernel/flight_node.hpp"
 #include "kestrel/kernel/link/frame.hpp"
 #include "kestrel/kernel/server/protocol.hpp"
-#include "kestrel/kernel/sim/simulated_vehicle.hpp"
+#include "kestrel/kernel/sim/sensors.hpp"
+#include "kestrel/kernel/sim/simulated_uav.hpp"
 
 using namespace kestrel::kernel;
 
 namespace {
 
+const kestrel::gis::LatLonAlt kHome{58.3950, 15.5780, 0};
+
 FlightNodeConfig config() {
   FlightNodeConfig fc;
   fc.chart = std::string(KESTREL_SOURCE_DIR) + "/kernel/charts/flight_modes.scxml";
-  fc.rigid_body = sim::rmax_params();
-  fc.home = {58.3950, 15.5780, 0};
   fc.geofence = Geofence::circle(1000, 120);
   fc.parameters = {{"rth_speed_mps", 5}, {"ground_lost_rth_s", 10}, {"gps_hold_s", 5}, {"node_lost_land_s", 3}};
   return fc;
@@ -38,12 +40,13 @@ server::Command cmd(const std::string& line) { return server::parse_line(line).c
 
 /// Flies the profile; returns simulated seconds.
 double fly_once() {
-  FlightNode node(config(), nullptr);
+  sim::SimulatedUav uav(sim::rmax_params(), kHome);
+  FlightNode node(config(), uav.vehicle(), nullptr);
   Time t{0};
   node.start(t);
   std::string last;
   auto reply = [&](const std::string& l) { last = l; };
-  kestrel::gis::LocalFrame f({58.3950, 15.5780, 0});
+  kestrel::gis::LocalFrame f(kHome);
   auto far = f.to_geodetic(kestrel::gis::Ned{400, 0, 0});
   auto run_until_done = [&](double max_s) {
     for (long i = 0; i < std::lround(max_s * 100); ++i) {
@@ -80,7 +83,8 @@ void BM_RealtimeLoopJitter(benchmark::State& state) {
       volatile double x = 1;
       while (!stop_busy.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
     });
-    FlightNode node(config(), nullptr);
+    sim::SimulatedUav uav(sim::rmax_params(), kHome);
+    FlightNode node(config(), uav.vehicle(), nullptr);
     node.start(Time{0});
     node.submit(cmd(R"({"id":1,"cmd":"takeoff","alt_m":25})"), [](const std::string&) {});
     Executive exec;
@@ -119,10 +123,11 @@ void BM_EkfPredict(benchmark::State& state) {
 BENCHMARK(BM_EkfPredict);
 
 void BM_SimulatedVehicleStep(benchmark::State& state) {
-  sim::SimulatedVehicle v(sim::rmax_params());
+  sim::SimulatedUav uav(sim::rmax_params());  // airframe + sensors under the EKF and the controller
   Setpoint sp;
   sp.vel_ned_mps = {0, 0, -1};
-  for (auto _ : state) v.step(sp, 0.01);
+  uav.vehicle().send(sp);
+  for (auto _ : state) uav.vehicle().advance(0.01);
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_SimulatedVehicleStep);

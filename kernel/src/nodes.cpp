@@ -16,6 +16,7 @@
 #include "kestrel/kernel/exec/executive.hpp"
 #include "kestrel/kernel/flight_node.hpp"
 #include "kestrel/kernel/server/command_server.hpp"
+#include "kestrel/kernel/sim/simulated_uav.hpp"
 
 namespace kestrel::kernel {
 
@@ -139,8 +140,6 @@ void run_flight_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_
                      std::unique_ptr<link::Transport> to_vision, const std::atomic<bool>& stop, const NodeLog& log) {
   FlightNodeConfig fc;
   fc.chart = c.chart_dir / "flight_modes.scxml";
-  fc.rigid_body = c.vehicle;
-  fc.home = c.home;
   fc.geofence = Geofence::circle(1000, 120);
   fc.failsafe.node_link = true;
   fc.failsafe.ground_link = true;
@@ -148,7 +147,8 @@ void run_flight_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_
                    {"ground_lost_rth_s", c.ground_lost_rth_s},
                    {"gps_hold_s", c.gps_hold_s},
                    {"node_lost_land_s", c.node_lost_land_s}};
-  FlightNode node(fc, nullptr);
+  sim::SimulatedUav uav(c.vehicle, c.home, "uav");
+  FlightNode node(fc, uav.vehicle(), nullptr);
   link::LinkOptions lo;
   lo.heartbeat_period_s = c.heartbeat_s;
   link::Link dl("deliberative", std::move(to_delib), lo);

@@ -9,6 +9,7 @@
 
 #include "kestrel/kernel/flight_node.hpp"
 #include "kestrel/kernel/server/command_server.hpp"
+#include "kestrel/kernel/sim/simulated_uav.hpp"
 
 namespace kestrel::kernel {
 
@@ -43,6 +44,7 @@ class Inbox final : public server::CommandSink {
 struct SimServer::Impl {
   SimServerOptions opt;
   Inbox inbox;
+  std::unique_ptr<sim::SimulatedUav> uav;  // the vehicle the node flies
   std::unique_ptr<FlightNode> node;
   std::unique_ptr<server::CommandServer> server;
   std::function<void(Time, const FlightNode&)> tick_fn;
@@ -74,8 +76,6 @@ SimServer::SimServer(SimServerOptions options, hcsm::TraceSink* trace) : impl_(s
   m.opt = std::move(options);
   FlightNodeConfig fc;
   fc.chart = m.opt.chart;
-  fc.rigid_body = m.opt.vehicle;
-  fc.home = m.opt.home;
   fc.geofence = m.opt.geofence ? *m.opt.geofence : Geofence::circle(1000, 120);
   fc.failsafe.ground_link = m.opt.ground_link_failsafe;
   fc.parameters = {{"rth_speed_mps", m.opt.rth_speed_mps},
@@ -83,7 +83,8 @@ SimServer::SimServer(SimServerOptions options, hcsm::TraceSink* trace) : impl_(s
                    {"gps_hold_s", m.opt.gps_hold_s},
                    {"node_lost_land_s", m.opt.node_lost_land_s}};
   fc.monitors = m.opt.monitors;
-  m.node = std::make_unique<FlightNode>(fc, trace);
+  m.uav = std::make_unique<sim::SimulatedUav>(m.opt.vehicle, m.opt.home, "uav");
+  m.node = std::make_unique<FlightNode>(fc, m.uav->vehicle(), trace);
   // In lockstep the client drives time, so a silent client cannot be told from a paused one:
   // heartbeat clients then count as connected clients.
   m.ground_link = server::GroundLinkMonitor(m.opt.lockstep ? std::numeric_limits<double>::infinity()

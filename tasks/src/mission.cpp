@@ -1,12 +1,16 @@
-// Push-button mission: plan the lawnmower, fly it with the flight node in injected time.
+// Push-button mission: plan the lawnmower, fly it with the flight node on the executive in injected time.
 #include "kestrel/tasks/mission.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 
 #include "kestrel/hcsm/interpreter.hpp"
+#include "kestrel/kernel/exec/executive.hpp"
 #include "kestrel/kernel/flight_node.hpp"
+#include "kestrel/kernel/home_frame.hpp"
+#include "kestrel/kernel/sim/simulated_uav.hpp"
 
 namespace kestrel::tasks {
 
@@ -63,11 +67,8 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
   MissionResult r;
   r.home = cfg.home.value_or(default_home(cfg.area));
   r.home.alt_m = 0;
-  gis::LocalFrame frame(r.home);
-  for (const auto& v : cfg.area.vertices) {
-    auto e = frame.to_enu({v.lat_deg, v.lon_deg, 0});
-    r.area_en.emplace_back(e.e_m, e.n_m);
-  }
+  const kernel::HomeFrame frame(r.home);
+  for (const auto& v : cfg.area.vertices) r.area_en.push_back(frame.to_en(v));
 
   // Plan: lawnmower lines spaced by the camera footprint at scan height.
   r.swath_width_m = cfg.camera.swath_width_m(cfg.alt_m);
@@ -75,7 +76,7 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
   r.scan_path_en = plan_lawnmower(r.area_en, r.line_spacing_m, Eigen::Vector2d::Zero());
   r.planned_scan_length_m = path_length(r.scan_path_en);
   std::vector<Eigen::Vector3d> scan_ned;
-  for (const auto& p : r.scan_path_en) scan_ned.emplace_back(p.y(), p.x(), -cfg.alt_m);
+  for (const auto& p : r.scan_path_en) scan_ned.push_back(kernel::HomeFrame::ned_of_en(p, cfg.alt_m));
 
   kernel::FlightNodeConfig fc;
   fc.chart = cfg.chart;
@@ -88,7 +89,8 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
                    {"max_speed_mps", std::max(cfg.transit_speed_mps, cfg.scan_speed_mps) + 3}};
   fc.monitors = cfg.monitors;
   RecordingSink sink(trace);
-  kernel::FlightNode node(fc, &sink);
+  kernel::sim::SimulatedUav uav(cfg.vehicle, r.home, "uav");
+  kernel::FlightNode node(fc, uav.vehicle(), &sink);
   node.set_path("scan", scan_ned);
 
   // Rough duration estimate for the progress line only.
@@ -96,8 +98,7 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
   double estimate = 2 * cfg.alt_m / 1.5 + 2 * transit / cfg.transit_speed_mps +
                     r.planned_scan_length_m / cfg.scan_speed_mps + 20;
 
-  const double dt = 1.0 / cfg.control_rate_hz;
-  const auto period = kernel::from_seconds(dt);
+  const auto period = kernel::from_seconds(1.0 / cfg.control_rate_hz);
   const long ticks_per_sample = std::max(1L, std::lround(cfg.control_rate_hz / cfg.telemetry_rate_hz));
   const long ticks_per_progress = std::max(1L, std::lround(cfg.control_rate_hz));
   const long max_ticks = std::lround(cfg.max_time_s * cfg.control_rate_hz);
@@ -108,33 +109,41 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
     ts.t_s = kernel::to_seconds(t);
     ts.pos_ned_m = s.pos_ned_m;
     ts.vel_ned_mps = s.vel_ned_mps;
-    auto g = frame.to_geodetic(gis::Ned{s.pos_ned_m.x(), s.pos_ned_m.y(), s.pos_ned_m.z()});
-    ts.position = {g.lat_deg, g.lon_deg, s.alt_m()};
+    ts.position = frame.to_geodetic(s.pos_ned_m);
     ts.yaw_deg = s.yaw_rad * 180.0 / std::numbers::pi;
     ts.mode = node.mode();
     ts.on_ground = s.on_ground;
     r.telemetry.push_back(std::move(ts));
   };
 
-  kernel::Time start = clock.now();
-  node.start(start);
-  sample(kernel::Time{0});
+  // One loop on the executive: the flight node's control period (chart, law, vehicle), then the
+  // mission's bookkeeping. Node time counts from 0 in whole periods, whatever the clock's epoch.
   long tick = 0;
   std::optional<double> lift_off, touchdown;
   bool was_on_ground = true;
-  while (!node.finished() && tick < max_ticks) {
-    ++tick;
-    kernel::Time t = period * tick;
-    clock.sleep_until(start + t);
-    node.tick(t, dt);
-    bool on_ground = node.state().on_ground;
-    if (was_on_ground && !on_ground && !lift_off) lift_off = kernel::to_seconds(t);
-    if (!was_on_ground && on_ground) touchdown = kernel::to_seconds(t);
-    was_on_ground = on_ground;
-    if (tick % ticks_per_sample == 0) sample(t);
-    if (progress && tick % ticks_per_progress == 0)
-      progress(kernel::to_seconds(t), node.mode(), std::min(0.99, kernel::to_seconds(t) / estimate));
-  }
+  std::atomic<bool> done{false};
+  kernel::Executive exec;
+  exec.add_loop({"mission.flight", cfg.control_rate_hz, [&](kernel::Time, double dt) {
+                   if (done.load()) return;
+                   ++tick;
+                   const kernel::Time t = period * tick;
+                   node.tick(t, dt);
+                   const bool on_ground = node.state().on_ground;
+                   if (was_on_ground && !on_ground && !lift_off) lift_off = kernel::to_seconds(t);
+                   if (!was_on_ground && on_ground) touchdown = kernel::to_seconds(t);
+                   was_on_ground = on_ground;
+                   if (tick % ticks_per_sample == 0) sample(t);
+                   if (progress && tick % ticks_per_progress == 0)
+                     progress(kernel::to_seconds(t), node.mode(), std::min(0.99, kernel::to_seconds(t) / estimate));
+                   if (node.finished() || tick >= max_ticks) done = true;
+                 }});
+  node.start(kernel::Time{0});
+  sample(kernel::Time{0});
+  const kernel::Time until = clock.now() + period * max_ticks;
+  if (auto* virtual_clock = dynamic_cast<kernel::VirtualClock*>(&clock))
+    exec.run_lockstep(*virtual_clock, until, [&] { return done.load(); });
+  else
+    exec.run_realtime(clock, done, until);
   if (tick % ticks_per_sample != 0) sample(period * tick);
 
   r.finished = node.finished();
@@ -149,7 +158,7 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
 
   std::vector<Eigen::Vector2d> flown, scanned;
   for (const auto& ts : r.telemetry) {
-    Eigen::Vector2d en(ts.pos_ned_m.y(), ts.pos_ned_m.x());
+    const Eigen::Vector2d en = kernel::HomeFrame::en_of_ned(ts.pos_ned_m);
     flown.push_back(en);
     if (ts.mode == "scan") scanned.push_back(en);
   }

@@ -1,9 +1,9 @@
-// Mission output files: telemetry CSV, summary JSON, and a PNG map of the flight (OpenCV drawing).
+// Mission output files: telemetry CSV, summary JSON, and a PNG map of the flight (OpenCV drawing),
+// each written whole to a temporary file and renamed into place (core::AtomicFile).
 #include "kestrel/tasks/mission_report.hpp"
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <stdexcept>
 
@@ -11,34 +11,36 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "kestrel/core/atomic_file.hpp"
+#include "kestrel/kernel/home_frame.hpp"
+
 namespace kestrel::tasks {
 
 namespace {
 
-std::ofstream open_out(const std::filesystem::path& file) {
-  std::ofstream out(file, std::ios::binary);
-  if (!out) throw std::runtime_error(file.string() + ": cannot write");
-  return out;
-}
+Eigen::Vector2d en(const TelemetrySample& s) { return kernel::HomeFrame::en_of_ned(s.pos_ned_m); }
 
 double round_to(double v, double unit) { return std::round(v / unit) * unit; }
 
 }  // namespace
 
 void write_telemetry_csv(const MissionResult& r, const std::filesystem::path& file) {
-  auto out = open_out(file);
-  out << "t,lat,lon,alt_m,vn,ve,vd,yaw_deg,mode,on_ground\n";
+  std::string out = "t,lat,lon,alt_m,vn,ve,vd,yaw_deg,mode,on_ground\n";
   char line[256];
   for (const auto& s : r.telemetry) {
     std::snprintf(line, sizeof line, "%.2f,%.8f,%.8f,%.3f,%.3f,%.3f,%.3f,%.2f,", s.t_s, s.position.lat_deg,
                   s.position.lon_deg, s.position.alt_m + 0.0, s.vel_ned_mps.x() + 0.0, s.vel_ned_mps.y() + 0.0,
                   s.vel_ned_mps.z() + 0.0, s.yaw_deg + 0.0);
-    out << line << s.mode << ',' << (s.on_ground ? 1 : 0) << '\n';
+    out += line;
+    out += s.mode;
+    out += s.on_ground ? ",1\n" : ",0\n";
   }
+  core::write_file_atomic(file, out);
 }
 
 void write_summary_json(const MissionResult& r, const MissionConfig& c, const std::filesystem::path& file) {
   nlohmann::ordered_json j;
+  j["complete"] = true;  // written last, only by a run that finished (kestrel mission run)
   auto& area = j["area"];
   area["source"] = c.area.source;
   for (const auto& v : c.area.vertices) area["polygon"].push_back({v.lat_deg, v.lon_deg});
@@ -63,8 +65,7 @@ void write_summary_json(const MissionResult& r, const MissionConfig& c, const st
   j["monitor_violation_count"] = r.violation_count;
   j["monitor_violations"] = nlohmann::ordered_json::array();
   for (const auto& v : r.violations) j["monitor_violations"].push_back({{"rule", v.rule}, {"t_s", round_to(v.t_s, 0.001)}});
-  auto out = open_out(file);
-  out << j.dump(2) << '\n';
+  core::write_file_atomic(file, j.dump(2) + "\n");
 }
 
 void render_flight_png(const MissionResult& r, const std::filesystem::path& file) {
@@ -72,7 +73,7 @@ void render_flight_png(const MissionResult& r, const std::filesystem::path& file
   Eigen::Vector2d lo(0, 0), hi(0, 0);
   auto grow = [&](const Eigen::Vector2d& p) { lo = lo.cwiseMin(p), hi = hi.cwiseMax(p); };
   for (const auto& p : r.area_en) grow(p);
-  for (const auto& s : r.telemetry) grow({s.pos_ned_m.y(), s.pos_ned_m.x()});
+  for (const auto& s : r.telemetry) grow(en(s));
   Eigen::Vector2d span = (hi - lo).cwiseMax(Eigen::Vector2d(10, 10));
   lo -= span * 0.08;
   hi += span * 0.08;
@@ -104,7 +105,7 @@ void render_flight_png(const MissionResult& r, const std::filesystem::path& file
   for (size_t i = 1; i < r.telemetry.size(); ++i) {
     const auto &a = r.telemetry[i - 1], &b = r.telemetry[i];
     if (a.mode == "scan" && b.mode == "scan")
-      cv::line(swath, px({a.pos_ned_m.y(), a.pos_ned_m.x()}), px({b.pos_ned_m.y(), b.pos_ned_m.x()}),
+      cv::line(swath, px(en(a)), px(en(b)),
                cv::Scalar(150, 205, 150), swath_px, cv::LINE_AA);
   }
   cv::addWeighted(swath, 0.6, img, 0.4, 0, img);
@@ -124,7 +125,7 @@ void render_flight_png(const MissionResult& r, const std::filesystem::path& file
   };
   for (size_t i = 1; i < r.telemetry.size(); ++i) {
     const auto &a = r.telemetry[i - 1], &b = r.telemetry[i];
-    cv::line(img, px({a.pos_ned_m.y(), a.pos_ned_m.x()}), px({b.pos_ned_m.y(), b.pos_ned_m.x()}),
+    cv::line(img, px(en(a)), px(en(b)),
              colour_of(b.mode), 2, cv::LINE_AA);
   }
 
@@ -134,7 +135,7 @@ void render_flight_png(const MissionResult& r, const std::filesystem::path& file
   cv::putText(img, "home", home + cv::Point(12, 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   if (!r.telemetry.empty()) {
     const auto& last = r.telemetry.back();
-    cv::drawMarker(img, px({last.pos_ned_m.y(), last.pos_ned_m.x()}), cv::Scalar(0, 0, 200), cv::MARKER_TILTED_CROSS,
+    cv::drawMarker(img, px(en(last)), cv::Scalar(0, 0, 200), cv::MARKER_TILTED_CROSS,
                    12, 2, cv::LINE_AA);
   }
 
@@ -160,7 +161,9 @@ void render_flight_png(const MissionResult& r, const std::filesystem::path& file
                 r.flight_time_s, r.flown_length_m, r.line_spacing_m, r.coverage * 100, r.landing_error_m);
   cv::putText(img, stats, {10, h + 55}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
 
-  if (!cv::imwrite(file.string(), img)) throw std::runtime_error(file.string() + ": cannot write PNG");
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", img, png)) throw std::runtime_error(file.string() + ": cannot encode the PNG");
+  core::write_file_atomic(file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace kestrel::tasks

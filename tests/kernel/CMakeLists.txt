@@ -12,3 +12,13 @@ add_test(NAME cli.sim_serve COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_serv
 add_test(NAME cli.kernel_run COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/kernel_run_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
 add_test(NAME cli.kernel_run_udp COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/kernel_run_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR} udp)
 set_tests_properties(cli.sim_serve cli.kernel_run cli.kernel_run_udp PROPERTIES LABELS "cli" TIMEOUT 180)
+# Two simulated UAVs with their own flight nodes and charts on one lockstep executive.
+kestrel_test(NAME kernel_multi_vehicle_test SRCS multi_vehicle_test.cpp DEPS kestrel::kernel kestrel::hcsm LABELS "unit;scenario")
+# The flight stack includes no simulator header: the check on the tree, and on a copy of the flight
+# stack given a bad include (it must fail there, so it can fail at all).
+add_test(NAME kernel.flight_stack_is_sim_free
+  COMMAND ${CMAKE_COMMAND} -DKERNEL_DIR=${CMAKE_SOURCE_DIR}/kernel -P ${CMAKE_SOURCE_DIR}/kernel/flight_stack_includes.cmake)
+add_test(NAME kernel.flight_stack_check_catches_a_sim_include
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/flight_stack_check
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/flight_stack_check_test.cmake)
+set_tests_properties(kernel.flight_stack_is_sim_free kernel.flight_stack_check_catches_a_sim_include PROPERTIES LABELS "unit")

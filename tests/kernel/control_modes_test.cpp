@@ -1,6 +1,8 @@
 // Control laws flying the point-mass vehicle in simulated time.
 #include "kestrel/kernel/control_modes.hpp"
 
+#include "kestrel/kernel/sim/point_mass.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>

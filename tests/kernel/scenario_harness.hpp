@@ -1,5 +1,6 @@
-// Test harness: a flight node with the flight-modes chart on the rigid-body simulator, stepped in
-// virtual time at 100 Hz, commanded with protocol lines exactly as a client would send them.
+// Test harness: a flight node with the flight-modes chart flying a simulated UAV (the rigid-body
+// airframe under Kestrel's flight stack), stepped in virtual time at 100 Hz, commanded with protocol
+// lines exactly as a client would send them.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -13,17 +14,21 @@
 #include "kestrel/hcsm/trace.hpp"
 #include "kestrel/kernel/flight_node.hpp"
 #include "kestrel/kernel/server/protocol.hpp"
-#include "kestrel/kernel/sim/simulated_vehicle.hpp"
+#include "kestrel/kernel/sim/simulated_uav.hpp"
 
 namespace kestrel::kernel::testing {
 
 inline const gis::LatLonAlt kHome{58.3950, 15.5780, 0};
 
-inline FlightNodeConfig scenario_config(const sim::VehicleParams& p = sim::rmax_params()) {
-  FlightNodeConfig fc;
+/// The node's configuration and the simulated vehicle it flies (at kHome).
+struct ScenarioConfig : FlightNodeConfig {
+  sim::VehicleParams vehicle = sim::rmax_params();
+};
+
+inline ScenarioConfig scenario_config(const sim::VehicleParams& p = sim::rmax_params()) {
+  ScenarioConfig fc;
   fc.chart = std::string(KESTREL_SOURCE_DIR) + "/kernel/charts/flight_modes.scxml";
-  fc.rigid_body = p;
-  fc.home = kHome;
+  fc.vehicle = p;
   fc.geofence = Geofence::circle(1000, 120);
   fc.parameters = {{"rth_speed_mps", 5}, {"ground_lost_rth_s", 10}, {"gps_hold_s", 5}, {"node_lost_land_s", 3}};
   return fc;
@@ -31,11 +36,12 @@ inline FlightNodeConfig scenario_config(const sim::VehicleParams& p = sim::rmax_
 
 class Rig {
  public:
-  explicit Rig(FlightNodeConfig fc, bool trace = false) : sink_(trace_), node_(std::move(fc), trace ? &sink_ : nullptr) {
+  explicit Rig(const ScenarioConfig& fc, bool trace = false)
+      : uav_(fc.vehicle, kHome, "uav"), sink_(trace_), node_(fc, uav_.vehicle(), trace ? &sink_ : nullptr) {
     node_.start(t_);
   }
   FlightNode& node() { return node_; }
-  sim::SimulatedVehicle& sim() { return *node_.simulated(); }
+  sim::SimulatedVehicle& sim() { return uav_.airframe(); }
   double t_s() const { return to_seconds(t_); }
   const std::vector<std::string>& replies() const { return replies_; }
   std::string trace() const { return trace_.str(); }
@@ -107,6 +113,7 @@ class Rig {
   }
 
  private:
+  sim::SimulatedUav uav_;
   std::ostringstream trace_;
   hcsm::JsonlTraceSink sink_;
   FlightNode node_;

@@ -157,8 +157,7 @@ TEST(Scenario, CommandsBreakingTheGeofenceAreRejectedBeforeTakingOff) {
 TEST(ScenarioFailsafe, GeofenceBreachInFlightReturnsHome) {
   auto fc = scenario_config();
   fc.geofence = Geofence::circle(60, 120);
-  auto p = fc.rigid_body;
-  p->wind.mean_ned_mps = {0, 0, 0};
+  fc.vehicle.wind.mean_ned_mps = {0, 0, 0};
   Rig rig(fc);
   take_off(rig, 15);
   rig.send(Rig::goto_line(2, 50, 0, 15, 8));
@@ -340,25 +339,26 @@ TEST(ExecutionMonitor, AViolationIsAChartEventInTheTickThatSeesIt) {
 // chart does not have is left out instead.
 TEST(ExecutionMonitor, BadRulesAreErrorsAndOptionalOnesFollowTheChart) {
   auto fc = scenario_config();
+  sim::SimulatedUav uav(fc.vehicle, kestrel::kernel::testing::kHome);
   fc.monitors = {{"broken", "always (state.alt_m > )"}};
   try {
-    FlightNode node(fc, nullptr);
+    FlightNode node(fc, uav.vehicle(), nullptr);
     ADD_FAILURE() << "a broken rule was accepted";
   } catch (const MonitorRuleError& e) {
     EXPECT_NE(std::string(e.what()).find("column 23: monitor rule 'broken'"), std::string::npos) << e.what();
   }
   // flight_modes has no state scan
   fc.monitors = {{"scan_only", "always (in.scan -> state.alt_m > 10)", true}};
-  EXPECT_TRUE(FlightNode(fc, nullptr).monitored_rules().empty());
+  EXPECT_TRUE(FlightNode(fc, uav.vehicle(), nullptr).monitored_rules().empty());
   fc.monitors.push_back({"low", "always state.alt_m < 200"});
   {
-    FlightNode node(fc, nullptr);
+    FlightNode node(fc, uav.vehicle(), nullptr);
     ASSERT_EQ(node.monitored_rules().size(), 1u);
     EXPECT_EQ(node.monitored_rules()[0].name, "low");
   }
   fc.monitors.pop_back();
   fc.monitors[0].optional = false;
-  EXPECT_THROW(FlightNode(fc, nullptr), MonitorRuleError);
+  EXPECT_THROW(FlightNode(fc, uav.vehicle(), nullptr), MonitorRuleError);
   fc.monitors = {{"bad name", "always true"}};
-  EXPECT_THROW(FlightNode(fc, nullptr), MonitorRuleError);
+  EXPECT_THROW(FlightNode(fc, uav.vehicle(), nullptr), MonitorRuleError);
 }

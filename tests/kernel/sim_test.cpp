@@ -6,7 +6,7 @@
 
 #include "kestrel/kernel/sim/rigid_body.hpp"
 #include "kestrel/kernel/sim/sensors.hpp"
-#include "kestrel/kernel/sim/simulated_vehicle.hpp"
+#include "kestrel/kernel/sim/simulated_uav.hpp"
 #include "kestrel/kernel/sim/vehicle_params.hpp"
 
 using namespace kestrel::kernel;
@@ -150,8 +150,20 @@ TEST(VehicleParams, PresetsFilesAndErrors) {
   EXPECT_THROW(load_vehicle_params("/nonexistent.json"), ConfigError);
 }
 
+// The EKF and the flight controller (the flight stack) flying the simulated airframe.
 TEST(Ekf, TracksTheTruthInFlightAndRidesThroughAGpsGap) {
-  SimulatedVehicle v(rmax_params());
+  SimulatedUav uav(rmax_params());
+  struct View {  // the flight stack's estimate beside the simulator's truth
+    SimulatedUav& u;
+    void step(const Setpoint& sp, double dt) {
+      u.vehicle().send(sp);
+      u.vehicle().advance(dt);
+    }
+    const VehicleState& estimated_state() const { return u.vehicle().state(); }
+    const VehicleState& true_state() const { return u.airframe().true_state(); }
+    SensorSuite& sensors() { return u.airframe().sensors(); }
+    double gps_age_s() const { return u.flight_stack().gps_age_s(); }
+  } v{uav};
   Setpoint sp;
   sp.vel_ned_mps = {0, 0, -2};
   for (int i = 0; i < 1000; ++i) v.step(sp, 0.01);  // climb for 10 s

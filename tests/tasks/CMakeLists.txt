@@ -1,3 +1,7 @@
 kestrel_test(NAME tasks_coverage_test SRCS coverage_test.cpp DEPS kestrel::tasks)
 kestrel_test(NAME tasks_area_test SRCS area_test.cpp DEPS kestrel::tasks)
 kestrel_test(NAME tasks_mission_test SRCS mission_test.cpp DEPS kestrel::tasks LABELS "unit;scenario")
+# `kestrel mission run` killed with SIGKILL mid-run (a real child process) leaves no complete-looking
+# summary, and a reused output folder keeps nothing of the previous run.
+add_test(NAME cli.mission_kill COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mission_kill_cli_test.py $<TARGET_FILE:kestrel>)
+set_tests_properties(cli.mission_kill PROPERTIES LABELS "cli" TIMEOUT 400)

@@ -1,6 +1,8 @@
 // Error-state EKF (see ekf.hpp). Attitude error is a body-axis small angle: R_true = R_est (I + [dth]x).
 #include "kestrel/kernel/estimation/ekf.hpp"
 
+#include "kestrel/kernel/io/vehicle_state.hpp"
+
 #include <Eigen/Cholesky>
 #include <cmath>
 
@@ -12,7 +14,7 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
   return m;
 }
-constexpr double kG = sim::kGravity_mps2;
+constexpr double kG = kGravity_mps2;
 }  // namespace
 
 double NavEstimate::yaw_rad() const {
@@ -33,7 +35,7 @@ void NavEkf::reset(const Eigen::Vector3d& pos, const Eigen::Vector3d& vel, doubl
   P_.diagonal() << 1, 1, 1, 0.25, 0.25, 0.25, 0.02, 0.02, 0.1, 0.01, 0.01, 0.01, 1e-5, 1e-5, 1e-5, 1.0;
 }
 
-void NavEkf::predict(const sim::ImuSample& m) {
+void NavEkf::predict(const ImuSample& m) {
   if (t_ < 0) t_ = m.t_s;
   double dt = m.t_s - t_;
   t_ = m.t_s;
@@ -94,7 +96,7 @@ void NavEkf::inject(const Eigen::Matrix<double, 16, 1>& dx) {
   x_.pos_sigma_h_m = std::sqrt(std::max(0.0, P_(0, 0) + P_(1, 1)));
 }
 
-bool NavEkf::update_gps(const sim::GpsFix& g) {
+bool NavEkf::update_gps(const GpsFix& g) {
   Eigen::Matrix<double, 6, 16> H = Eigen::Matrix<double, 6, 16>::Zero();
   H.block<3, 3>(0, 0).setIdentity();
   H.block<3, 3>(3, 3).setIdentity();
@@ -111,7 +113,7 @@ bool NavEkf::update_gps(const sim::GpsFix& g) {
   return ok;
 }
 
-void NavEkf::update_baro(const sim::BaroSample& b) {
+void NavEkf::update_baro(const BaroSample& b) {
   // Measured height = -pz + offset.
   Eigen::Matrix<double, 1, 16> H = Eigen::Matrix<double, 1, 16>::Zero();
   H(0, 2) = -1;
@@ -121,7 +123,7 @@ void NavEkf::update_baro(const sim::BaroSample& b) {
   correct<1>(H, r, Rm, 0.0);
 }
 
-void NavEkf::update_mag(const sim::MagSample& m) {
+void NavEkf::update_mag(const MagSample& m) {
   const Eigen::Matrix3d R = x_.att.toRotationMatrix();
   Eigen::Vector3d pred = R.transpose() * field_ned_;
   Eigen::Matrix<double, 3, 16> H = Eigen::Matrix<double, 3, 16>::Zero();

@@ -26,6 +26,7 @@ void SensorSuite::sample(const RigidBody& body, double t, SensorReadings& out) {
   out.mag.reset();
   const auto& s = body.state();
   out.contact = s.on_ground;
+  out.skids_loaded = s.on_ground && body.thrust_N() < 0.9 * body.hover_thrust_N();
   const Eigen::Matrix3d Rt = s.att.toRotationMatrix().transpose();
   const double imu_dt = 1.0 / p_.imu_rate_hz;
   double elapsed = t - last_t_;

@@ -1,6 +1,8 @@
 // Vehicle parameter files: presets and the strict JSON reader (see vehicle_params.hpp).
 #include "kestrel/kernel/sim/vehicle_params.hpp"
 
+#include "kestrel/kernel/sim/sensors.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -210,6 +212,25 @@ VehicleParams load_vehicle_params(const std::filesystem::path& file) {
   if (!in) throw ConfigError(file.string() + ":1: cannot open the vehicle file");
   std::string text((std::istreambuf_iterator<char>(in)), {});
   return parse_vehicle_params(text, file.string());
+}
+
+kernel::FlightStackParams flight_stack_params(const VehicleParams& p, const kernel::EkfParams& ekf) {
+  kernel::FlightStackParams f;
+  f.ekf = ekf;
+  const auto& a = p.airframe;
+  auto& c = f.controller;
+  c.mass_kg = a.mass_kg;
+  c.inertia_kgm2 = a.inertia_kgm2;
+  c.max_thrust_N = a.max_thrust_N;
+  c.rot_damping_Nms = a.rot_damping_Nms;
+  c.max_tilt_deg = a.max_tilt_deg;
+  c.max_horiz_speed_mps = a.max_horiz_speed_mps;
+  c.max_climb_mps = a.max_climb_mps;
+  c.max_descent_mps = a.max_descent_mps;
+  c.max_yaw_rate_dps = a.max_yaw_rate_dps;
+  c.gains = p.controller;
+  f.field_ned = earth_field_ned(p.sensors.mag_declination_deg, p.sensors.mag_inclination_deg);
+  return f;
 }
 
 }  // namespace kestrel::kernel::sim

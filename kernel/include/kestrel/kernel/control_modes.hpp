@@ -9,7 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "kestrel/kernel/vehicle.hpp"
+#include "kestrel/kernel/io/commands.hpp"
+#include "kestrel/kernel/io/vehicle_state.hpp"
 
 namespace kestrel::kernel {
 

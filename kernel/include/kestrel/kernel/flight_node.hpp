@@ -1,6 +1,7 @@
 // The flight node: one HCSM chart (loaded at run time) that switches control modes, the control law
-// of the active mode, and the vehicle it flies — the skeleton's point mass, or the rigid-body
-// simulator flown through the EKF and the flight controller (FlightNodeConfig::rigid_body). The chart
+// of the active mode, and the vehicle it is handed (vehicle.hpp): a simulated UAV flown through
+// Kestrel's flight stack (sim/simulated_uav.hpp), the point mass, or later an autopilot behind MAVLink.
+// Each tick the active law's set-point goes to the vehicle, which then advances one period. The chart
 // drives everything through host bindings of the native ("kestrel") datamodel:
 //
 //   functions  takeoff(alt_m)  hover()  goto_path_start(path, speed_mps)  follow_path(path, speed_mps)
@@ -9,7 +10,7 @@
 //              commands (see submit): begin_command()  command_done()  command_failed(reason)
 //              reject_command(reason)  takeoff_cmd()  goto_cmd()  follow_cmd()  land_cmd()
 //              return_home_cmd()
-//   signals    state.alt_m  state.speed_mps  state.on_ground  state.dist_home_m  battery.pct
+//   signals    state.alt_m  state.speed_mps  state.on_ground  state.dist_home_m  battery.pct (100 without a battery)
 //              gps.ok  link.ground_up  link.node_up  fence.inside
 //              mission.<name> for every parameter in FlightNodeConfig::parameters
 //   events     mode.done (data: the mode's name) when a mode completes, mode.failed when it fails;
@@ -37,15 +38,12 @@
 #include <string>
 #include <vector>
 
-#include "kestrel/gis/geodesy.hpp"
 #include "kestrel/kernel/clock.hpp"
 #include "kestrel/kernel/control_modes.hpp"
-#include "kestrel/kernel/estimation/ekf.hpp"
 #include "kestrel/kernel/failsafe/failsafe.hpp"
 #include "kestrel/kernel/failsafe/geofence.hpp"
 #include "kestrel/kernel/monitor_rule.hpp"
 #include "kestrel/kernel/server/protocol.hpp"
-#include "kestrel/kernel/sim/vehicle_params.hpp"
 #include "kestrel/kernel/vehicle.hpp"
 
 namespace kestrel::hcsm {
@@ -54,20 +52,12 @@ class TraceSink;
 
 namespace kestrel::kernel {
 
-namespace sim {
-class SimulatedVehicle;
-}
-
+/// How the node flies; the vehicle (and with it home, the origin of the frame commands are resolved
+/// in) is handed to the constructor.
 struct FlightNodeConfig {
   std::filesystem::path chart;
-  PointMassParams vehicle;
-  /// When set (the default: an RMAX-class helicopter), the node flies the rigid-body simulator
-  /// through the EKF and the flight controller; reset it to fly the skeleton's point mass.
-  std::optional<sim::VehicleParams> rigid_body = sim::rmax_params();
-  EkfParams ekf;
   ControlGains gains;
   std::map<std::string, double> parameters;  ///< exposed to the chart as signals mission.<name>
-  gis::LatLonAlt home;                      ///< origin of the local frame (commands give lat/lon)
   Geofence geofence;                        ///< disabled by default
   FailsafeConfig failsafe;
   double default_speed_mps = 5.0;           ///< goto/follow_path/return_home without speed_mps
@@ -80,8 +70,8 @@ using ReplyFn = std::function<void(const std::string& line)>;
 class FlightNode {
  public:
   /// Loads and validates the chart (throws hcsm::LoadError naming file:line:col) and the monitoring
-  /// rules (MonitorRuleError).
-  FlightNode(FlightNodeConfig config, hcsm::TraceSink* trace);
+  /// rules (MonitorRuleError). `vehicle` must outlive the node; the node is its only commander.
+  FlightNode(FlightNodeConfig config, Vehicle& vehicle, hcsm::TraceSink* trace);
   ~FlightNode();
   FlightNode(const FlightNode&) = delete;
   FlightNode& operator=(const FlightNode&) = delete;
@@ -90,7 +80,7 @@ class FlightNode {
 
   void start(Time now);
   /// One control period ending at `now`: deliver pending events to the chart, run the failsafe
-  /// monitor and the active control law, advance the vehicle by dt_s.
+  /// monitor and the active control law, send its set-point to the vehicle and advance it by dt_s.
   void tick(Time now, double dt_s);
 
   /// A command from the flight command protocol. Checked at once against the vehicle's envelope, its
@@ -107,18 +97,18 @@ class FlightNode {
   void inject(const std::string& event);
 
   bool finished() const;
-  /// Where the vehicle really is (truth of the simulator).
+  /// Where the vehicle really is (the simulator's truth; the estimate for a real vehicle).
   const VehicleState& state() const;
-  /// What the control laws see (the EKF estimate for the rigid body; the truth for the point mass).
+  /// What the control laws see (Vehicle::state(): the EKF estimate for a simulated UAV).
   const VehicleState& estimate() const;
+  Vehicle& vehicle();
+  const Vehicle& vehicle() const;
   /// The chart's active atomic state(s), joined with '+' when several are active.
   std::string mode() const;
   /// Name of the running control law ("idle" before the first).
   std::string control_law() const;
   server::Telemetry telemetry(Time now) const;
-  /// The rigid-body simulator (null with the point mass): wind, battery, GPS outages for scenarios.
-  sim::SimulatedVehicle* simulated();
-  /// Set the pan-tilt unit (no-op with the point mass); false when clamped to its limits.
+  /// Set the pan-tilt unit (no-op without one); false when clamped to its limits.
   bool set_ptu(double pan_deg, double tilt_deg);
   void set_landing_target_source(const LandingTargetSource* source);
   const FailsafeMonitor& failsafes() const;

@@ -1,53 +1,68 @@
-// The skeleton's vehicle model: a point mass in a local NED frame around home that follows velocity
-// set-points through a first-order lag with acceleration limits, with ground contact at home height.
-// The rigid-body simulator (sim/simulated_vehicle.hpp) flies behind the same VehicleState/Setpoint
-// types; the point mass stays for fast unit tests of the control laws.
+// What a flight node needs from a vehicle, whatever flies it: the vehicle's name and home (the origin
+// of its local NED frame), its speed envelope, the state it believes it is in, its status (battery,
+// GPS, pan-tilt unit), and a way to send it velocity set-points and point its camera. This is the level
+// an autopilot behind MAVLink works at (set-points in, telemetry out), so a MAVLink backend implements
+// it directly; so does the point-mass model (sim/point_mass.hpp). A simulated or real airframe that
+// Kestrel flies itself implements the lower-level `Airframe` (airframe.hpp) instead, and
+// `FlightStack` (flight_stack.hpp: the EKF and the flight controller) turns it into a Vehicle.
+//
+// Time: `advance(dt_s)` is called once per control period after the set-point was sent. A simulated
+// vehicle integrates dt_s seconds under the last set-point there; a connected one takes in the telemetry
+// that has arrived. Nothing here reads a clock.
 #pragma once
 
-#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "kestrel/gis/geodesy.hpp"
+#include "kestrel/kernel/io/commands.hpp"
+#include "kestrel/kernel/io/vehicle_state.hpp"
 
 namespace kestrel::kernel {
 
-/// Vehicle state in the local NED frame whose origin is home (the take-off point, on the ground).
-struct VehicleState {
-  Eigen::Vector3d pos_ned_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d vel_ned_mps = Eigen::Vector3d::Zero();
-  double yaw_rad = 0;
-  double roll_rad = 0;   ///< zero for the point-mass model
-  double pitch_rad = 0;
-  bool on_ground = true;
-
-  double alt_m() const { return -pos_ned_m.z(); }  ///< height above home
-  double ground_speed_mps() const { return vel_ned_mps.head<2>().norm(); }
+/// Travel limits of a pan-tilt unit (degrees; tilt negative looks down).
+struct GimbalLimits {
+  double pan_min_deg = -180, pan_max_deg = 180;
+  double tilt_min_deg = -90, tilt_max_deg = 30;
 };
 
-/// What a control law asks of the vehicle.
-struct Setpoint {
-  Eigen::Vector3d vel_ned_mps = Eigen::Vector3d::Zero();
-  Eigen::Vector3d accel_ned_mps2 = Eigen::Vector3d::Zero();  ///< feed-forward (path curvature); may be zero
-  double yaw_rad = 0;
+struct GimbalState {
+  double pan_deg = 0, tilt_deg = 0;
+  bool at_target = true;
+  GimbalLimits limits;
 };
 
-struct PointMassParams {
-  double vel_time_constant_s = 0.6;    ///< first-order lag from set-point to velocity
-  double max_horiz_accel_mps2 = 3.0;
-  double max_vert_accel_mps2 = 2.0;
-  double max_horiz_speed_mps = 15.0;
-  double max_climb_mps = 3.0;
-  double max_descent_mps = 2.5;
-  double max_yaw_rate_radps = 0.8;
+/// What a vehicle reports besides its state; every part is absent when the vehicle has no such thing.
+struct VehicleStatus {
+  std::optional<double> battery_pct;               ///< charge left
+  double battery_low_pct = 25, battery_critical_pct = 10;  ///< the vehicle's own thresholds
+  std::optional<double> gps_age_s;                 ///< seconds since the last accepted GPS fix
+  std::optional<GimbalState> gimbal;               ///< the pan-tilt unit
 };
 
-/// Deterministic point-mass vehicle. `step` advances by dt seconds under a set-point.
-class PointMassVehicle {
+class Vehicle {
  public:
-  explicit PointMassVehicle(PointMassParams params = {}) : params_(params) {}
-  const VehicleState& state() const { return state_; }
-  void step(const Setpoint& sp, double dt_s);
-
- private:
-  PointMassParams params_;
-  VehicleState state_;
+  virtual ~Vehicle() = default;
+  /// A name unique among the vehicles of one run ("uav1").
+  virtual const std::string& name() const = 0;
+  /// The origin of the vehicle's local NED frame (the take-off point, on the ground).
+  virtual gis::LatLonAlt home() const = 0;
+  /// The fastest horizontal speed a command may ask for.
+  virtual double max_speed_mps() const = 0;
+  /// What the vehicle believes (its estimate): what the control laws fly on and telemetry reports.
+  virtual const VehicleState& state() const = 0;
+  /// Where a simulated vehicle really is; the estimate for a real one.
+  virtual const VehicleState& true_state() const { return state(); }
+  virtual VehicleStatus status() const = 0;
+  /// The set-point to fly until the next one.
+  virtual void send(const Setpoint& sp) = 0;
+  /// One control period (see the file comment).
+  virtual void advance(double dt_s) = 0;
+  /// Points the pan-tilt unit (clamped to its limits); false when clamped or when there is none.
+  virtual bool point_gimbal(double pan_deg, double tilt_deg) {
+    (void)pan_deg, (void)tilt_deg;
+    return false;
+  }
 };
 
 }  // namespace kestrel::kernel

@@ -16,6 +16,7 @@
 #include "kestrel/gis/geodesy.hpp"
 #include "kestrel/kernel/clock.hpp"
 #include "kestrel/kernel/monitor_rule.hpp"
+#include "kestrel/kernel/sim/vehicle_params.hpp"
 #include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/coverage.hpp"
 
@@ -43,6 +44,7 @@ struct MissionConfig {
   double transit_speed_mps = 10.0;
   CameraFootprint camera;
   std::filesystem::path chart;         ///< the mission chart (SCXML, native datamodel)
+  kernel::sim::VehicleParams vehicle = kernel::sim::rmax_params();  ///< the simulated UAV that flies it
   double control_rate_hz = 100.0;
   double telemetry_rate_hz = 10.0;
   double max_time_s = 3600.0;          ///< simulated time after which the run is abandoned
@@ -85,7 +87,9 @@ struct MissionResult {
 /// Called about once per simulated second: time, current mode, estimated fraction done.
 using MissionProgress = std::function<void(double t_s, const std::string& mode, double fraction)>;
 
-/// Plans and flies the mission. Throws AreaError / hcsm::LoadError on bad input.
+/// Plans and flies the mission: one simulated UAV (config.vehicle) at home under a flight node running
+/// the chart, on a kernel Executive — lockstep when `clock` is a VirtualClock (as fast as the machine
+/// allows, deterministic), real time otherwise. Throws AreaError / hcsm::LoadError on bad input.
 MissionResult run_mission(const MissionConfig& config, kernel::Clock& clock, hcsm::TraceSink* trace,
                           const MissionProgress& progress = {});
 

@@ -1,5 +1,8 @@
 // Files a mission run leaves behind: telemetry.csv, summary.json and flight.png (a map of the area
-// with the planned and flown paths). The chart trace (trace.jsonl) is written live by the trace sink.
+// with the planned and flown paths). Each is complete or absent: written to a temporary file beside the
+// target and renamed over it (core::AtomicFile). summary.json carries "complete": true; `kestrel mission
+// run` writes it last, so a folder without it holds no finished run. The chart trace (trace.jsonl) is
+// written live, a line at a time, by the trace sink.
 #pragma once
 
 #include <filesystem>

@@ -6,22 +6,22 @@
 // single-rotor helicopters and multirotors alike at this level of abstraction.
 #pragma once
 
+#include "kestrel/kernel/control/flight_controller_params.hpp"
 #include "kestrel/kernel/estimation/ekf.hpp"
-#include "kestrel/kernel/sim/rigid_body.hpp"
-#include "kestrel/kernel/vehicle.hpp"
+#include "kestrel/kernel/io/commands.hpp"
 
 namespace kestrel::kernel {
 
 class FlightController {
  public:
-  explicit FlightController(const sim::VehicleParams& p) : a_(p.airframe), c_(p.controller) {}
+  explicit FlightController(const FlightControllerParams& p) : p_(p) {}
   /// One control period. `on_ground` freezes the integrator and idles the rotor unless a climb is asked.
-  sim::ActuatorCommand update(const Setpoint& sp, const NavEstimate& x, bool on_ground, double dt_s);
+  ActuatorCommand update(const Setpoint& sp, const NavEstimate& x, bool on_ground, double dt_s);
   void reset_integrator() { integral_.setZero(); }
+  const FlightControllerParams& params() const { return p_; }
 
  private:
-  sim::AirframeParams a_;
-  sim::ControllerParams c_;
+  FlightControllerParams p_;
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
 };
 

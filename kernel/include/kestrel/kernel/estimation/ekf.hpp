@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "kestrel/kernel/sim/sensors.hpp"
+#include "kestrel/kernel/io/sensor_samples.hpp"
 
 namespace kestrel::kernel {
 
@@ -45,11 +45,11 @@ class NavEkf {
   NavEkf(EkfParams p, Eigen::Vector3d field_ned);
   /// Starts (or restarts) the filter at a known position, velocity and yaw (level attitude).
   void reset(const Eigen::Vector3d& pos_ned_m, const Eigen::Vector3d& vel_ned_mps, double yaw_rad);
-  void predict(const sim::ImuSample& m);
+  void predict(const ImuSample& m);
   /// Returns false when the fix was rejected by the innovation gate.
-  bool update_gps(const sim::GpsFix& g);
-  void update_baro(const sim::BaroSample& b);
-  void update_mag(const sim::MagSample& m);
+  bool update_gps(const GpsFix& g);
+  void update_baro(const BaroSample& b);
+  void update_mag(const MagSample& m);
   /// On the ground: velocity zero, height zero.
   void update_ground_contact();
   const NavEstimate& estimate() const { return x_; }

@@ -10,18 +10,15 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "kestrel/kernel/io/commands.hpp"
+#include "kestrel/kernel/io/vehicle_state.hpp"
 #include "kestrel/kernel/sim/rng.hpp"
 #include "kestrel/kernel/sim/vehicle_params.hpp"
 
 namespace kestrel::kernel::sim {
 
-inline constexpr double kGravity_mps2 = 9.80665;
-
-/// What the flight controller asks of the actuators.
-struct ActuatorCommand {
-  double thrust_N = 0;                                   ///< along body -z, clamped to [0, max]
-  Eigen::Vector3d torque_Nm = Eigen::Vector3d::Zero();   ///< body axes, clamped per axis
-};
+using kernel::ActuatorCommand;  // io/commands.hpp: what the rigid body is driven by
+using kernel::kGravity_mps2;
 
 struct RigidBodyState {
   Eigen::Vector3d pos_ned_m = Eigen::Vector3d::Zero();

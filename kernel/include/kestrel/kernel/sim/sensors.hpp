@@ -9,41 +9,21 @@
 
 #include <Eigen/Core>
 
+#include "kestrel/kernel/io/sensor_samples.hpp"
 #include "kestrel/kernel/sim/rigid_body.hpp"
 #include "kestrel/kernel/sim/rng.hpp"
 
 namespace kestrel::kernel::sim {
 
-struct ImuSample {
-  double t_s = 0;
-  Eigen::Vector3d specific_force_mps2 = Eigen::Vector3d::Zero();  ///< body axes
-  Eigen::Vector3d rate_radps = Eigen::Vector3d::Zero();
-};
-struct GpsFix {
-  double t_s = 0;
-  Eigen::Vector3d pos_ned_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d vel_ned_mps = Eigen::Vector3d::Zero();
-};
-struct BaroSample {
-  double t_s = 0;
-  double alt_m = 0;  ///< height above home
-};
-struct MagSample {
-  double t_s = 0;
-  Eigen::Vector3d field_body = Eigen::Vector3d::UnitX();  ///< unit vector
-};
+// The samples are the flight stack's neutral types (io/sensor_samples.hpp).
+using kernel::BaroSample;
+using kernel::GpsFix;
+using kernel::ImuSample;
+using kernel::MagSample;
+using kernel::SensorReadings;
 
 /// The Earth field direction in NED for a declination and inclination.
 Eigen::Vector3d earth_field_ned(double declination_deg, double inclination_deg);
-
-/// Readings that fell due during one sensor update; absent when the sensor did not sample.
-struct SensorReadings {
-  std::vector<ImuSample> imu;  ///< in time order; capacity reserved once
-  std::optional<GpsFix> gps;
-  std::optional<BaroSample> baro;
-  std::optional<MagSample> mag;
-  bool contact = true;
-};
 
 class SensorSuite {
  public:

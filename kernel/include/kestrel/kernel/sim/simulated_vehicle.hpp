@@ -1,30 +1,35 @@
-// The simulated flight stack below the control modes: the rigid body and its sensors, the EKF that
-// estimates the state from them, and the flight controller that turns a velocity set-point into
-// actuator commands from the *estimate* (never the truth). step() runs the IMU-rate inner cycle:
-// integrate the body, sample the sensors, predict and correct the filter; the controller runs once
-// per call with the estimate at its start. Control modes see estimated_state(); tests and reports
-// compare against true_state().
+// The simulated airframe: the rigid body (rigid_body.hpp) with its sensor suite (sensors.hpp) and
+// battery and pan-tilt unit, placed at a home on the map. It implements `Airframe` (airframe.hpp):
+// actuator commands in, raw sensor readings out; the estimator and the flight controller that fly it
+// are the flight stack's (flight_stack.hpp), not the simulator's. Tests and reports compare the
+// estimate with true_state().
 #pragma once
 
-#include "kestrel/kernel/control/flight_controller.hpp"
-#include "kestrel/kernel/estimation/ekf.hpp"
+#include <string>
+
+#include "kestrel/kernel/airframe.hpp"
 #include "kestrel/kernel/sim/rigid_body.hpp"
 #include "kestrel/kernel/sim/sensors.hpp"
-#include "kestrel/kernel/vehicle.hpp"
+#include "kestrel/kernel/sim/vehicle_params.hpp"
 
 namespace kestrel::kernel::sim {
 
-class SimulatedVehicle {
+using kernel::euler_rpy;  // io/vehicle_state.hpp
+
+class SimulatedVehicle final : public Airframe {
  public:
-  explicit SimulatedVehicle(const VehicleParams& p, EkfParams ekf = {});
-  void step(const Setpoint& sp, double dt_s);
-  /// What the control laws see: the EKF estimate, with ground contact from the skid switch.
-  const VehicleState& estimated_state() const { return est_; }
+  /// `home`: where the vehicle stands at the start (the origin of its NED frame); `name` its id.
+  explicit SimulatedVehicle(const VehicleParams& p, gis::LatLonAlt home = {}, std::string name = "uav");
+  const std::string& name() const override { return name_; }
+  gis::LatLonAlt home() const override { return home_; }
+  double sensor_period_s() const override { return 1.0 / params_.sensors.imu_rate_hz; }
+  void step(const ActuatorCommand& cmd, double dt_s, SensorReadings& out) override;
+  VehicleStatus status() const override;
+  bool point_gimbal(double pan_deg, double tilt_deg) override { return body_.ptu().command(pan_deg, tilt_deg); }
+  const VehicleState* truth() const override { return &truth_; }
+
   const VehicleState& true_state() const { return truth_; }
-  const NavEstimate& nav() const { return ekf_.estimate(); }
   double t_s() const { return t_; }
-  /// Seconds since the filter last accepted a GPS fix.
-  double gps_age_s() const { return t_ - ekf_.last_gps_t_s(); }
   RigidBody& body() { return body_; }
   const RigidBody& body() const { return body_; }
   SensorSuite& sensors() { return sensors_; }
@@ -33,16 +38,12 @@ class SimulatedVehicle {
  private:
   void refresh();
   VehicleParams params_;
+  gis::LatLonAlt home_;
+  std::string name_;
   RigidBody body_;
   SensorSuite sensors_;
-  NavEkf ekf_;
-  FlightController ctl_;
-  SensorReadings readings_;
-  VehicleState est_, truth_;
+  VehicleState truth_;
   double t_ = 0;
 };
-
-/// Roll, pitch, yaw (rad, ZYX) of a body-to-NED attitude.
-Eigen::Vector3d euler_rpy(const Eigen::Quaterniond& q);
 
 }  // namespace kestrel::kernel::sim

@@ -12,6 +12,8 @@
 
 #include <Eigen/Core>
 
+#include "kestrel/kernel/flight_stack.hpp"
+
 namespace kestrel::kernel::sim {
 
 struct AirframeParams {
@@ -32,15 +34,8 @@ struct AirframeParams {
   double max_yaw_rate_dps = 45.0;
 };
 
-/// Cascaded flight controller: velocity (PI) -> thrust vector -> attitude (P) -> body rate (P).
-struct ControllerParams {
-  double vel_gain_per_s = 2.2;
-  double vel_int_gain_per_s2 = 0.8;
-  double vel_int_limit_mps2 = 3.0;
-  double att_gain_per_s = 7.0;
-  double rate_gain_per_s = 18.0;
-  double yaw_gain_per_s = 2.0;
-};
+/// The flight controller's gains are the flight stack's type; a vehicle file carries them ("controller").
+using ControllerParams = kernel::FlightControllerGains;
 
 struct BatteryParams {
   double capacity_Wh = 9000.0;   ///< about an hour at hover, like the RMAX's fuel
@@ -111,5 +106,9 @@ VehicleParams quadrotor_params();
 /// override fields. Throws ConfigError "file:line: message".
 VehicleParams load_vehicle_params(const std::filesystem::path& file);
 VehicleParams parse_vehicle_params(std::string_view json_text, const std::string& source_name);
+
+/// What Kestrel's flight stack needs to fly this vehicle: the controller's limits and gains from the
+/// airframe and "controller" sections, the magnetic field at home from the sensor section.
+kernel::FlightStackParams flight_stack_params(const VehicleParams& p, const kernel::EkfParams& ekf = {});
 
 }  // namespace kestrel::kernel::sim

@@ -1,5 +1,5 @@
 // Point-mass vehicle dynamics: velocity lag with acceleration and speed limits, ground contact.
-#include "kestrel/kernel/vehicle.hpp"
+#include "kestrel/kernel/sim/point_mass.hpp"
 
 #include <algorithm>
 #include <cmath>

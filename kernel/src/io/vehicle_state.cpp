@@ -1,0 +1,17 @@
+// Attitude conversion shared by the estimator's users and the simulator (see io/vehicle_state.hpp).
+#include "kestrel/kernel/io/vehicle_state.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace kestrel::kernel {
+
+Eigen::Vector3d euler_rpy(const Eigen::Quaterniond& q) {
+  Eigen::Matrix3d R = q.toRotationMatrix();
+  double pitch = -std::asin(std::clamp(R(2, 0), -1.0, 1.0));
+  double roll = std::atan2(R(2, 1), R(2, 2));
+  double yaw = std::atan2(R(1, 0), R(0, 0));
+  return {roll, pitch, yaw};
+}
+
+}  // namespace kestrel::kernel
