@@ -1,6 +1,7 @@
 # kernel tests: unit tests of each part, scenarios in virtual time, sockets on 127.0.0.1 port 0.
-kestrel_test(NAME kernel_control_modes_test SRCS control_modes_test.cpp DEPS kestrel::kernel)
-kestrel_test(NAME kernel_sim_test SRCS sim_test.cpp DEPS kestrel::kernel)
+# The control laws and the simulator link the flight stack and the simulator only, not the kernel.
+kestrel_test(NAME kernel_control_modes_test SRCS control_modes_test.cpp DEPS kestrel::sim)
+kestrel_test(NAME kernel_sim_test SRCS sim_test.cpp DEPS kestrel::sim)
 kestrel_test(NAME kernel_executive_test SRCS executive_test.cpp DEPS kestrel::kernel)
 kestrel_test(NAME kernel_link_test SRCS link_test.cpp DEPS kestrel::kernel)
 kestrel_test(NAME kernel_protocol_test SRCS protocol_test.cpp DEPS kestrel::kernel)
