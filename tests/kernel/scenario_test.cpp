@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "kestrel/kernel/control/path.hpp"
+#include "kestrel/kernel/sim/point_mass.hpp"
 #include "scenario_harness.hpp"
 
 using namespace kestrel::kernel;
@@ -361,4 +362,44 @@ TEST(ExecutionMonitor, BadRulesAreErrorsAndOptionalOnesFollowTheChart) {
   EXPECT_THROW(FlightNode(fc, uav.vehicle(), nullptr), MonitorRuleError);
   fc.monitors = {{"bad name", "always true"}};
   EXPECT_THROW(FlightNode(fc, uav.vehicle(), nullptr), MonitorRuleError);
+}
+
+// The flight node flies whatever Vehicle it is handed: here the point mass, a set-point-level vehicle
+// with no estimator, battery, GPS or pan-tilt unit (as a MAVLink autopilot would be, seen from the
+// node). The same chart takes off, flies to a GPS point and lands there; take-off needs no GPS fix,
+// set_ptu is refused for want of a unit, the battery signal stays at 100 %.
+TEST(Scenario, TheNodeFliesAnyVehicleThePointMassToo) {
+  auto fc = scenario_config();
+  PointMassVehicle pm({}, kestrel::kernel::testing::kHome, "pm");
+  FlightNode node(fc, pm, nullptr);
+  std::vector<std::string> replies;
+  auto send = [&](const std::string& line) {
+    node.submit(server::parse_line(line).command, [&](const std::string& r) { replies.push_back(r); });
+  };
+  Time t{0};
+  node.start(t);
+  auto run_until = [&](const std::string& want, double max_s) {
+    for (long i = 0; i < std::lround(max_s * 100); ++i) {
+      if (!replies.empty() && replies.back().find(want) != std::string::npos) return true;
+      t += std::chrono::milliseconds(10);
+      node.tick(t, 0.01);
+    }
+    return false;
+  };
+  send(R"({"id":1,"cmd":"set_ptu","pan_deg":10,"tilt_deg":-30})");
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_NE(replies[0].find("no pan-tilt unit"), std::string::npos) << replies[0];
+  send(R"({"id":2,"cmd":"takeoff","alt_m":12})");
+  ASSERT_TRUE(run_until("{\"id\":2,\"status\":\"done\"", 30)) << (replies.empty() ? "" : replies.back());
+  EXPECT_NEAR(pm.state().alt_m(), 12, 0.3);
+  EXPECT_EQ(&node.vehicle(), &pm);
+  EXPECT_EQ(node.telemetry(t).battery_pct, 100.0);
+  auto [lat, lon] = Rig::ll(30, -20);
+  char line[160];
+  std::snprintf(line, sizeof line, "{\"id\":3,\"cmd\":\"land\",\"lat\":%.10f,\"lon\":%.10f}", lat, lon);
+  send(line);
+  ASSERT_TRUE(run_until("{\"id\":3,\"status\":\"done\"", 60)) << replies.back();
+  EXPECT_TRUE(pm.state().on_ground);
+  EXPECT_LT((pm.state().pos_ned_m.head<2>() - Eigen::Vector2d(30, -20)).norm(), 0.5);
+  EXPECT_EQ(node.mode(), "ground");
 }
