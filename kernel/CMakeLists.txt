@@ -1,9 +1,10 @@
 # kernel: three libraries, so that the flight software cannot lean on the simulator.
 #  - kestrel::flight  the flight stack: neutral I/O types (io/), the Vehicle and Airframe interfaces,
 #                     the EKF, the flight controller, paths and control laws, FlightStack. Links no
-#                     simulator; flight_stack_includes.cmake (run at configure time and as the test
-#                     kernel.flight_stack_is_sim_free) refuses any include of a simulator header in it or
-#                     in the flight node.
+#                     simulator; flight_stack_includes.cmake (run at configure time, before each
+#                     archive of this library and of the kernel, and as the test
+#                     kernel.flight_stack_is_sim_free) refuses any include of a simulator header in it
+#                     or in the flight node.
 #  - kestrel::sim     the simulator: rigid body, sensors, vehicle files, the simulated airframe and
 #                     UAV, the point mass. Depends on the flight stack's types, never the other way.
 #  - kestrel::kernel  the rest: executive and clocks, the flight node running charts, failsafes, links,
@@ -33,4 +34,11 @@ kestrel_module(NAME kernel
   DEPS kestrel::flight kestrel::sim kestrel::hcsm kestrel::gis kestrel::reasoning Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
 
+# The include check: at configure time, and again whenever the flight stack or the kernel (which holds
+# the flight node) is re-archived after a change to one of their files.
 include(${CMAKE_CURRENT_SOURCE_DIR}/flight_stack_includes.cmake)
+foreach(target kestrel_flight kestrel_kernel)
+  add_custom_command(TARGET ${target} PRE_LINK
+    COMMAND ${CMAKE_COMMAND} -DKERNEL_DIR=${CMAKE_CURRENT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/flight_stack_includes.cmake
+    COMMENT "kernel: the flight stack includes no simulator header" VERBATIM)
+endforeach()
