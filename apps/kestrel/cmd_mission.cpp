@@ -4,6 +4,8 @@
 #include <ctime>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <utility>
 
 #include "cli.hpp"
 #include "commands.hpp"
@@ -36,7 +38,8 @@ The folder says whether the run finished: while it flies, a file INCOMPLETE stan
 trace grows a line at a time; telemetry.csv and flight.png are written whole at the end, then
 summary.json (with "complete": true), then INCOMPLETE is removed. A run that is killed leaves
 INCOMPLETE and no summary.json. Reusing a folder clears it: the previous run's summary.json,
-flight.png, telemetry.csv and trace.jsonl are deleted before flying (other files are left alone).
+flight.png, telemetry.csv and trace.jsonl are deleted when the flight starts (other files are left
+alone; a run refused for bad input, exit status 2, changes nothing).
 
 options:
   --area SPEC|FILE   lat1,lon1,lat2,lon2 (opposite corners), lat,lon;lat,lon;... (polygon), or a
@@ -97,14 +100,23 @@ void prepare_out_dir(const std::filesystem::path& out) {
   }
 }
 
-/// Streams the chart trace a line at a time (a kill loses at most the record being written).
+/// Streams the chart trace a line at a time (a kill loses at most the record being written). The
+/// folder is prepared at the first record — the chart's initial macrostep, once the chart and the rules
+/// have loaded — so a run refused for bad input leaves a reused folder as it was.
 class LineTraceSink final : public hcsm::TraceSink {
  public:
-  explicit LineTraceSink(const std::filesystem::path& file) : log_(file) {}
-  void macrostep(const hcsm::MacrostepRecord& r) override { log_.line(hcsm::to_json_line(r)); }
+  explicit LineTraceSink(std::filesystem::path out) : out_(std::move(out)) {}
+  void macrostep(const hcsm::MacrostepRecord& r) override {
+    if (!log_) {
+      prepare_out_dir(out_);
+      log_.emplace(out_ / "trace.jsonl");
+    }
+    log_->line(hcsm::to_json_line(r));
+  }
 
  private:
-  core::LineLog log_;
+  std::filesystem::path out_;
+  std::optional<core::LineLog> log_;
 };
 
 int mission_run(const Words& words) {
@@ -139,8 +151,7 @@ int mission_run(const Words& words) {
   add_monitor_rules(args, cfg.monitors);
 
   std::filesystem::path out = args.get("out") ? std::filesystem::path(*args.get("out")) : default_out_dir();
-  prepare_out_dir(out);
-  LineTraceSink trace(out / "trace.jsonl");
+  LineTraceSink trace(out);
 
   std::unique_ptr<kernel::Clock> clock;
   if (args.flag("realtime")) clock = std::make_unique<kernel::SteadyClock>();

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """`kestrel mission run` killed mid-run leaves nothing that looks complete (issue 19, item 13).
 
-A finished run into a folder leaves summary.json ("complete": true) and no INCOMPLETE marker. A second
-run into the same folder (real time, so it is surely still flying) is killed with SIGKILL once its
+A finished run into a folder leaves summary.json ("complete": true) and no INCOMPLETE marker; a run
+refused for bad input leaves that folder untouched. A second run into the same folder (real time, so it is surely still flying) is killed with SIGKILL once its
 chart has started: the previous run's summary.json, flight.png and telemetry.csv are gone, INCOMPLETE
 stands there, and every line of the trace written so far is whole JSON.
 
@@ -38,6 +38,18 @@ def main():
         for name in ("flight.png", "telemetry.csv", "trace.jsonl"):
             if not os.path.getsize(os.path.join(out, name)):
                 fail(name + " is empty after a finished run")
+
+        # A run refused for bad input (exit 2) leaves the finished run as it was.
+        rules = os.path.join(tmp, "bad_rules.txt")
+        with open(rules, "w") as f:
+            f.write("broken: always (state.alt_m > )\n")
+        before = {n: os.path.getmtime(os.path.join(out, n)) for n in os.listdir(out)}
+        refused = subprocess.run([kestrel, "mission", "run", "--monitors", rules, "--out", out], capture_output=True)
+        if refused.returncode != 2:
+            fail("a broken rule gave exit status %d, not 2" % refused.returncode)
+        after = {n: os.path.getmtime(os.path.join(out, n)) for n in os.listdir(out)}
+        if after != before:
+            fail("a refused run changed the folder: %s -> %s" % (sorted(before), sorted(after)))
 
         child = subprocess.Popen([kestrel, "mission", "run", "--realtime", "--out", out],
                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
