@@ -7,6 +7,11 @@ kestrel_module(NAME vision
   SRCS src/camera.cpp
        src/camera_io.cpp
        src/geolocation.cpp
+       src/saliency.cpp
+       src/render.cpp
+       src/render_objects.cpp
+       src/render_scene_io.cpp
+       src/calibration.cpp
   DEPS kestrel::gis kestrel::core opencv_core opencv_imgproc opencv_calib3d
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_aruco)
 target_include_directories(kestrel_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
