@@ -357,7 +357,7 @@ constexpr const char* kRenderUsage =
     "         [--attitude R,P,Y] [--ptu PAN,TILT] [--roads NETWORK] [--t 0] [--frames 1 --dt 0.1 --velocity-ne VN,VE]\n"
     "         --out DIR\n"
     "       kestrel vision render --board chessboard|circles|acircles [--cols --rows --spacing-m] --camera CAM.yaml\n"
-    "         [--views 12] [--seed 1] [--distance-m 0.8] --out DIR     (calibration images)\n"
+    "         [--views 12] [--seed 1] [--distance-m D] --out DIR     (calibration images)\n"
     "  Writes frame_NNNN.png, overlay_NNNN.png (ground truth boxed and named) and truth.jsonl (one line\n"
     "  per frame: objects in view with their boxes); or view_NN.png for --board.\n";
 
@@ -369,14 +369,17 @@ int render_board(const Args& a, const CameraModel& cam, const fs::path& dir) {
   const cv::Mat board = pattern_image(p, px, thermal);
   const int views = static_cast<int>(a.number("views", 12));
   if (views < 1 || views > 500) throw UsageError("--views must be 1..500");
-  const double dist = a.number("distance-m", 0.8);
+  // By default far enough that the board fills about two thirds of the image width.
+  const double board_w_m = board.cols * p.spacing_m / px;
+  const double dist = a.number("distance-m", 1.5 * board_w_m * cam.camera_matrix()(0, 0) / cam.image_size().width);
   cv::RNG rng(static_cast<std::uint64_t>(a.number("seed", 1)));
   const gis::LatLonAlt centre{58.4, 15.6, 0};
   const gis::LocalFrame f(centre);
+  const RayGrid grid(cam);
   for (int i = 0; i < views; ++i) {
-    VehiclePose v{f.to_geodetic(gis::Enu{rng.uniform(-0.08, 0.08), rng.uniform(-0.08, 0.08), dist * rng.uniform(0.85, 1.15)}),
-                  rng.uniform(-22.0, 22.0), rng.uniform(-22.0, 22.0), rng.uniform(-180.0, 180.0)};
-    cv::Mat img = render_calibration_view(cam, board, p.spacing_m / px, v, {0, 90}, centre);
+    VehiclePose v{f.to_geodetic(gis::Enu{rng.uniform(-0.04, 0.04), rng.uniform(-0.04, 0.04), dist * rng.uniform(0.9, 1.1)}),
+                  rng.uniform(-12.0, 12.0), rng.uniform(-12.0, 12.0), rng.uniform(-180.0, 180.0)};
+    cv::Mat img = render_calibration_view(grid, cam, board, p.spacing_m / px, v, {0, 90}, centre);
     if (thermal) cv::GaussianBlur(img, img, {5, 5}, 1.2);
     char name[32];
     std::snprintf(name, sizeof name, "view_%02d.png", i);

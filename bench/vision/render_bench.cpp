@@ -1,6 +1,7 @@
 // Synthetic sensor throughput: frames per second of Renderer::render for the thermal (640x512) and
 // colour (768x576, PAL) cameras over a scene with people, cars, warm patches, a pad and roads, the
 // camera moving between frames (so nothing is cached across frames but the ray grid and rasters).
+// OpenCV runs single-threaded here (cv::setNumThreads(0)): the figure is for one core.
 #include <benchmark/benchmark.h>
 
 #include "kestrel/vision/render.hpp"
@@ -57,4 +58,12 @@ BENCHMARK(BM_RenderColour768x576)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// One core: OpenCV's own worker threads (remap, blur) are switched off.
+int main(int argc, char** argv) {
+  cv::setNumThreads(0);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

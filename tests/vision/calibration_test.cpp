@@ -6,6 +6,8 @@
 
 #include <random>
 
+#include <opencv2/imgproc.hpp>
+
 #include "kestrel/vision/calibration.hpp"
 #include "kestrel/vision/render.hpp"
 
@@ -16,7 +18,7 @@ const gis::LatLonAlt kBoard{58.4, 15.6, 0.0};
 
 std::vector<std::pair<VehiclePose, PtuAngles>> poses(int n, double dist_m, unsigned seed) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> tilt(-22, 22), yaw(-180, 180), off(-0.08, 0.08), h(0.85, 1.15);
+  std::uniform_real_distribution<double> tilt(-12, 12), yaw(-180, 180), off(-0.04, 0.04), h(0.9, 1.1);
   std::vector<std::pair<VehiclePose, PtuAngles>> out;
   const gis::LocalFrame f(kBoard);
   for (int i = 0; i < n; ++i) {
@@ -30,9 +32,10 @@ TEST(Calibration, ChessboardRecoversTheColourCamera) {
   const CameraModel truth("colour", {768, 576}, cv::Matx33d(700, 0, 390, 0, 700, 280, 0, 0, 1), {-0.18, 0.05, 0.0, 0.0, 0.0});
   const Pattern p{PatternKind::Chessboard, 9, 6, 0.05};
   const cv::Mat board = pattern_image(p, 60);
+  const RayGrid grid(truth);
   std::vector<cv::Mat> views;
-  for (const auto& [v, ptu] : poses(14, 0.75, 3))
-    views.push_back(render_calibration_view(truth, board, p.spacing_m / 60, v, ptu, kBoard));
+  for (const auto& [v, ptu] : poses(14, 1.0, 3))
+    views.push_back(render_calibration_view(grid, truth, board, p.spacing_m / 60, v, ptu, kBoard));
   const auto result = calibrate_camera(views, p, "colour");
   EXPECT_GE(result.used_views.size(), 8u);
   EXPECT_LT(result.rms_px, 0.5);
@@ -50,9 +53,10 @@ TEST(Calibration, WarmAsymmetricCircleGridRecoversTheThermalCamera) {
   const CameraModel truth("thermal", {640, 512}, cv::Matx33d(600, 0, 318, 0, 600, 258, 0, 0, 1), {-0.25, 0.08, 0, 0, 0});
   const Pattern p{PatternKind::AsymmetricCircles, 4, 11, 0.03};
   const cv::Mat board = pattern_image(p, 40, /*inverted=*/true);  // warm circles on a cool plate
+  const RayGrid grid(truth);
   std::vector<cv::Mat> views;
   for (const auto& [v, ptu] : poses(14, 0.7, 5)) {
-    cv::Mat img = render_calibration_view(truth, board, p.spacing_m / 40, v, ptu, kBoard);
+    cv::Mat img = render_calibration_view(grid, truth, board, p.spacing_m / 40, v, ptu, kBoard);
     cv::GaussianBlur(img, img, {5, 5}, 1.2);  // thermal optics are soft
     views.push_back(img);
   }
@@ -87,9 +91,10 @@ TEST(Calibration, StereoAndCorrespondenceExtrinsics) {
   const Pattern p{PatternKind::Chessboard, 9, 6, 0.05};
   const cv::Mat board = pattern_image(p, 60);
   std::vector<cv::Mat> va, vb;
-  for (const auto& [v, ptu] : poses(12, 0.9, 9)) {
-    va.push_back(render_calibration_view(a, board, p.spacing_m / 60, v, ptu, kBoard));
-    vb.push_back(render_calibration_view(b, board, p.spacing_m / 60, v, ptu, kBoard));
+  const RayGrid ga(a), gb(b);
+  for (const auto& [v, ptu] : poses(12, 1.1, 9)) {
+    va.push_back(render_calibration_view(ga, a, board, p.spacing_m / 60, v, ptu, kBoard));
+    vb.push_back(render_calibration_view(gb, b, board, p.spacing_m / 60, v, ptu, kBoard));
   }
   const Extrinsics x = stereo_extrinsics(a, va, b, vb, p);
   EXPECT_LT(cv::norm(x.rotation - r_ab), 3e-3);

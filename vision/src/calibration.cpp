@@ -38,7 +38,7 @@ cv::Mat pattern_image(const Pattern& p, int px, bool inverted) {
   } else {
     const int width = p.kind == PatternKind::AsymmetricCircles ? 2 * p.cols : p.cols + 1;
     img = cv::Mat((p.rows + 1) * px, (width + 1) * px, CV_8U, cv::Scalar(255));
-    const double radius = (p.kind == PatternKind::AsymmetricCircles ? 0.7 : 0.3) * px;
+    const double radius = (p.kind == PatternKind::AsymmetricCircles ? 0.4 : 0.3) * px;
     for (const auto& q : pattern_points(p)) {
       const cv::Point2d c((q.x / p.spacing_m + 1) * px, (q.y / p.spacing_m + 1) * px);
       cv::circle(img, cv::Point(int(std::lround(c.x * 16)), int(std::lround(c.y * 16))), int(std::lround(radius * 16)),

@@ -264,11 +264,10 @@ std::vector<VisibleObject> Renderer::visible(int camera, const VehiclePose& vehi
   return out;
 }
 
-cv::Mat render_calibration_view(const CameraModel& camera, const cv::Mat& board, double res, const VehiclePose& vehicle,
-                                const PtuAngles& ptu, const gis::LatLonAlt& centre) {
+cv::Mat render_calibration_view(const RayGrid& grid, const CameraModel& camera, const cv::Mat& board, double res,
+                                const VehiclePose& vehicle, const PtuAngles& ptu, const gis::LatLonAlt& centre) {
   const gis::LocalFrame frame(centre);
   const auto pc = detail::plane_camera(camera, vehicle, ptu, frame);
-  const RayGrid grid(camera);
   cv::Mat mapx, mapy, out;
   detail::ground_maps(grid, pc, -board.cols * res / 2, board.rows * res / 2, res, mapx, mapy);
   cv::remap(board, out, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));

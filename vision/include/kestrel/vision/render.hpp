@@ -114,10 +114,11 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
-/// The chessboard or circle-grid image of a calibration target on the ground (`cols` x `rows`
-/// inner corners / circles, `square_m` spacing), for a Scene-free calibration rehearsal: the image
-/// `camera` sees of that board from `vehicle`; plain white paper around it, black background.
-cv::Mat render_calibration_view(const CameraModel& camera, const cv::Mat& board, double board_res_m,
+/// What `camera` (with its ray grid `grid`) sees of a calibration target image `board` (e.g.
+/// calibration.hpp's pattern_image, `board_res_m` metres per pixel) lying flat on the ground at
+/// `board_centre`, from `vehicle` with `ptu`: for rehearsing calibration on rendered views. Ground
+/// outside the board is black; no noise (add it as wanted).
+cv::Mat render_calibration_view(const RayGrid& grid, const CameraModel& camera, const cv::Mat& board, double board_res_m,
                                 const VehiclePose& vehicle, const PtuAngles& ptu, const gis::LatLonAlt& board_centre);
 
 }  // namespace kestrel::vision
