@@ -83,6 +83,28 @@ TEST(Saliency, MinimumObservationTimeAndThreshold) {
   EXPECT_DOUBLE_EQ(map.bodies()[0].t_frame_s, t_frame);
 }
 
+TEST(Saliency, EarlierFramesWithThePlaceInViewCount) {
+  // In view from t = 0, first detected at t = 0.8: T_frame counts the four frames before too (the
+  // footprint history), so a place the detector took long to see is less certain.
+  SaliencyConfig with = config(), without = config();
+  without.history_s = 0;
+  SaliencyMap a(with), b(without);
+  for (int i = 0; i < 8; ++i) {
+    SaliencyFrame f{i * 0.2, 0.2, square(0, 0, 20), {}};
+    if (i >= 4) f.observations.push_back({at(1, 1), "person", 0.9});
+    a.update(f);
+    b.update(f);
+  }
+  EXPECT_NEAR(a.bodies()[0].t_frame_s, 1.6, 1e-9);
+  EXPECT_NEAR(a.bodies()[0].certainty(), 0.5, 1e-9);
+  EXPECT_NEAR(b.bodies()[0].t_frame_s, 0.8, 1e-9);
+  // A frame elsewhere does not count.
+  SaliencyMap c(with);
+  c.update({0, 0.2, square(100, 0, 20), {}});
+  c.update({0.2, 0.2, square(0, 0, 20), {{at(0, 0), "person", 1}}});
+  EXPECT_NEAR(c.bodies()[0].t_frame_s, 0.2, 1e-9);
+}
+
 TEST(Saliency, MergeRadiusAndClassesSeparateBodies) {
   SaliencyMap map(config());
   map.update({0, 0.2, square(0, 0, 30), {{at(0, 0), "person", 1}, {at(2.5, 0), "person", 1}, {at(10, 0), "person", 1},

@@ -14,17 +14,15 @@ namespace kestrel::vision {
 
 namespace {
 
-struct Pt {
-  double e, n;
-};
+using Pt = std::pair<double, double>;  // (east, north)
 
 /// Crossing-number point-in-polygon test.
 bool inside(const std::vector<Pt>& poly, double e, double n) {
   bool in = false;
   for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Pt& a = poly[i];
-    const Pt& b = poly[j];
-    if ((a.n > n) != (b.n > n) && e < (b.e - a.e) * (n - a.n) / (b.n - a.n) + a.e) in = !in;
+    const auto& [ae, an] = poly[i];
+    const auto& [be, bn] = poly[j];
+    if ((an > n) != (bn > n) && e < (be - ae) * (n - an) / (bn - an) + ae) in = !in;
   }
   return in;
 }
@@ -87,6 +85,7 @@ void SaliencyMap::update(const SaliencyFrame& f) {
     stamp_ = 1;
   }
   const double dt = std::isfinite(f.dt_s) && f.dt_s > 0 ? f.dt_s : 0;
+  const size_t old_bodies = bodies_.size();
   for (const auto& o : f.observations) {
     if (!gis::is_valid(o.position)) continue;
     const auto p = frame_.to_enu(o.position);
@@ -109,15 +108,27 @@ void SaliencyMap::update(const SaliencyFrame& f) {
     b->last_seen_t_s = f.t_s;
     seen_[static_cast<size_t>(b - bodies_.data())] = stamp_;
   }
+  // New bodies: the earlier frames that had their place in view count towards T_frame.
+  for (size_t i = old_bodies; i < bodies_.size(); ++i) {
+    Body& b = bodies_[i];
+    for (const auto& h : history_)
+      if (b.e_m >= h.emin && b.e_m <= h.emax && b.n_m >= h.nmin && b.n_m <= h.nmax && inside(h.poly, b.e_m, b.n_m))
+        b.t_frame_s += h.dt_s;
+  }
   std::vector<Pt> poly;
   double emin = std::numeric_limits<double>::infinity(), emax = -emin, nmin = emin, nmax = -emin;
   for (const auto& q : f.footprint) {
     const auto p = frame_.to_enu(q);
-    poly.push_back({p.e_m, p.n_m});
+    if (!std::isfinite(p.e_m) || !std::isfinite(p.n_m)) continue;
+    poly.emplace_back(p.e_m, p.n_m);
     emin = std::min(emin, p.e_m);
     emax = std::max(emax, p.e_m);
     nmin = std::min(nmin, p.n_m);
     nmax = std::max(nmax, p.n_m);
+  }
+  if (config_.history_s > 0 && poly.size() >= 3 && dt > 0) {
+    history_.push_back({f.t_s, dt, emin, emax, nmin, nmax, poly});
+    while (!history_.empty() && history_.front().t_s < f.t_s - config_.history_s) history_.pop_front();
   }
   for (size_t i = 0; i < bodies_.size(); ++i) {
     Body& b = bodies_[i];

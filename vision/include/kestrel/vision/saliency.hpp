@@ -8,6 +8,7 @@
 // Time is the caller's (frame stamps); nothing here reads a clock.
 #pragma once
 
+#include <deque>
 #include <functional>
 #include <span>
 #include <string>
@@ -27,6 +28,9 @@ struct SaliencyConfig {
   double merge_radius_m = 3.0;      ///< thesis: "depending on the geolocation accuracy"
   double threshold = 0.5;           ///< p_body for a body (0.5 in the thesis's flight tests)
   double min_observation_s = 1.0;   ///< T_frame needed before a body can be confirmed
+  /// Footprints kept this long: a new body's T_frame also counts the earlier frames that had its
+  /// place in view before its first detection (0: count from the first detection only).
+  double history_s = 10.0;
 };
 
 /// One geolocated detection.
@@ -100,6 +104,11 @@ class SaliencyMap {
   std::vector<Body> bodies_;
   std::vector<SaliencyEvent> events_;
   std::function<void(const SaliencyEvent&)> callback_;
+  struct PastFootprint {
+    double t_s, dt_s, emin, emax, nmin, nmax;
+    std::vector<std::pair<double, double>> poly;  // (e, n)
+  };
+  std::deque<PastFootprint> history_;  // oldest first
   std::vector<unsigned> seen_;  // frame stamp per body
   unsigned stamp_ = 0;
   int next_id_ = 1;
