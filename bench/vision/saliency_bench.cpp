@@ -19,7 +19,7 @@ struct Flight {
   CameraModel cam = CameraModel::from_fov("thermal", {640, 512}, 50);
   gis::FlatGround ground{kHome.alt_m};
   std::vector<CameraPose> poses;
-  std::vector<std::vector<Detection>> detections;
+  std::vector<std::vector<PixelDetection>> detections;
   explicit Flight(int frames) {
     std::mt19937 rng(1);
     std::uniform_real_distribution<double> x(0, 639), y(0, 511);
@@ -30,10 +30,10 @@ struct Flight {
       const double along = (i % 400) * 0.5 - 100;
       VehiclePose v{home.to_geodetic(gis::Enu{line * 40.0 - 80, line % 2 ? -along : along, 50}), 0, 0, line % 2 ? 180.0 : 0.0};
       poses.push_back(camera_pose(cam, v, {0, 90}));
-      std::vector<Detection> d;
+      std::vector<PixelDetection> d;
       for (int k = 0; k < 4; ++k) {
         const double u = x(rng), w = y(rng);
-        d.push_back({"person", u - 6, w - 6, u + 6, w + 6, 0.7});
+        d.push_back({"person", u, w, 0.7});
       }
       detections.push_back(std::move(d));
     }

@@ -163,16 +163,16 @@ TEST(Saliency, ScanConfirmsTheBodiesAndNotTheFalseDetections) {
     VehiclePose v{at(0, -20 + 5 * t), 0, 0, 0};
     v.position.alt_m = kHome.alt_m + 50;
     const CameraPose pose = camera_pose(cam, v, {0, 90});
-    std::vector<Detection> dets;
+    std::vector<PixelDetection> dets;
     for (const auto& [e, n] : truth) {
       auto px = world_to_pixel(cam, pose, at(e, n));
       if (!px || !cam.inside(*px) || u01(rng) > 0.7) continue;
       const double x = px->x + px_noise(rng), y = px->y + px_noise(rng);
-      dets.push_back({"person", x - 8, y - 8, x + 8, y + 8, 0.8});
+      dets.push_back({"person", x, y, 0.8});
     }
     if (u01(rng) < 0.2) {
       const double x = col(rng), y = row(rng);
-      dets.push_back({"person", x - 8, y - 8, x + 8, y + 8, 0.6});
+      dets.push_back({"person", x, y, 0.6});
     }
     map.update(make_saliency_frame(cam, pose, ground, dets, t, 0.1));
   }

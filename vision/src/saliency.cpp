@@ -222,13 +222,13 @@ std::vector<gis::LatLonAlt> camera_footprint(const CameraModel& cam, const Camer
 }
 
 SaliencyFrame make_saliency_frame(const CameraModel& cam, const CameraPose& pose, const gis::GroundModel& ground,
-                                  std::span<const Detection> detections, double t_s, double dt_s) {
+                                  std::span<const PixelDetection> detections, double t_s, double dt_s) {
   SaliencyFrame f;
   f.t_s = t_s;
   f.dt_s = dt_s;
   f.footprint = camera_footprint(cam, pose, ground);
   for (const auto& d : detections) {
-    auto p = geolocate(cam, pose, {d.centre_x(), d.centre_y()}, ground);
+    auto p = geolocate(cam, pose, {d.u_px, d.v_px}, ground);
     if (p) f.observations.push_back({*p, d.class_name, d.score});
   }
   return f;

@@ -16,7 +16,6 @@
 
 #include "kestrel/gis/elevation.hpp"
 #include "kestrel/gis/geodesy.hpp"
-#include "kestrel/vision/detection.hpp"
 
 namespace kestrel::vision {
 
@@ -31,6 +30,15 @@ struct SaliencyConfig {
   /// Footprints kept this long: a new body's T_frame also counts the earlier frames that had its
   /// place in view before its first detection (0: count from the first detection only).
   double history_s = 10.0;
+};
+
+/// A detection in image coordinates, as the saliency map needs it: the pixel to geolocate (a box's
+/// centre), the class name and the score. The detectors' `Detection` (detection.hpp, the detection
+/// half of vision/) converts to it with its box centre, class_name(cls) and score.
+struct PixelDetection {
+  std::string class_name;
+  double u_px = 0, v_px = 0;
+  double score = 1;
 };
 
 /// One geolocated detection.
@@ -118,8 +126,8 @@ class SaliencyMap {
 /// the horizon are cut at `max_range_m` horizontally).
 std::vector<gis::LatLonAlt> camera_footprint(const CameraModel& cam, const CameraPose& pose, const gis::GroundModel& ground,
                                              int per_side = 4, double max_range_m = 2000);
-/// A frame for SaliencyMap::update: the footprint and the detections' box centres geolocated.
+/// A frame for SaliencyMap::update: the footprint and the detections' pixels geolocated.
 SaliencyFrame make_saliency_frame(const CameraModel& cam, const CameraPose& pose, const gis::GroundModel& ground,
-                                  std::span<const Detection> detections, double t_s, double dt_s);
+                                  std::span<const PixelDetection> detections, double t_s, double dt_s);
 
 }  // namespace kestrel::vision
