@@ -225,10 +225,11 @@ constexpr const char* kGeolocateUsage =
     "         --pixel U,V [--pixel U,V ...] [--ground-alt M | --elevation GRID.asc|.tif]\n"
     "         [--sigma-pos-m 1 --sigma-alt-m 1.5 --sigma-att-deg 1 --sigma-yaw-deg 2 --sigma-ptu-deg 0.5\n"
     "          --sigma-focal 0.01 --sigma-principal-px 3 --sigma-pixel-px 1.5 --sigma-ground-m 0]\n"
-    "         [--image FRAME.png] [--out DIR]\n"
+    "         [--to OTHER.yaml] [--image FRAME.png] [--out DIR]\n"
     "  Prints one JSON line per pixel: {\"pixel\",\"lat\",\"lon\",\"alt\",\"cov_ne_m2\",\"ellipse95\"} (or\n"
-    "  \"hit\": false). --out gets points.geojson, ground.png (footprint and 95 % ellipses, north up)\n"
-    "  and, with --image, image.png (the pixels marked).\n";
+    "  \"hit\": false); with --to, also \"to_pixel\" and \"to_inside\": where the other camera on the same\n"
+    "  PTU sees the point (eq. 2.14). --out gets points.geojson, ground.png (footprint and 95 % ellipses,\n"
+    "  north up) and, with --image, image.png (the pixels marked).\n";
 
 /// A north-up plan of the footprint and the points with their ellipses, 1 px = `m_per_px`.
 cv::Mat ground_plan(const std::vector<gis::LatLonAlt>& footprint, const std::vector<GeolocatedPoint>& points,
@@ -272,7 +273,7 @@ int vision_geolocate(const Words& w) {
   Args a(w,
          {"camera", "pose", "attitude", "ptu", "pixel", "ground-alt", "elevation", "sigma-pos-m", "sigma-alt-m",
           "sigma-att-deg", "sigma-yaw-deg", "sigma-ptu-deg", "sigma-focal", "sigma-principal-px", "sigma-pixel-px",
-          "sigma-ground-m", "image", "out"},
+          "sigma-ground-m", "image", "out", "to"},
          {});
   if (a.help()) { std::fputs(kGeolocateUsage, stdout); return kExitOk; }
   const CameraModel cam = camera_option(a);
@@ -303,6 +304,8 @@ int vision_geolocate(const Words& w) {
   s.pixel_px = a.number("sigma-pixel-px", 1.5);
   s.ground_m = a.number("sigma-ground-m", 0);
   const CameraPose pose = camera_pose(cam, v, ptu);
+  std::optional<CameraModel> other;
+  if (a.get("to")) other = camera_option(a, "to");
   std::vector<GeolocatedPoint> points;
   std::vector<cv::Point2d> marked;
   nlohmann::json features = nlohmann::json::array();
@@ -326,6 +329,15 @@ int vision_geolocate(const Words& w) {
       line["alt"] = g->position.alt_m;
       line["cov_ne_m2"] = {{c(0, 0), c(0, 1)}, {c(1, 0), c(1, 1)}};
       line["ellipse95"] = {{"semi_major_m", el.semi_major_m}, {"semi_minor_m", el.semi_minor_m}, {"bearing_deg", el.bearing_deg}};
+      if (other) {
+        if (auto q = world_to_pixel(*other, camera_pose(*other, v, ptu), g->position)) {
+          line["to_pixel"] = {q->x, q->y};
+          line["to_inside"] = other->inside(*q);
+        } else {
+          line["to_pixel"] = nullptr;
+          line["to_inside"] = false;
+        }
+      }
       points.push_back(*g);
       features.push_back({{"type", "Feature"},
                           {"geometry", {{"type", "Point"}, {"coordinates", {g->position.lon_deg, g->position.lat_deg, g->position.alt_m}}}},

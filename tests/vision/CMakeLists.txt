@@ -46,3 +46,11 @@ if(TARGET kestrel)
   set_tests_properties(vision_cli_calibrate_not_an_image PROPERTIES LABELS cli
     PASS_REGULAR_EXPRESSION "scene.json: an image file OpenCV can decode.*rc=2")
 endif()
+if(TARGET kestrel)
+  # Eq. 2.14 on the command line: the thermal image centre seen by the colour camera beside it.
+  add_test(NAME vision_cli_geolocate_correspond
+    COMMAND kestrel vision geolocate --camera ${VD}/thermal.yaml --to ${VD}/colour.yaml --pose 58.4035,15.6850,150
+            --ptu 0,90 --ground-alt 100 --pixel 319.5,255.5)
+  set_tests_properties(vision_cli_geolocate_correspond PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "\"to_inside\":true,\"to_pixel\":\\[38[0-9]\\.[0-9]+,28[0-9]\\.[0-9]+\\]")
+endif()

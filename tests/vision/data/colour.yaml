@@ -14,6 +14,11 @@ distortion_coefficients: !!opencv-matrix
    dt: d
    data: [ -0.12, 0.03, 0., 0., 0. ]
 time_offset_s: 0.04
+ptu_pivot_body_m: !!opencv-matrix
+   rows: 3
+   cols: 1
+   dt: d
+   data: [ 0.2, 0., 0.5 ]
 camera_offset_ptu_m: !!opencv-matrix
    rows: 3
    cols: 1
