@@ -373,7 +373,8 @@ constexpr const char* kRenderUsage =
     "  Writes frame_NNNN.png, overlay_NNNN.png (ground truth boxed and named) and truth.jsonl (one line\n"
     "  per frame: objects in view with their boxes); or view_NN.png for --board.\n";
 
-int render_board(const Args& a, const CameraModel& cam, const fs::path& dir) {
+int render_board(const Args& a, CameraModel cam, const fs::path& dir) {
+  cam.set_mounting({});  // the views' poses are the camera's own: no lever arms
   Pattern p = pattern_option(a);
   p.kind = *parse_pattern_kind(a.get_or("board", "chessboard"));
   const int px = 40;
@@ -389,8 +390,15 @@ int render_board(const Args& a, const CameraModel& cam, const fs::path& dir) {
   const gis::LocalFrame f(centre);
   const RayGrid grid(cam);
   for (int i = 0; i < views; ++i) {
-    VehiclePose v{f.to_geodetic(gis::Enu{rng.uniform(-0.04, 0.04), rng.uniform(-0.04, 0.04), dist * rng.uniform(0.9, 1.1)}),
-                  rng.uniform(-12.0, 12.0), rng.uniform(-12.0, 12.0), rng.uniform(-180.0, 180.0)};
+    VehiclePose v{f.to_geodetic(gis::Enu{rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), dist * rng.uniform(0.9, 1.1)}),
+                  rng.uniform(-15.0, 15.0), rng.uniform(-15.0, 15.0), rng.uniform(-180.0, 180.0)};
+    // Aim at the board: shift the camera so that its principal point sees the board's centre.
+    const auto& k = cam.camera_matrix();
+    if (auto seen = geolocate(cam, camera_pose(cam, v, {0, 90}), {k(0, 2), k(1, 2)}, gis::FlatGround(centre.alt_m))) {
+      const auto off = f.to_enu(*seen);
+      const auto at = f.to_enu(v.position);
+      v.position = f.to_geodetic(gis::Enu{at.e_m - off.e_m, at.n_m - off.n_m, at.u_m});
+    }
     cv::Mat img = render_calibration_view(grid, cam, board, p.spacing_m / px, v, {0, 90}, centre);
     if (thermal) cv::GaussianBlur(img, img, {5, 5}, 1.2);
     char name[32];
