@@ -16,5 +16,6 @@ int cmd_traffic(const Words& words);    // traffic
 int cmd_chronicle(const Words& words);  // chronicle check
 int cmd_sim(const Words& words);        // sim serve
 int cmd_kernel(const Words& words);     // kernel run
+int cmd_vision(const Words& words);     // vision detect
 
 }  // namespace kestrel::cli

@@ -23,6 +23,7 @@ constexpr Area kAreas[] = {
     {"chronicle", kestrel::cli::cmd_chronicle, "check chronicle definition files"},
     {"sim", kestrel::cli::cmd_sim, "serve a simulated vehicle over the flight command protocol"},
     {"kernel", kestrel::cli::cmd_kernel, "start the control kernel's node processes"},
+    {"vision", kestrel::cli::cmd_vision, "detect people and vehicles in thermal frames"},
 };
 
 void usage(std::FILE* out) {

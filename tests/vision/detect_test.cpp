@@ -1,0 +1,108 @@
+// The detectors: eq. 2.1-2.2 sizing, the thesis pipeline's ellipse filter on drawn blobs, META.csv
+// errors, and the learned detector on a held-out HIT-UAV frame (boxes in the frame, calibrated
+// scores in (0, 1], people found where the annotation has them).
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "kestrel/core/input_error.hpp"
+#include "kestrel/vision/detect_learned.hpp"
+#include "kestrel/vision/detect_thesis.hpp"
+#include "kestrel/vision/image_io.hpp"
+
+namespace kv = kestrel::vision;
+
+namespace {
+const std::string kData = std::string(KESTREL_SOURCE_DIR) + "/tests/vision/data/";
+const std::string kHit = std::string(KESTREL_SHARED_DATA) + "/thermal/hit-uav/";
+}  // namespace
+
+TEST(Thesis, ProjectedSizeFollowsEquations21And22) {
+  // FOV = 2 h tan(alpha/2) = 2 * 100 * tan(22.5 deg) = 82.84 m over 640 px: 1.8 m -> 13.9 px.
+  EXPECT_NEAR(kv::projected_size_px(1.8, 100, 45, 640), 1.8 * 640 / (200 * std::tan(M_PI / 8)), 1e-9);
+  EXPECT_NEAR(kv::projected_size_px(1.8, 100, 45, 640), 13.91, 0.01);
+  EXPECT_NEAR(kv::projected_size_px(1.8, 50, 45, 640), 2 * kv::projected_size_px(1.8, 100, 45, 640), 1e-9);
+}
+
+TEST(Thesis, EllipseFilterKeepsBodySizedBlobsAndRejectsOthers) {
+  // A dark frame with a body-sized warm ellipse (about 1 m x 2 m at 80 m straight down: 9 x 17 px),
+  // a warm square far too big for a person, and a thin warm line (axis ratio 20).
+  cv::Mat g(512, 640, CV_8UC1, cv::Scalar(60));
+  cv::ellipse(g, cv::Point(100, 100), cv::Size(4, 8), 0, 0, 360, cv::Scalar(200), cv::FILLED);
+  cv::rectangle(g, cv::Rect(300, 300, 60, 60), cv::Scalar(200), cv::FILLED);
+  cv::line(g, cv::Point(500, 100), cv::Point(540, 100), cv::Scalar(200), 2);
+  kv::ThermalFrame f;
+  f.grey8 = g;
+  auto det = kv::make_thesis_detector();
+  const auto dets = det->detect(f, kv::FrameMeta{80, 90}, cv::Mat());
+  int persons = 0;
+  for (const auto& d : dets) {
+    if (d.cls != kv::ObjectClass::kPerson) continue;
+    ++persons;
+    EXPECT_NEAR((d.box.xmin + d.box.xmax) / 2.0, 100, 1.5);
+    EXPECT_NEAR((d.box.ymin + d.box.ymax) / 2.0, 100, 1.5);
+    EXPECT_GT(d.score, 0);
+    EXPECT_LE(d.score, 1);
+  }
+  EXPECT_EQ(persons, 1);
+  // At 20 m the same blob is far too small for a person.
+  const auto near = det->detect(f, kv::FrameMeta{20, 90}, cv::Mat());
+  for (const auto& d : near) EXPECT_NE(d.cls, kv::ObjectClass::kPerson);
+}
+
+TEST(Thesis, RadiometricFramesAreThresholdedInDegrees) {
+  kv::ThermalFrame f;
+  f.celsius = cv::Mat(512, 640, CV_32FC1, cv::Scalar(12.0f));
+  cv::ellipse(f.celsius, cv::Point(200, 200), cv::Size(4, 8), 0, 0, 360, cv::Scalar(33.0f), cv::FILLED);
+  cv::ellipse(f.celsius, cv::Point(400, 200), cv::Size(4, 8), 0, 0, 360, cv::Scalar(22.0f), cv::FILLED);  // too cold
+  f.celsius.convertTo(f.grey8, CV_8U, 5);
+  auto det = kv::make_thesis_detector();
+  const auto dets = det->detect(f, kv::FrameMeta{80, 90}, cv::Mat());
+  ASSERT_EQ(dets.size(), 1u);
+  EXPECT_NEAR((dets[0].box.xmin + dets[0].box.xmax) / 2.0, 200, 1.5);
+}
+
+TEST(Meta, ErrorsNameFileLineAndColumn) {
+  try {
+    kv::read_meta_csv(kData + "meta_bad_tilt.csv");
+    FAIL();
+  } catch (const kestrel::core::InputError& e) {
+    EXPECT_EQ(e.line, 2);
+    EXPECT_EQ(e.column, 3);
+    EXPECT_NE(std::string(e.what()).find("tilt in (0, 90]"), std::string::npos) << e.what();
+  }
+  const auto m = kv::read_meta_csv(kData + "hituav_test_meta.csv");
+  EXPECT_EQ(m.size(), 18u);
+  EXPECT_DOUBLE_EQ(m.at("1_130_30_0_03807.jpg").altitude_m, 130);
+  EXPECT_DOUBLE_EQ(m.at("1_130_30_0_03807.jpg").tilt_deg, 30);
+}
+
+TEST(Learned, FindsThePeopleOfAHeldOutFrameWithCalibratedScores) {
+  auto det = kv::make_learned_detector();
+  kv::ThermalFrame f;
+  f.grey8 = kv::read_image8(kHit + "JPEGImages/1_100_60_0_06307.jpg", true);
+  const auto dets = det->detect(f, std::nullopt, cv::Mat());
+  // Annotation: 3 persons, 6 cars.
+  int persons = 0, cars = 0;
+  for (const auto& d : dets) {
+    EXPECT_GT(d.score, 0);
+    EXPECT_LE(d.score, 1);
+    EXPECT_GE(d.box.xmin, 0);
+    EXPECT_LE(d.box.xmax, 639);
+    EXPECT_GE(d.box.ymin, 0);
+    EXPECT_LE(d.box.ymax, 511);
+    EXPECT_LE(d.box.xmin, d.box.xmax);
+    persons += d.cls == kv::ObjectClass::kPerson;
+    cars += d.cls == kv::ObjectClass::kCar;
+  }
+  EXPECT_GE(persons, 2);
+  EXPECT_LE(persons, 5);
+  EXPECT_GE(cars, 4);
+  EXPECT_LE(cars, 8);
+}
+
+TEST(Learned, AMissingModelIsAnInputError) {
+  EXPECT_THROW(kv::make_learned_detector(kData + "no_such_model"), kestrel::core::InputError);
+}
