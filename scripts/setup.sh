@@ -17,6 +17,8 @@ PACKAGES=(
   qt6-scxml-dev
   # traffic simulator for the reasoning and map-matching scenarios
   sumo sumo-tools
+  # vision: training the thermal detector (scripts/vision/train_detector.py) and scoring it
+  python3-torch python3-opencv
 )
 
 missing=()

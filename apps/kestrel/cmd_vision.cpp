@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,7 @@ namespace fs = std::filesystem;
 constexpr const char* kDetectUsage =
     "usage: kestrel vision detect --thermal PATH... [--meta META.csv] --out DETECTIONS.jsonl\n"
     "                             [--method learned|thesis] [--colour DIR] [--overlay DIR] [--model STEM]\n"
+    "                             [--contrast PERSON,CAR]\n"
     "  PATH: thermal image files (.jpg/.png; FLIR radiometric JPEGs read in degrees C) or folders of them\n"
     "  META.csv: columns image,altitude_m,tilt_deg (tilt from the horizontal, 90 = straight down)\n"
     "  --method: learned (default: the small CNN, calibrated scores) or thesis (blobs + ellipse filter\n"
@@ -36,6 +38,7 @@ constexpr const char* kDetectUsage =
     "  --colour DIR: colour frames with the thermal frames' file names (thesis method's confirmation)\n"
     "  --overlay DIR: one PNG per frame with the detections drawn\n"
     "  --model STEM: STEM.onnx + STEM.json instead of the committed HIT-UAV model\n"
+    "  --contrast PERSON,CAR: the thesis method's 8-bit local-contrast thresholds (default: chosen on val)\n"
     "output: one JSON line per image in input order; stderr ends with the frames per second\n"
     "exit status: 0 ok, 1 failed, 2 bad usage or input\n";
 
@@ -66,8 +69,23 @@ std::vector<fs::path> expand_inputs(const std::vector<std::string>& paths) {
   return out;
 }
 
+// --contrast PERSON,CAR: the thesis method's 8-bit local-contrast thresholds (grey levels).
+vision::ThesisConfig thesis_config(const Args& a) {
+  vision::ThesisConfig c;
+  if (auto v = a.get("contrast")) {
+    double p = 0, q = 0;
+    char comma = 0;
+    std::istringstream in(*v);
+    if (!(in >> p >> comma >> q) || comma != ',' || !(p > 0) || !(q > 0) || !(in >> std::ws).eof())
+      throw UsageError("--contrast: PERSON,CAR grey levels above the local background, e.g. 28,22");
+    c.person_contrast = p;
+    c.car_contrast = q;
+  }
+  return c;
+}
+
 int cmd_detect(const Words& words) {
-  Args a(Words(words.begin() + 1, words.end()), {"thermal", "meta", "out", "method", "colour", "overlay", "model"}, {});
+  Args a(Words(words.begin() + 1, words.end()), {"thermal", "meta", "out", "method", "colour", "overlay", "model", "contrast"}, {});
   if (a.help()) {
     std::fputs(kDetectUsage, stdout);
     return kExitOk;
@@ -93,7 +111,7 @@ int cmd_detect(const Words& words) {
   if (method == "learned")
     det = vision::make_learned_detector(a.get("model") ? fs::path(*a.get("model")) : vision::default_model_stem());
   else
-    det = vision::make_thesis_detector();
+    det = vision::make_thesis_detector(thesis_config(a));
   const auto colour_dir = a.get("colour");
   const auto overlay_dir = a.get("overlay");
   if (overlay_dir) fs::create_directories(*overlay_dir);

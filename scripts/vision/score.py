@@ -2,9 +2,10 @@
 """Score `kestrel vision detect` output against VOC XML boxes: per-class precision, recall and F1 at
 IoU >= 0.3 (matching in scripts/vision/voc_eval.py: greedy by score, DontCare regions ignored).
 
-Usage: score.py DETECTIONS.jsonl ANNOTATIONS_DIR [--iou 0.3] [--min person=0.8 --min car=0.85 ...]
+Usage: score.py DETECTIONS.jsonl ANNOTATIONS_DIR [--iou 0.3] [--min person=0.8 --min car=0.85 ...] [--subset]
 Prints one line per class and a JSON summary; exit 1 when a --min floor is not reached, 2 on bad input.
-Every image of DETECTIONS.jsonl must have ANNOTATIONS_DIR/NAME.xml; every XML there must be scored.
+Every image of DETECTIONS.jsonl must have ANNOTATIONS_DIR/NAME.xml; every XML there must be scored
+unless --subset.
 """
 import argparse
 import json
@@ -21,6 +22,8 @@ def main():
     ap.add_argument("annotations")
     ap.add_argument("--iou", type=float, default=0.3)
     ap.add_argument("--min", action="append", default=[], help="CLASS=F1 floor")
+    ap.add_argument("--subset", action="store_true", help="score only the images in DETECTIONS.jsonl (a split"
+                    " of a folder holding more annotations, e.g. HIT-UAV val inside hit-uav-trainval)")
     a = ap.parse_args()
     seen = {}
     with open(a.detections) as f:
@@ -33,7 +36,7 @@ def main():
                 print(f"{a.detections}:{n}: expected a detections JSON line ({e})", file=sys.stderr)
                 return 2
     xmls = sorted(x[:-4] for x in os.listdir(a.annotations) if x.endswith(".xml"))
-    missing = [x for x in xmls if x not in seen]
+    missing = [] if a.subset else [x for x in xmls if x not in seen]
     if missing:
         print(f"{a.detections}: no line for {len(missing)} annotated images, e.g. {missing[0]}", file=sys.stderr)
         return 2

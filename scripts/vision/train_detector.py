@@ -17,7 +17,8 @@ one that maximises F1 on val. Everything goes to a sidecar JSON beside the ONNX 
 
 Reproducible from --seed on one CPU thread (torch.set_num_threads(1), deterministic algorithms).
 Usage: /usr/bin/python3 scripts/vision/train_detector.py --data ../shared/data/thermal/hit-uav-trainval \
-          --out vision/models/hituav_centernet --epochs 30 --seed 14
+          --out vision/models/hituav_centernet --epochs 14 --seed 14
+(the committed model's exact recipe, with the stages it took, is in docs/VISION.md)
 """
 import argparse
 import json
@@ -258,6 +259,8 @@ def main():
     ap.add_argument("--width", type=int, default=16)
     ap.add_argument("--seed", type=int, default=14)
     ap.add_argument("--time-budget-min", type=float, default=40.0)
+    ap.add_argument("--init", help="start from these weights (STEM.pt of an earlier run): a second,"
+                    " low-learning-rate stage when the first was cut by its time budget")
     args = ap.parse_args()
 
     torch.set_num_threads(1)
@@ -272,6 +275,9 @@ def main():
     print(f"loaded {len(train)} train, {len(val)} val frames in {time.time() - t0:.0f} s", flush=True)
 
     model = TinyCenterNet(args.width)
+    if args.init:
+        model.load_state_dict(torch.load(args.init))
+        print(f"initialised from {args.init}", flush=True)
     nparam = sum(p.numel() for p in model.parameters())
     print(f"params {nparam}", flush=True)
     steps_per_epoch = len(train) // args.batch
@@ -331,6 +337,8 @@ def main():
         thr_logit = ev[name]["best_logit"]
         thr_p = 1 / (1 + math.exp(-(a * thr_logit + b))) if thr_logit < 1e8 else 1.0
         meta["calibration"][name] = {"a": a, "b": b, "threshold": thr_p}
+        if ev[name]["best_f1"] < 0.05 or a <= 0:  # a class the net has not learnt is not reported
+            meta["calibration"][name].update(threshold=1.0, disabled="val F1 below 0.05: the class is not reported")
         meta["val"][name] = {"n_gt": ev[name]["n_gt"], "f1": ev[name]["best_f1"], "ece": e,
                              "n_detections": len(lab), "reliability": table}
         print(f"{name}: val F1 {ev[name]['best_f1']:.3f} at p >= {thr_p:.3f}; Platt a={a:.3f} b={b:.3f}; "

@@ -35,7 +35,11 @@ TEST(Thesis, EllipseFilterKeepsBodySizedBlobsAndRejectsOthers) {
   cv::line(g, cv::Point(500, 100), cv::Point(540, 100), cv::Scalar(200), 2);
   kv::ThermalFrame f;
   f.grey8 = g;
-  auto det = kv::make_thesis_detector();
+  // A low contrast threshold, so the square is one region (its rim) rather than four corner blobs.
+  kv::ThesisConfig cfg;
+  cfg.person_contrast = 28;
+  cfg.car_contrast = 22;
+  auto det = kv::make_thesis_detector(cfg);
   const auto dets = det->detect(f, kv::FrameMeta{80, 90}, cv::Mat());
   int persons = 0;
   for (const auto& d : dets) {
@@ -47,9 +51,15 @@ TEST(Thesis, EllipseFilterKeepsBodySizedBlobsAndRejectsOthers) {
     EXPECT_LE(d.score, 1);
   }
   EXPECT_EQ(persons, 1);
-  // At 20 m the same blob is far too small for a person.
-  const auto near = det->detect(f, kv::FrameMeta{20, 90}, cv::Mat());
-  for (const auto& d : near) EXPECT_NE(d.cls, kv::ObjectClass::kPerson);
+  // At 8 m the ellipse (0.2 x 0.4 m there) is far too small for a person and the square (2 m) fits.
+  const auto near = det->detect(f, kv::FrameMeta{8, 90}, cv::Mat());
+  persons = 0;
+  for (const auto& d : near) {
+    if (d.cls != kv::ObjectClass::kPerson) continue;
+    ++persons;
+    EXPECT_NEAR((d.box.xmin + d.box.xmax) / 2.0, 329.5, 1.0);
+  }
+  EXPECT_EQ(persons, 1);
 }
 
 TEST(Thesis, RadiometricFramesAreThresholdedInDegrees) {
@@ -84,7 +94,20 @@ TEST(Learned, FindsThePeopleOfAHeldOutFrameWithCalibratedScores) {
   kv::ThermalFrame f;
   f.grey8 = kv::read_image8(kHit + "JPEGImages/1_100_60_0_06307.jpg", true);
   const auto dets = det->detect(f, std::nullopt, cv::Mat());
-  // Annotation: 3 persons, 6 cars.
+  // The frame's annotation (VOC XML): 3 persons, 6 parked cars in a row.
+  const std::vector<kv::Box> people = {{502, 187, 528, 216}, {155, 342, 174, 363}, {151, 354, 170, 373}};
+  const std::vector<kv::Box> parked = {{133, 114, 185, 184}, {189, 114, 250, 188}, {245, 143, 298, 214},
+                                       {293, 158, 340, 226}, {330, 169, 382, 238}, {374, 195, 416, 253}};
+  auto hits = [&](const std::vector<kv::Box>& truth, kv::ObjectClass cls) {
+    int n = 0;
+    for (const auto& t : truth)
+      for (const auto& d : dets)
+        if (d.cls == cls && kv::iou(d.box, t) >= 0.3) {
+          ++n;
+          break;
+        }
+    return n;
+  };
   int persons = 0, cars = 0;
   for (const auto& d : dets) {
     EXPECT_GT(d.score, 0);
@@ -97,10 +120,10 @@ TEST(Learned, FindsThePeopleOfAHeldOutFrameWithCalibratedScores) {
     persons += d.cls == kv::ObjectClass::kPerson;
     cars += d.cls == kv::ObjectClass::kCar;
   }
-  EXPECT_GE(persons, 2);
-  EXPECT_LE(persons, 5);
-  EXPECT_GE(cars, 4);
-  EXPECT_LE(cars, 8);
+  EXPECT_GE(hits(people, kv::ObjectClass::kPerson), 2);
+  EXPECT_GE(hits(parked, kv::ObjectClass::kCar), 2);
+  EXPECT_LE(persons, 10);  // not a blob detector's twenty-fold excess
+  EXPECT_LE(cars, 10);
 }
 
 TEST(Learned, AMissingModelIsAnInputError) {

@@ -20,8 +20,8 @@ struct ThesisConfig {
   double body_min_c = 28.0;           // radiometric threshold: clothed people read 30-34 C
   double body_max_c = 40.0;
   int contrast_window_px = 41;        // local background: mean over this square window
-  double person_contrast = 28.0;      // 8-bit: grey levels above the local background
-  double car_contrast = 22.0;
+  double person_contrast = 72.0;      // 8-bit: grey levels above the local background (chosen on
+  double car_contrast = 56.0;         // HIT-UAV val: best person + car F1 of 7 settings, docs/VISION.md)
   double hfov_deg = 45.0;             // horizontal field of view (HIT-UAV: DJI Zenmuse XT2, 13 mm)
   double person_min_m = 0.5, person_max_m = 2.2;  // S_w range of a person's longer axis
   double person_max_ratio = 4.0;      // major/minor axis
