@@ -129,3 +129,22 @@ TEST(Learned, FindsThePeopleOfAHeldOutFrameWithCalibratedScores) {
 TEST(Learned, AMissingModelIsAnInputError) {
   EXPECT_THROW(kv::make_learned_detector(kData + "no_such_model"), kestrel::core::InputError);
 }
+
+TEST(Thesis, HaarConfirmationOnTheColourFrameDropsCandidatesWithNoBodyInIt) {
+  // The same body-sized warm blob; with no colour frame it is reported, with a colour frame showing
+  // only flat ground (no cascade can fire) it is not confirmed and dropped.
+  cv::Mat g(512, 640, CV_8UC1, cv::Scalar(60));
+  cv::ellipse(g, cv::Point(200, 150), cv::Size(4, 8), 0, 0, 360, cv::Scalar(200), cv::FILLED);
+  kv::ThermalFrame f;
+  f.grey8 = g;
+  auto det = kv::make_thesis_detector();
+  EXPECT_EQ(det->detect(f, kv::FrameMeta{80, 90}, cv::Mat()).size(), 1u);
+  const cv::Mat ground(576, 768, CV_8UC3, cv::Scalar(90, 110, 100));  // PAL colour frame
+  EXPECT_TRUE(det->detect(f, kv::FrameMeta{80, 90}, ground).empty());
+}
+
+TEST(Thesis, AMissingCascadeFolderIsAnInputError) {
+  kv::ThesisConfig cfg;
+  cfg.haar_dir = kData + "no_such_folder";
+  EXPECT_THROW(kv::make_thesis_detector(cfg), kestrel::core::InputError);
+}
