@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs, from Debian 12's packages, whatever Kestrel needs and is missing. Idempotent, and fast
 # when everything is present: it asks dpkg first and calls apt-get only for what is missing.
-# Run as root (or with sudo available).
+# Run as root (or with sudo available). `--train` also installs the detector's training tools.
 set -euo pipefail
 
 PACKAGES=(
@@ -18,6 +18,11 @@ PACKAGES=(
   # traffic simulator for the reasoning and map-matching scenarios
   sumo sumo-tools
 )
+# `scripts/setup.sh --train` adds what retraining the thermal detector needs
+# (scripts/vision/train_detector.py); neither the build nor the tests use these.
+if [ "${1:-}" = "--train" ]; then
+  PACKAGES+=(python3-torch python3-opencv python3-numpy)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

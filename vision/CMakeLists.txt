@@ -1,10 +1,20 @@
-# vision: camera models and calibration, geolocation with covariance, the saliency map (Algorithm 1)
-# and the synthetic colour/thermal sensors (geometry half); thermal imagery and detection (the other
-# half). Depends on gis (geodesy, elevation) and OpenCV.
-find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs calib3d aruco)
-kestrel_require(OpenCV_FOUND "OpenCV (core, imgproc, imgcodecs, calib3d, aruco)" "libopencv-dev libopencv-contrib-dev")
+# vision: thermal imagery (radiometric FLIR frames and relative 8-bit ones), bounded image readers,
+# people/vehicle detection (the thesis pipeline and a small learned detector run through OpenCV's dnn
+# module), camera models and calibration, geolocation with covariance, the saliency map (Algorithm 1)
+# and the synthetic colour/thermal sensors. Depends on core, gis (geodesy, elevation) and OpenCV.
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs calib3d aruco dnn objdetect)
+kestrel_require(OpenCV_FOUND "OpenCV (core, imgproc, imgcodecs, calib3d, aruco, dnn, objdetect)" "libopencv-dev libopencv-contrib-dev")
+set(KESTREL_HAAR_DIR "/usr/share/opencv4/haarcascades" CACHE PATH "Haar cascades of Debian's opencv-data")
 kestrel_module(NAME vision
-  SRCS src/camera.cpp
+  SRCS src/image_io.cpp
+       src/image_header.cpp
+       src/thermal.cpp
+       src/flir.cpp
+       src/detection.cpp
+       src/detect_thesis.cpp
+       src/detect_learned.cpp
+       src/overlay.cpp
+       src/camera.cpp
        src/camera_io.cpp
        src/geolocation.cpp
        src/saliency.cpp
@@ -13,5 +23,7 @@ kestrel_module(NAME vision
        src/render_scene_io.cpp
        src/calibration.cpp
   DEPS kestrel::gis kestrel::core opencv_core opencv_imgproc opencv_calib3d
-  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_aruco)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_aruco opencv_dnn opencv_objdetect)
 target_include_directories(kestrel_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(kestrel_vision PRIVATE
+  KESTREL_VISION_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models" KESTREL_HAAR_DIR="${KESTREL_HAAR_DIR}")

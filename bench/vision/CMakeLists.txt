@@ -1,3 +1,5 @@
-# vision benchmarks (geometry half): saliency map update, synthetic sensor frames, geolocation.
+# vision benchmarks: detection (the learned and the thesis detector on HIT-UAV's 640x512 held-out
+# frames, decoded beforehand, one OpenCV thread), saliency map update, synthetic sensor frames.
 kestrel_bench(NAME vision_saliency_bench SRCS saliency_bench.cpp DEPS kestrel::vision)
 kestrel_bench(NAME vision_render_bench SRCS render_bench.cpp DEPS kestrel::vision)
+kestrel_bench(NAME vision_detect_bench SRCS detect_bench.cpp DEPS kestrel::vision)
