@@ -2,6 +2,8 @@
 # Top level: options, dependencies, then one subdirectory per module. The module graph is a DAG:
 #   hcsm, gis  <-  reasoning (gis)  <-  kernel (hcsm, gis, reasoning)  <-  tasks (kernel, gis, reasoning)
 # and the `kestrel` CLI in apps/ links them all. Check it with `cmake --graphviz=deps.dot build`.
+# `cmake --install build --prefix P` installs the CLI, libraries, headers, charts and the
+# find_package(Kestrel) / pkg-config files (cmake/KestrelInstall.cmake, docs/INSTALL.md).
 cmake_minimum_required(VERSION 3.25)
 project(kestrel VERSION 0.1.0 LANGUAGES CXX C)
 
@@ -27,6 +29,8 @@ add_subdirectory(reasoning)
 add_subdirectory(kernel)
 add_subdirectory(tasks)
 add_subdirectory(apps/kestrel)
+
+include(KestrelInstall)  # after every module: installs and exports what kestrel_module() declared
 
 if(KESTREL_BUILD_TESTS)
   add_subdirectory(tests)

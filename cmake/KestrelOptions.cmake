@@ -22,14 +22,29 @@ if(KESTREL_SANITIZE)
 endif()
 
 # kestrel_module(NAME <name> SRCS <files...> DEPS <targets...> [PRIVATE_DEPS <targets...>])
-# Declares library kestrel_<name> with alias kestrel::<name>; public headers in
-# <name>/include/kestrel/<name>/, sources (and internal headers) in <name>/src/.
+# Declares library kestrel_<name> with aliases kestrel::<name> and Kestrel::<name>; public headers in
+# <name>/include/kestrel/<name>/, sources (and internal headers) in <name>/src/. It also installs the
+# library and its headers and adds it to the export set, so `find_package(Kestrel)` gives
+# Kestrel::<name> and kestrel.pc lists it (cmake/KestrelInstall.cmake): a new module gets both by
+# being declared here.
+include(GNUInstallDirs)
 function(kestrel_module)
   cmake_parse_arguments(M "" "NAME" "SRCS;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(kestrel_${M_NAME} ${M_SRCS})
   add_library(kestrel::${M_NAME} ALIAS kestrel_${M_NAME})
+  add_library(Kestrel::${M_NAME} ALIAS kestrel_${M_NAME})
   target_include_directories(kestrel_${M_NAME}
-    PUBLIC  ${CMAKE_CURRENT_SOURCE_DIR}/include
+    PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(kestrel_${M_NAME} PUBLIC ${M_DEPS} PRIVATE kestrel_warnings ${M_PRIVATE_DEPS})
+  target_link_libraries(kestrel_${M_NAME} PUBLIC ${M_DEPS}
+    PRIVATE $<BUILD_INTERFACE:kestrel_warnings> ${M_PRIVATE_DEPS})
+  set_target_properties(kestrel_${M_NAME} PROPERTIES EXPORT_NAME ${M_NAME})
+  install(TARGETS kestrel_${M_NAME} EXPORT KestrelTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
+  set_property(GLOBAL APPEND PROPERTY KESTREL_MODULES ${M_NAME})
 endfunction()

@@ -39,7 +39,7 @@ kestrel_module(NAME gis
        src/elevation.cpp
        src/elevation_geotiff.cpp
        src/render.cpp
-  DEPS
+  DEPS kestrel::core
   PRIVATE_DEPS ${GeographicLib_LIBRARIES} SQLite::SQLite3 nlohmann_json::nlohmann_json
                ZLIB::ZLIB BZip2::BZip2 EXPAT::EXPAT Threads::Threads
                ${GEOTIFF_LIBRARY} TIFF::TIFF

@@ -9,5 +9,6 @@ endif()
 kestrel_module(NAME hcsm
   SRCS src/value.cpp src/loader.cpp src/chart.cpp src/session.cpp src/interpreter.cpp src/trace.cpp
        src/native/compiler.cpp src/native/eval.cpp src/native_datamodel.cpp src/ecma_datamodel.cpp src/script.cpp src/golden.cpp
-       src/dot.cpp src/http.cpp src/ecma_budget.cpp
+       src/dot.cpp src/http.cpp src/ecma_budget.cpp src/file_access.cpp src/declared_bindings.cpp
+  DEPS kestrel::core
   PRIVATE_DEPS ${KESTREL_PUGIXML} Duktape::duktape nlohmann_json::nlohmann_json Boost::headers Threads::Threads)

@@ -4,18 +4,25 @@
 # Run as root (or with sudo available). `--train` also installs the detector's training tools.
 set -euo pipefail
 
+# Only what the build and the tests use; each line says who. (Not here, because nothing in the build
+# or the tests runs them: osmium-tool, for the manual osmium count in docs/GIS.md.)
 PACKAGES=(
-  # toolchain
-  g++ cmake ninja-build ccache pkg-config git python3 clang libclang-rt-14-dev
-  # libraries
-  libeigen3-dev libopencv-dev libopencv-contrib-dev opencv-data libgeographiclib-dev libboost-dev
-  libsqlite3-dev libpugixml-dev nlohmann-json3-dev duktape-dev libspdlog-dev libfmt-dev
-  libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev libtiff-dev libgeotiff-dev osmium-tool
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # toolchain: compiler, CMake + Ninja, ccache (cmake/KestrelOptions.cmake), pkg-config
+  # (cmake/KestrelDeps.cmake, tests/install), git, python3 (tests/kernel, tests/reasoning, scripts/)
+  g++ cmake ninja-build ccache pkg-config git python3
+  # clang + its sanitizer/libFuzzer runtime: the fuzz build (fuzz/, scripts/quickstart test)
+  clang libclang-rt-14-dev
+  # libraries (cmake/KestrelDeps.cmake, gis/CMakeLists.txt)
+  libeigen3-dev libopencv-dev libgeographiclib-dev libboost-dev libsqlite3-dev libpugixml-dev
+  nlohmann-json3-dev duktape-dev libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev
+  libtiff-dev libgeotiff-dev
+  # tests and benchmarks (tests/, bench/)
+  libgtest-dev libbenchmark-dev
+  # Graphviz: tests/hcsm renders every shipped chart's DOT with `dot`
+  graphviz
   # the peer engine of bench/hcsm (optional: hcsm_bench builds without it)
   qt6-scxml-dev
-  # traffic simulator for the reasoning and map-matching scenarios
+  # traffic simulator for the reasoning and map-matching scenarios (tests/gis, tests/reasoning)
   sumo sumo-tools
 )
 # `scripts/setup.sh --train` adds what retraining the thermal detector needs

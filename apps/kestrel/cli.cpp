@@ -1,4 +1,4 @@
-// Argument reader and progress line for the kestrel CLI.
+// Argument reader, progress line and the location of Kestrel's shared files for the kestrel CLI.
 #include "cli.hpp"
 
 #include <unistd.h>
@@ -6,8 +6,62 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <system_error>
+
+#ifndef KESTREL_SOURCE_DIR
+#define KESTREL_SOURCE_DIR "."
+#endif
+#ifndef KESTREL_VERSION
+#define KESTREL_VERSION "unknown"
+#endif
 
 namespace kestrel::cli {
+
+namespace {
+
+struct ShareDir {
+  std::filesystem::path dir;
+  bool installed = false;
+};
+
+const ShareDir& find_share_dir() {
+  static const ShareDir found = [] {
+    ShareDir d;
+    std::error_code ec;
+    auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      auto share = exe.parent_path().parent_path() / "share" / "kestrel";
+      if (std::filesystem::is_directory(share / "charts", ec)) {
+        d.dir = share;
+        d.installed = true;
+        return d;
+      }
+    }
+    d.dir = KESTREL_SOURCE_DIR;
+    return d;
+  }();
+  return found;
+}
+
+}  // namespace
+
+std::filesystem::path share_dir() { return find_share_dir().dir; }
+bool installed() { return find_share_dir().installed; }
+
+std::filesystem::path chart_path(std::string_view name) {
+  const auto& d = find_share_dir();
+  if (d.installed) return d.dir / "charts" / name;
+  for (const char* sub : {"kernel/charts", "tasks/charts"})
+    if (std::filesystem::exists(d.dir / sub / name)) return d.dir / sub / name;
+  return d.dir / "kernel/charts" / name;
+}
+
+const char* kernel_chart_dir_text() {
+  static const std::string text = chart_path("flight_modes.scxml").parent_path().string();
+  return text.c_str();
+}
+
+const char* version() { return KESTREL_VERSION; }
 
 Args::Args(const std::vector<std::string>& argv, std::vector<std::string> value_options,
            std::vector<std::string> flag_options) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -53,6 +54,21 @@ class Args {
   std::map<std::string, std::vector<std::string>, std::less<>> values_;
   std::vector<std::string> positionals_;
 };
+
+/// Kestrel's shared files (charts, examples): `<prefix>/share/kestrel` of an installed tree, found
+/// from the running binary (/proc/self/exe's folder `../share/kestrel`); in a build tree, where that
+/// folder does not exist, the source tree (KESTREL_SOURCE_DIR) is the fallback.
+std::filesystem::path share_dir();
+/// Whether share_dir() is an installed tree (charts flat in charts/) rather than the source tree.
+bool installed();
+/// A shipped chart by file name: `<share>/charts/NAME` installed; kernel/charts/NAME or
+/// tasks/charts/NAME in the source tree.
+std::filesystem::path chart_path(std::string_view name);
+/// The folder of the control kernel's charts (flight_modes.scxml, the node charts), as text: what
+/// KESTREL_CHART_DIR expands to in the commands that still use that macro.
+const char* kernel_chart_dir_text();
+/// Kestrel's version (the project version of the top-level CMakeLists.txt).
+const char* version();
 
 /// A live status line on stderr when stdout is a terminal; silent otherwise.
 class Progress {

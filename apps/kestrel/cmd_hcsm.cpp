@@ -1,7 +1,10 @@
 // kestrel hcsm run|check|dot|test|bench — the statechart interpreter's command line (contract in
 // docs/HCSM.md). Exit status: 0 done, 1 a test or lint (--strict) failed, 2 invalid chart, script or usage.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -10,6 +13,7 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "kestrel/hcsm/chart.hpp"
+#include "kestrel/hcsm/declared_bindings.hpp"
 #include "kestrel/hcsm/dot.hpp"
 #include "kestrel/hcsm/golden.hpp"
 #include "kestrel/hcsm/http.hpp"
@@ -27,26 +31,37 @@ constexpr const char* kUsage =
     "  run CHART [--events SCRIPT.json] [--max-time SECONDS] [--trace FILE] [--http]\n"
     "      run in virtual time; one JSON line per macrostep, then {\"final\":..,\"done_state\":..,\"t_ms\":..}\n"
     "      --http: a BasicHTTP Event I/O Processor on 127.0.0.1 (ephemeral port) for the run\n"
-    "  check CHART [--strict]       validate and lint (unreachable states, transitions that never fire)\n"
-    "  dot CHART [--trace FILE --step N]   Graphviz DOT on stdout, a trace step's configuration highlighted\n"
-    "  test DIR [--update]          golden trace tests: X.scxml + X.events.json vs X.trace.jsonl\n"
-    "  bench CHART --events SCRIPT.json [--repeat N]   events per second through one interpreter\n";
+    "  check CHART [--strict]       validate and lint (unreachable states, transitions that never fire,\n"
+    "                               <invoke> recursion: an error, exit 1)\n"
+    "  dot CHART [--trace FILE [--step N]]   Graphviz DOT on stdout; with a trace (e.g. a mission's\n"
+    "                               trace.jsonl) the states visited and transitions taken, or step N's configuration\n"
+    "  test DIR [--charts DIR]... [--update]   golden trace tests: X.scxml (in DIR or a --charts folder)\n"
+    "                               + X.events.json vs X.trace.jsonl\n"
+    "  bench CHART --events SCRIPT.json [--repeat N]   events per second through one interpreter\n"
+    "options of run, check, dot and bench:\n"
+    "  --bindings FILE   the chart's declared host functions, signals and events (default: X.bindings.json\n"
+    "                    beside X.scxml, when there is one); in a run, host calls are recorded in the trace\n"
+    "  --allow-root DIR  a folder the chart's src attributes may read besides its own (repeatable)\n";
 
-std::shared_ptr<const hcsm::Chart> load(const std::string& path) {
-  try {
-    return hcsm::load_chart(path);
-  } catch (const hcsm::LoadError& e) {
-    throw InputError(e.what());
-  }
+/// The options every chart-loading verb takes.
+const std::vector<std::string> kChartOptions = {"bindings", "allow-root"};
+
+std::vector<std::string> with_chart_options(std::vector<std::string> v) {
+  v.insert(v.end(), kChartOptions.begin(), kChartOptions.end());
+  return v;
+}
+
+/// The chart with its declared bindings (--bindings, or X.bindings.json beside it) and the folders
+/// its src attributes may read (its own and --allow-root).
+hcsm::DeclaredChart load(const std::string& path, const Args& a) {
+  hcsm::LoadOptions lo;
+  for (const auto& r : a.all("allow-root")) lo.allowed_roots.emplace_back(r);
+  return hcsm::load_declared_chart(path, a.get_or("bindings", ""), lo);
 }
 
 hcsm::EventScript load_script(const std::optional<std::string>& path) {
   if (!path) return {};
-  try {
-    return hcsm::load_event_script(*path);
-  } catch (const hcsm::LoadError& e) {
-    throw InputError(e.what());
-  }
+  return hcsm::load_event_script(*path);
 }
 
 const std::string& one_positional(const Args& a, const char* what) {
@@ -62,9 +77,9 @@ json t_ms(hcsm::Time t) {
 }
 
 int run(const Words& w) {
-  Args a(w, {"events", "max-time", "trace"}, {"http"});
+  Args a(w, with_chart_options({"events", "max-time", "trace"}), {"http"});
   if (a.help()) return std::printf("%s", kUsage), kExitOk;
-  auto chart = load(one_positional(a, "CHART"));
+  auto declared = load(one_positional(a, "CHART"), a);
   std::optional<hcsm::HttpEventProcessor> http;
   if (a.flag("http")) {
     try {
@@ -87,7 +102,8 @@ int run(const Words& w) {
   o.max_time = hcsm::Time{static_cast<int64_t>(max_s * 1e6)};
   o.trace = sink ? &*sink : nullptr;
   o.http = http ? &*http : nullptr;
-  hcsm::RunResult r = hcsm::run_script(chart, script, o, [](const hcsm::RunStep& s) {
+  o.host = declared.host.get();
+  hcsm::RunResult r = hcsm::run_script(declared.chart, script, o, [](const hcsm::RunStep& s) {
     json j;
     j["step"] = s.step;
     j["t_ms"] = t_ms(s.t);
@@ -105,58 +121,97 @@ int run(const Words& w) {
 }
 
 int check(const Words& w) {
-  Args a(w, {}, {"strict"});
+  Args a(w, with_chart_options({}), {"strict"});
   if (a.help()) return std::printf("%s", kUsage), kExitOk;
   const std::string& path = one_positional(a, "CHART");
-  auto chart = load(path);
+  auto declared = load(path, a);
+  const auto& chart = declared.chart;
   auto warnings = chart->lint();
-  for (const auto& x : warnings) std::printf("%s:%d:%d: warning: %s\n", path.c_str(), x.line, x.col, x.message.c_str());
-  std::printf("%s: ok (%zu states, datamodel %s, %zu warning%s)\n", path.c_str(), chart->state_ids().size(),
-              chart->datamodel().c_str(), warnings.size(), warnings.size() == 1 ? "" : "s");
+  size_t errors = 0;
+  for (const auto& x : warnings) {
+    errors += x.error ? 1 : 0;
+    std::printf("%s:%d:%d: %s: %s\n", path.c_str(), x.line, x.col, x.error ? "error" : "warning", x.message.c_str());
+  }
+  std::string host;
+  if (declared.host) {
+    const auto& d = declared.host->decl();
+    host = ", bindings " + d.source + ": " + std::to_string(d.functions.size()) + " functions, " +
+           std::to_string(d.signals.size()) + " signals";
+  }
+  size_t n = warnings.size() - errors;
+  std::printf("%s: %s (%zu states, datamodel %s%s, %zu warning%s, %zu error%s)\n", path.c_str(),
+              errors ? "invalid" : "ok", chart->state_ids().size(), chart->datamodel().c_str(), host.c_str(), n,
+              n == 1 ? "" : "s", errors, errors == 1 ? "" : "s");
+  if (errors) return kExitJobFailed;
   return a.flag("strict") && !warnings.empty() ? kExitJobFailed : kExitOk;
 }
 
+/// The top session's records of a JSONL trace (child sessions' and the runner's end line skipped).
+std::vector<json> read_trace(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file + ": cannot read the trace");
+  std::vector<json> out;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty()) continue;
+    json j = json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) throw InputError(file + ":" + std::to_string(n) + ": not a JSON trace record");
+    if (j.contains("session") || !j.contains("configuration")) continue;
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
+std::vector<std::string> strings(const json& j, const char* key) {
+  std::vector<std::string> out;
+  if (j.contains(key) && j[key].is_array())
+    for (const auto& x : j[key])
+      if (x.is_string()) out.push_back(x.get<std::string>());
+  return out;
+}
+
 int dot(const Words& w) {
-  Args a(w, {"trace", "step"}, {});
+  Args a(w, with_chart_options({"trace", "step"}), {});
   if (a.help()) return std::printf("%s", kUsage), kExitOk;
-  auto chart = load(one_positional(a, "CHART"));
-  std::vector<std::string> active;
+  auto declared = load(one_positional(a, "CHART"), a);
+  hcsm::DotRun run;
   if (auto t = a.get("trace")) {
-    int step = static_cast<int>(a.number("step", 0));
-    std::ifstream in(*t);
-    if (!in) throw InputError(*t + ": cannot read the trace");
-    std::string line;
-    int n = 0;
-    bool found = false;
-    while (std::getline(in, line)) {
-      if (line.empty()) continue;
-      json j;
-      try {
-        j = json::parse(line);
-      } catch (const std::exception&) {
-        throw InputError(*t + ":" + std::to_string(n + 1) + ": not a JSON trace record");
+    auto records = read_trace(*t);
+    if (a.get("step")) {
+      auto step = static_cast<size_t>(a.number("step", 0));
+      if (step >= records.size()) throw InputError(*t + ": no step " + std::to_string(step));
+      run.active = strings(records[step], "configuration");
+    } else {
+      std::map<std::string, int> taken;
+      for (const auto& r : records) {
+        for (auto& s : strings(r, "entered"))
+          if (std::find(run.visited.begin(), run.visited.end(), s) == run.visited.end()) run.visited.push_back(s);
+        if (r.contains("transitions") && r["transitions"].is_array())
+          for (const auto& tr : r["transitions"])
+            if (tr.is_object() && tr.contains("source"))
+              ++taken[hcsm::dot_transition_key(tr["source"].get<std::string>(), strings(tr, "targets"),
+                                               tr.value("event", std::string()))];
       }
-      if (j.contains("session") || !j.contains("configuration")) continue;
-      if (n++ == step) {
-        for (const auto& id : j["configuration"]) active.push_back(id.get<std::string>());
-        found = true;
-        break;
-      }
+      run.taken.assign(taken.begin(), taken.end());
+      if (!records.empty()) run.active = strings(records.back(), "configuration");
     }
-    if (!found) throw InputError(*t + ": no step " + std::to_string(step));
   } else if (a.get("step")) {
     throw UsageError("--step needs --trace");
   }
-  std::cout << hcsm::to_dot(*chart, active);
+  std::cout << hcsm::to_dot(*declared.chart, run);
   return kExitOk;
 }
 
 int test(const Words& w) {
-  Args a(w, {}, {"update"});
+  Args a(w, {"charts"}, {"update"});
   if (a.help()) return std::printf("%s", kUsage), kExitOk;
   std::vector<hcsm::GoldenCase> cases;
+  std::vector<std::filesystem::path> chart_dirs;
+  for (const auto& d : a.all("charts")) chart_dirs.emplace_back(d);
   try {
-    cases = hcsm::run_golden_dir(one_positional(a, "DIR"), a.flag("update"));
+    cases = hcsm::run_golden_dir(one_positional(a, "DIR"), a.flag("update"), chart_dirs);
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }
@@ -181,9 +236,10 @@ int test(const Words& w) {
 }
 
 int bench(const Words& w) {
-  Args a(w, {"events", "repeat"}, {});
+  Args a(w, with_chart_options({"events", "repeat"}), {});
   if (a.help()) return std::printf("%s", kUsage), kExitOk;
-  auto chart = load(one_positional(a, "CHART"));
+  auto declared = load(one_positional(a, "CHART"), a);
+  const auto& chart = declared.chart;
   if (!a.get("events")) throw UsageError("bench needs --events SCRIPT.json");
   auto script = load_script(a.get("events"));
   double repeat_d = a.number("repeat", 1000);

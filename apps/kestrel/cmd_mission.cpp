@@ -49,7 +49,7 @@ options:
   --speed MPS        scan speed (default 8); transit flies at 10 m/s or this, if faster
   --fov DEG          camera across-track field of view (default 50)
   --overlap F        overlap between adjacent swaths, 0..0.9 (default 0.2)
-  --chart FILE       mission chart (default: kernel/charts/push_button_mission.scxml)
+  --chart FILE       mission chart (default: the shipped push_button_mission.scxml)
   --out DIR          output folder (default: a new folder under runs/); an existing one is
                      cleared of a previous run's outputs first
   --realtime         fly in real time instead of as fast as the machine allows
@@ -146,7 +146,7 @@ int mission_run(const Words& words) {
   if (cfg.camera.fov_across_deg < 5 || cfg.camera.fov_across_deg > 150) throw UsageError("--fov must be in 5..150 degrees");
   cfg.camera.overlap = args.number("overlap", cfg.camera.overlap);
   if (cfg.camera.overlap < 0 || cfg.camera.overlap > 0.9) throw UsageError("--overlap must be in 0..0.9");
-  cfg.chart = args.get_or("chart", std::string(KESTREL_CHART_DIR) + "/push_button_mission.scxml");
+  cfg.chart = args.get_or("chart", chart_path("push_button_mission.scxml").string());
   if (args.flag("no-default-monitors")) cfg.monitors.clear();
   add_monitor_rules(args, cfg.monitors);
 

@@ -27,7 +27,7 @@ constexpr Area kAreas[] = {
 };
 
 void usage(std::FILE* out) {
-  std::fprintf(out, "usage: kestrel <area> <verb> [options]   (kestrel <area> --help for more)\n\nareas:\n");
+  std::fprintf(out, "usage: kestrel <area> <verb> [options]   (kestrel <area> --help for more; kestrel --version)\n\nareas:\n");
   for (const auto& a : kAreas)
     std::fprintf(out, "  %-10.*s %.*s\n", static_cast<int>(a.name.size()), a.name.data(),
                  static_cast<int>(a.summary.size()), a.summary.data());
@@ -43,6 +43,10 @@ int main(int argc, char** argv) {
   std::string_view area = argv[1];
   if (area == "--help" || area == "-h" || area == "help") {
     usage(stdout);
+    return 0;
+  }
+  if (area == "--version" || area == "version") {
+    std::printf("kestrel %s (shared files: %s)\n", kestrel::cli::version(), kestrel::cli::share_dir().c_str());
     return 0;
   }
   kestrel::cli::Words words(argv + 2, argv + argc);

@@ -10,7 +10,7 @@ namespace {
 // range(0): 1 = with the standard execution-monitoring rules (the default), 0 = without.
 void BM_DefaultMission(benchmark::State& state) {
   kestrel::tasks::MissionConfig cfg;
-  cfg.chart = std::string(KESTREL_SOURCE_DIR) + "/kernel/charts/push_button_mission.scxml";
+  cfg.chart = std::string(KESTREL_SOURCE_DIR) + "/tasks/charts/push_button_mission.scxml";
   if (state.range(0) == 0) cfg.monitors.clear();
   double sim_s = 0;
   for (auto _ : state) {

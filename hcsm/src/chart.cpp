@@ -1,6 +1,8 @@
 // Chart: accessors over the immutable model, and lint checks for `kestrel hcsm check`.
 #include "kestrel/hcsm/chart.hpp"
 
+#include <algorithm>
+#include <filesystem>
 #include <set>
 
 #include "model.hpp"
@@ -37,6 +39,50 @@ bool descriptor_matches(const std::string& d, const std::string& name) {
   if (d == "*") return true;
   return name.size() >= d.size() && name.compare(0, d.size(), d) == 0 &&
          (name.size() == d.size() || name[d.size()] == '.');
+}
+
+/// Follows every <invoke src> (and inline <content><scxml>) from `m`: a chart already on `stack`
+/// is a recursion, reported at the outermost invoke that starts the cycle.
+void find_invoke_cycles(const detail::Model& m, std::vector<std::string>& stack, const detail::Invoke* outer,
+                        std::vector<LintWarning>& out, int depth) {
+  if (depth > 32) return;  // a chain this long without a cycle: deep enough for lint
+  for (const auto& st : m.states) {
+    for (const auto& inv : st.invokes) {
+      const detail::Invoke* where = outer ? outer : &inv;
+      if (inv.inline_chart) {
+        find_invoke_cycles(inv.inline_chart->model(), stack, where, out, depth + 1);
+        continue;
+      }
+      if (inv.src.empty()) continue;  // srcexpr: known at run time only (max_invoke_depth bounds it)
+      std::error_code ec;
+      std::string key = std::filesystem::weakly_canonical(inv.src, ec).string();
+      if (ec) key = inv.src;
+      auto first = std::find(stack.begin(), stack.end(), key);
+      if (first != stack.end()) {
+        std::string chain;
+        for (auto it = first; it != stack.end(); ++it) chain += std::filesystem::path(*it).filename().string() + " -> ";
+        out.push_back({where->line, where->col,
+                       "<invoke> recursion: " + chain + std::filesystem::path(key).filename().string() +
+                           " (unbounded; cut at run time by the invoke depth limit)",
+                       true});
+        return;
+      }
+      std::shared_ptr<const Chart> child;
+      try {
+        LoadOptions lo;
+        lo.bindings = m.bindings;
+        lo.allowed_roots = m.access.roots;
+        lo.max_file_bytes = m.access.max_bytes;
+        child = load_chart(inv.src, lo);
+      } catch (const LoadError& e) {
+        out.push_back({where->line, where->col, std::string("invoked chart does not load: ") + e.what()});
+        continue;
+      }
+      stack.push_back(key);
+      find_invoke_cycles(child->model(), stack, where, out, depth + 1);
+      stack.pop_back();
+    }
+  }
 }
 
 }  // namespace
@@ -115,6 +161,12 @@ std::vector<LintWarning> Chart::lint() const {
   }
   for (const auto& t : m.transitions) collect_raised(t.actions, raised, dynamic);
   (void)dynamic;
+  std::vector<std::string> stack;
+  if (!m.source_name.empty() && std::filesystem::exists(m.source_name)) {
+    std::error_code ec;
+    stack.push_back(std::filesystem::weakly_canonical(m.source_name, ec).string());
+  }
+  find_invoke_cycles(m, stack, nullptr, out, 0);
   return out;
 }
 

@@ -34,6 +34,15 @@ struct ExecError : std::runtime_error {
   int line = 0, col = 0;
 };
 
+/// The text of a <data src> file, read under the chart's file access rules (ExecError otherwise).
+inline std::string read_data_src(const Model& m, const DataDecl& d) {
+  try {
+    return read_allowed(m.access, d.src);
+  } catch (const std::runtime_error& e) {
+    throw ExecError("<data id=\"" + d.id + "\" src>: " + e.what());
+  }
+}
+
 /// What a datamodel may ask of its session.
 struct SessionView {
   const Model* model = nullptr;
@@ -42,6 +51,7 @@ struct SessionView {
   std::string name;
   std::string http_location;  // BasicHTTP access URI, empty without a processor
   uint64_t script_budget = 1'000'000;  // ECMAScript: loop iterations + calls per evaluation
+  uint64_t script_memory_bytes = 64u << 20;  // ECMAScript: heap limit of the session (0: none)
 };
 
 class DataModel {

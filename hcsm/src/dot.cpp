@@ -27,7 +27,7 @@ std::string q(const std::string& s) {
 
 class Dot {
  public:
-  Dot(const Model& m, const std::vector<std::string>& active) : m_(m), active_(active) {}
+  Dot(const Model& m, const DotRun& run) : m_(m), run_(run) {}
 
   std::string render() {
     out_ << "digraph " << q(m_.name.empty() ? "scxml" : m_.name) << " {\n"
@@ -45,8 +45,11 @@ class Dot {
       std::string label = t.event_text;
       if (t.cond) label += (label.empty() ? "" : " ") + std::string("[") + t.cond.text + "]";
       if (t.targets.empty()) {
-        out_ << "  " << q(node_of(t.source)) << " -> " << q(node_of(t.source)) << " [label=" << q(label)
-             << ", style=dotted" << tail(t.source) << "];\n";
+        int n = taken(t);
+        out_ << "  " << q(node_of(t.source)) << " -> " << q(node_of(t.source)) << " [label="
+             << q(n > 0 ? label + " (" + std::to_string(n) + "x)" : label) << ", style=dotted"
+             << (n > 0 ? ", color=\"#2060c0\", fontcolor=\"#2060c0\", penwidth=2.5" : "") << tail(t.source) << "];\n";
+        continue;
       }
       for (int target : t.targets) {
         out_ << "  " << q(node_of(t.source)) << " -> " << q(node_of(target)) << " [label=" << q(label)
@@ -59,7 +62,19 @@ class Dot {
 
  private:
   bool is_active(const std::string& id) const {
-    return std::find(active_.begin(), active_.end(), id) != active_.end();
+    return std::find(run_.active.begin(), run_.active.end(), id) != run_.active.end();
+  }
+  bool is_visited(const std::string& id) const {
+    return std::find(run_.visited.begin(), run_.visited.end(), id) != run_.visited.end();
+  }
+  int taken(const Transition& t) const {
+    if (run_.taken.empty()) return 0;
+    std::vector<std::string> targets;
+    for (int x : t.targets) targets.push_back(m_.states[static_cast<size_t>(x)].id);
+    std::string key = dot_transition_key(m_.states[static_cast<size_t>(t.source)].id, targets, t.event_text);
+    for (const auto& [k, n] : run_.taken)
+      if (k == key) return n;
+    return 0;
   }
   bool cluster(int s) const {
     auto k = m_.states[static_cast<size_t>(s)].kind;
@@ -85,13 +100,13 @@ class Dot {
       out_ << pad << "subgraph " << q("cluster_" + S.id) << " {\n"
            << pad << "  label=" << q(S.id + (S.kind == StateKind::Parallel ? " ||" : "")) << ";"
            << (S.kind == StateKind::Parallel ? " style=dashed;" : " style=rounded;")
-           << (any_active ? " color=\"#d04020\"; penwidth=2;" : "") << "\n"
+           << (any_active ? " color=\"#d04020\"; penwidth=2;" : is_visited(S.id) ? " color=\"#2060c0\";" : "") << "\n"
            << pad << "  " << q(node_of(s)) << " [shape=point, style=invis, width=0];\n";
       if (S.kind == StateKind::Compound && S.initial >= 0) {
         std::string dot = "__init_" + S.id;
         out_ << pad << "  " << q(dot) << " [shape=point, width=0.1];\n";
         for (int t : m_.transitions[static_cast<size_t>(S.initial)].targets)
-          out_ << pad << "  " << q(dot) << " -> " << q(node_of(t)) << head(t) << ";\n";
+          out_ << pad << "  " << q(dot) << " -> " << q(node_of(t)) << " [" << head(t).substr(cluster(t) ? 2 : 0) << "];\n";
       }
       for (int c : S.children) state(c, indent + 1);
       out_ << pad << "}\n";
@@ -105,6 +120,7 @@ class Dot {
       default: out_ << "label=" << q(S.id); break;
     }
     if (is_active(S.id)) out_ << ", style=\"rounded,filled\", fillcolor=\"#f4a582\"";
+    else if (is_visited(S.id)) out_ << ", style=\"rounded,filled\", fillcolor=\"#c6dbef\"";
     out_ << "];\n";
     if (is_history(S) && S.initial >= 0)
       for (int t : m_.transitions[static_cast<size_t>(S.initial)].targets)
@@ -112,14 +128,25 @@ class Dot {
   }
 
   const Model& m_;
-  const std::vector<std::string>& active_;
+  const DotRun& run_;
   std::ostringstream out_;
 };
 
 }  // namespace
 
 std::string to_dot(const Chart& chart, const std::vector<std::string>& active) {
-  return Dot(chart.model(), active).render();
+  DotRun run;
+  run.active = active;
+  return Dot(chart.model(), run).render();
+}
+
+std::string to_dot(const Chart& chart, const DotRun& run) { return Dot(chart.model(), run).render(); }
+
+std::string dot_transition_key(const std::string& source, const std::vector<std::string>& targets,
+                               const std::string& event) {
+  std::string k = source + "|";
+  for (size_t i = 0; i < targets.size(); ++i) k += (i ? " " : "") + targets[i];
+  return k + "|" + event;
 }
 
 }  // namespace kestrel::hcsm

@@ -3,6 +3,8 @@
 // conditions and function bodies.
 #include "ecma_budget.hpp"
 
+#include <cstdlib>
+
 #include <cctype>
 #include <vector>
 
@@ -255,6 +257,65 @@ std::string instrument_ecmascript(std::string_view src) {
   Rewriter r(src);
   if (!r.run()) return std::string(src);
   return r.take();
+}
+
+// --- the metered allocator --------------------------------------------------------------------
+// Each block carries its size in a header (16 bytes, keeping malloc's alignment) so that realloc
+// and free can keep heap_bytes exact.
+namespace {
+constexpr size_t kHeader = 16;
+size_t& block_size(void* base) { return *static_cast<size_t*>(base); }
+}  // namespace
+
+void* ScriptMeter::alloc(void* udata, size_t size) {
+  auto* m = static_cast<ScriptMeter*>(udata);
+  if (m->armed) {
+    if (m->ticks_left == 0) {
+      m->spent = true;
+      return nullptr;
+    }
+    --m->ticks_left;
+    if (m->heap_limit && m->heap_bytes + size > m->heap_limit) {
+      m->heap_full = true;
+      return nullptr;
+    }
+  }
+  void* base = std::malloc(size + kHeader);
+  if (!base) return nullptr;
+  block_size(base) = size;
+  m->heap_bytes += size;
+  return static_cast<char*>(base) + kHeader;
+}
+
+void* ScriptMeter::realloc(void* udata, void* ptr, size_t size) {
+  auto* m = static_cast<ScriptMeter*>(udata);
+  if (!ptr) return alloc(udata, size);
+  void* base = static_cast<char*>(ptr) - kHeader;
+  size_t old = block_size(base);
+  if (size > old && m->armed) {
+    if (m->ticks_left == 0) {
+      m->spent = true;
+      return nullptr;
+    }
+    --m->ticks_left;
+    if (m->heap_limit && m->heap_bytes - old + size > m->heap_limit) {
+      m->heap_full = true;
+      return nullptr;
+    }
+  }
+  void* grown = std::realloc(base, size + kHeader);
+  if (!grown) return nullptr;
+  block_size(grown) = size;
+  m->heap_bytes = m->heap_bytes - old + size;
+  return static_cast<char*>(grown) + kHeader;
+}
+
+void ScriptMeter::free(void* udata, void* ptr) {
+  if (!ptr) return;
+  auto* m = static_cast<ScriptMeter*>(udata);
+  void* base = static_cast<char*>(ptr) - kHeader;
+  m->heap_bytes -= block_size(base);
+  std::free(base);
 }
 
 }  // namespace kestrel::hcsm::detail

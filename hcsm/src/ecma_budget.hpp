@@ -8,6 +8,8 @@
 // deterministic on any machine.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -22,5 +24,34 @@ inline constexpr const char* kTickFunction = "__kestrel_tick__";
 /// Strings, comments and regular expression literals are copied untouched. `for (k in o)` is left
 /// as it is (finite). Code that does not lex is returned as it is (Duktape reports the error).
 std::string instrument_ecmascript(std::string_view src);
+
+/// What the tick function and Duktape's allocator share for one heap (the heap's udata). While
+/// `armed` (inside a protected call: an evaluation), every allocation costs one operation of the
+/// budget as a tick does — so a native built-in that allocates as it works, like a backtracking
+/// regular expression with groups, cannot outrun the budget — and an allocation that would take the
+/// heap over `heap_limit` bytes fails; Duktape turns either failure into a RangeError inside the
+/// evaluation. Outside an evaluation nothing fails (Duktape would abort on an unprotected failure).
+struct ScriptMeter {
+  uint64_t ticks_left = 0;
+  bool spent = false;      // the operation budget ran out in this evaluation
+  bool armed = false;
+  uint64_t heap_bytes = 0;
+  uint64_t heap_limit = 0;  // 0: none
+  bool heap_full = false;   // an allocation was refused for the heap limit in this evaluation
+
+  /// Duktape's duk_alloc_function / duk_realloc_function / duk_free_function over malloc.
+  static void* alloc(void* udata, size_t size);
+  static void* realloc(void* udata, void* ptr, size_t size);
+  static void free(void* udata, void* ptr);
+
+  /// Arms the meter for one protected call.
+  struct Armed {
+    explicit Armed(ScriptMeter& m) : m_(m) { m_.armed = true; }
+    ~Armed() { m_.armed = false; }
+    Armed(const Armed&) = delete;
+    Armed& operator=(const Armed&) = delete;
+    ScriptMeter& m_;
+  };
+};
 
 }  // namespace kestrel::hcsm::detail

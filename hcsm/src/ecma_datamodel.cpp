@@ -94,8 +94,9 @@ class EcmaDataModel final : public DataModel {
   /// The heap is created on first use, so charts that never evaluate anything cost no heap.
   void ensure() {
     if (!ctx_) create_heap();
-    ticks_left_ = view_.script_budget;  // each evaluation gets the whole budget
-    budget_spent_ = false;
+    meter_.ticks_left = view_.script_budget;  // each evaluation gets the whole budget
+    meter_.spent = false;
+    meter_.heap_full = false;
     if (event_dirty_) {
       event_dirty_ = false;
       push_event(event_);
@@ -103,7 +104,8 @@ class EcmaDataModel final : public DataModel {
   }
 
   void create_heap() {
-    ctx_ = duk_create_heap(nullptr, nullptr, nullptr, this, nullptr);  // udata: this, for js_tick
+    meter_.heap_limit = view_.script_memory_bytes;
+    ctx_ = duk_create_heap(ScriptMeter::alloc, ScriptMeter::realloc, ScriptMeter::free, &meter_, nullptr);
     if (!ctx_) throw ExecError("cannot create the ECMAScript heap");
     duk_push_global_object(ctx_);
     duk_push_string(ctx_, kTickFunction);
@@ -172,11 +174,7 @@ class EcmaDataModel final : public DataModel {
     } else if (d.has_inline) {
       push_content(d.inline_text);
     } else if (!d.src.empty()) {
-      std::ifstream in(d.src, std::ios::binary);
-      if (!in) throw ExecError("cannot read data src '" + d.src + "'");
-      std::ostringstream ss;
-      ss << in.rdbuf();
-      push_content(ss.str());
+      push_content(read_data_src(*view_.model, d));
     } else {
       return;
     }
@@ -248,7 +246,7 @@ class EcmaDataModel final : public DataModel {
   void script(const Expr& body) override {
     ensure();
     push_compiled(body, Code::Program);
-    if (duk_pcall(ctx_, 0) != 0) throw_top("script");
+    if (armed_pcall(0) != 0) throw_top("script");
     duk_pop(ctx_);
   }
 
@@ -345,11 +343,21 @@ class EcmaDataModel final : public DataModel {
 
   [[noreturn]] void throw_top(const std::string& what) {
     std::string msg = duk_safe_to_string(ctx_, -1);
-    if (budget_spent_)
+    if (meter_.heap_full)
+      msg = "ECMAScript heap limit of " + std::to_string(view_.script_memory_bytes) +
+            " bytes reached: a string or array that grows without bound? (" + msg + ")";
+    else if (meter_.spent)
       msg = "execution budget of " + std::to_string(view_.script_budget) +
-            " operations (loop iterations and calls) spent: a loop or recursion that does not end? (" + msg + ")";
+            " operations (loop iterations, calls and allocations) spent: a loop, recursion or backtracking "
+            "regular expression that does not end? (" + msg + ")";
     duk_pop(ctx_);
     throw ExecError(what + ": " + msg);
+  }
+
+  /// duk_pcall with the meter armed: allocations inside count and may fail.
+  duk_int_t armed_pcall(duk_idx_t nargs) {
+    ScriptMeter::Armed a(meter_);
+    return duk_pcall(ctx_, nargs);
   }
 
   /// Pushes the compiled function for `e` (compiling and caching it on first use).
@@ -384,13 +392,13 @@ class EcmaDataModel final : public DataModel {
     }
     src = instrument_ecmascript(src);
     duk_push_string(ctx_, view_.model->source_name.c_str());
-    if (duk_pcompile_lstring_filename(ctx_, flags, src.data(), src.size()) != 0) {
+    if (ScriptMeter::Armed a(meter_); duk_pcompile_lstring_filename(ctx_, flags, src.data(), src.size()) != 0) {
       std::string msg = duk_safe_to_string(ctx_, -1);
       duk_pop_3(ctx_);
       throw ExecError("cannot compile '" + e.text + "': " + msg);
     }
     if (kind == Code::Setter) {  // evaluate the eval code once to get the function object
-      if (duk_pcall(ctx_, 0) != 0) {
+      if (armed_pcall(0) != 0) {
         std::string msg = duk_safe_to_string(ctx_, -1);
         duk_pop_3(ctx_);
         throw ExecError("bad location '" + e.text + "': " + msg);
@@ -410,7 +418,7 @@ class EcmaDataModel final : public DataModel {
       return;
     }
     push_compiled(e, Code::Expression);
-    if (duk_pcall(ctx_, 0) != 0) throw_top("'" + e.text + "'");
+    if (armed_pcall(0) != 0) throw_top("'" + e.text + "'");
   }
 
   void check_location(const Expr& location) {
@@ -433,7 +441,7 @@ class EcmaDataModel final : public DataModel {
   void store_top(const Expr& location) {
     push_compiled(location, Code::Setter);
     duk_swap_top(ctx_, -2);
-    if (duk_pcall(ctx_, 1) != 0) throw_top("assign to '" + location.text + "'");
+    if (armed_pcall(1) != 0) throw_top("assign to '" + location.text + "'");
     duk_pop(ctx_);
   }
 
@@ -611,8 +619,7 @@ class EcmaDataModel final : public DataModel {
 
   SessionView view_;
   duk_context* ctx_ = nullptr;
-  uint64_t ticks_left_ = 0;
-  bool budget_spent_ = false;
+  ScriptMeter meter_;
   const EventRec* event_ = nullptr;
   bool event_dirty_ = false;
   std::unordered_map<std::pair<const Expr*, Code>, duk_uarridx_t, KeyHash> cache_;
@@ -632,13 +639,13 @@ duk_ret_t js_in(duk_context* ctx) {
 duk_ret_t js_tick(duk_context* ctx) {
   duk_memory_functions f;
   duk_get_memory_functions(ctx, &f);
-  auto* dm = static_cast<EcmaDataModel*>(f.udata);
-  if (dm->ticks_left_ > 0) {
-    --dm->ticks_left_;
+  auto* m = static_cast<ScriptMeter*>(f.udata);
+  if (m->ticks_left > 0) {
+    --m->ticks_left;
     duk_push_true(ctx);  // the rewritten loop tests read `tick() && (cond)`
     return 1;
   }
-  dm->budget_spent_ = true;  // from now on every loop test and call throws: the evaluation unwinds
+  m->spent = true;  // from now on every loop test and call throws: the evaluation unwinds
   return duk_error(ctx, DUK_ERR_RANGE_ERROR, "execution budget spent");
 }
 

@@ -6,21 +6,24 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "kestrel/core/atomic_file.hpp"
 #include "kestrel/hcsm/chart.hpp"
+#include "kestrel/hcsm/declared_bindings.hpp"
 #include "kestrel/hcsm/script.hpp"
 
 namespace kestrel::hcsm {
 namespace fs = std::filesystem;
 
 std::string golden_trace(const fs::path& chart, const fs::path& events) {
-  auto c = load_chart(chart);
+  DeclaredChart c = load_declared_chart(chart);
   EventScript script;
   if (fs::exists(events)) script = load_event_script(events);
   std::ostringstream out;
   JsonlTraceSink sink(out);
   RunOptions o;
   o.trace = &sink;
-  RunResult r = run_script(c, script, o);
+  o.host = c.host.get();
+  RunResult r = run_script(c.chart, script, o);
   nlohmann::ordered_json end;
   end["final"] = r.finished;
   end["done_state"] = r.done_state ? nlohmann::ordered_json(*r.done_state) : nlohmann::ordered_json(nullptr);
@@ -60,17 +63,32 @@ std::string key_diff(const std::string& a, const std::string& b) {
 
 }  // namespace
 
-std::vector<GoldenCase> run_golden_dir(const fs::path& dir, bool update) {
+std::vector<GoldenCase> run_golden_dir(const fs::path& dir, bool update, const std::vector<fs::path>& chart_dirs) {
   if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a folder");
+  for (const auto& d : chart_dirs)
+    if (!fs::is_directory(d)) throw std::runtime_error(d.string() + ": not a folder");
   std::vector<fs::path> charts;
-  for (const auto& e : fs::directory_iterator(dir))
+  const std::string suffix = ".events.json";
+  for (const auto& e : fs::directory_iterator(dir)) {
     if (e.path().extension() == ".scxml") charts.push_back(e.path());
-  std::sort(charts.begin(), charts.end());
+    std::string f = e.path().filename().string();
+    if (chart_dirs.empty() || f.size() <= suffix.size() || f.compare(f.size() - suffix.size(), suffix.size(), suffix))
+      continue;
+    std::string stem = f.substr(0, f.size() - suffix.size());
+    if (fs::exists(dir / (stem + ".scxml"))) continue;
+    fs::path found;
+    for (const auto& d : chart_dirs)
+      if (found.empty() && fs::exists(d / (stem + ".scxml"))) found = d / (stem + ".scxml");
+    if (found.empty())
+      throw std::runtime_error(e.path().string() + ": no chart " + stem + ".scxml in the chart folders given");
+    charts.push_back(found);
+  }
+  std::sort(charts.begin(), charts.end(), [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
   std::vector<GoldenCase> out;
   for (const auto& chart : charts) {
     GoldenCase c;
     c.name = chart.stem().string();
-    fs::path events = dir / (c.name + ".events.json"), golden = dir / (c.name + ".trace.jsonl");
+    fs::path events = dir / (c.name + ".events.json"), golden = dir / (c.name + ".trace.jsonl");  // in `dir`
     std::string actual;
     try {
       actual = golden_trace(chart, events);
@@ -81,7 +99,7 @@ std::vector<GoldenCase> run_golden_dir(const fs::path& dir, bool update) {
       continue;
     }
     if (update) {
-      std::ofstream(golden, std::ios::binary) << actual;
+      core::write_file_atomic(golden, actual);
       c.updated = c.passed = true;
       out.push_back(c);
       continue;

@@ -19,6 +19,8 @@ class Root {
     macrostep_limit = o.macrostep_limit > 0 ? o.macrostep_limit : 1;
     if (o.http) tree.http = &o.http->link();
     tree.script_budget = o.script_budget;
+    tree.script_memory_bytes = o.script_memory_bytes;
+    tree.max_invoke_depth = o.max_invoke_depth;
     session = std::make_unique<Session>(std::move(chart), &tree, nullptr, "1", "", "");
     tree.top = session.get();
   }

@@ -7,9 +7,11 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <unordered_map>
 #include <sstream>
 
 #include "kestrel/hcsm/bindings.hpp"
+#include "file_access.hpp"
 #include "kestrel/hcsm/chart.hpp"
 #include "model.hpp"
 #include "native/compiler.hpp"
@@ -17,8 +19,7 @@
 namespace kestrel::hcsm {
 
 LoadError::LoadError(std::string file_, int line_, int col_, const std::string& message_)
-    : std::runtime_error(file_ + ":" + std::to_string(line_) + ":" + std::to_string(col_) + ": " + message_),
-      file(std::move(file_)), line(line_), col(col_), message(message_) {}
+    : core::InputError(file_, line_, col_, message_), file(std::move(file_)), col(col_), message(message_) {}
 
 namespace detail {
 namespace {
@@ -83,17 +84,6 @@ std::string trim(std::string_view s) {
   return std::string(s.substr(b, e - b));
 }
 
-std::string read_file(const std::filesystem::path& p, bool* ok) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) {
-    *ok = false;
-    return {};
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  *ok = true;
-  return ss.str();
-}
 
 class Builder {
  public:
@@ -105,6 +95,7 @@ class Builder {
     m_->source_name = file_;
     m_->base_dir = base_dir_;
     m_->bindings = opts_.bindings;
+    m_->access = make_file_access(base_dir_, opts_.allowed_roots, opts_.max_file_bytes);
     if (!root || local_name(root.name()) != "scxml" || !is_scxml_element(root))
       fail(root ? root : pugi::xml_node(), "the root element must be <scxml> in namespace " + std::string(kScxmlNs));
     check_attrs(root, {"initial", "name", "version", "datamodel", "binding", "exmode"});
@@ -383,7 +374,7 @@ class Builder {
     dd.expr = expr_attr(d, "expr");
     int specs = (d.attribute("src") ? 1 : 0) + (d.attribute("expr") ? 1 : 0) + (has_content(d) ? 1 : 0);
     if (specs > 1) fail(d, "<data> takes at most one of src, expr or content");
-    if (auto s = d.attribute("src")) dd.src = resolve_src(s.value());
+    if (auto s = d.attribute("src")) dd.src = resolve_src(d, s.value());
     if (has_content(d)) {
       dd.has_inline = true;
       dd.inline_text = inner_text(d);
@@ -413,10 +404,14 @@ class Builder {
     return ss.str();
   }
 
-  std::string resolve_src(std::string s) {
-    if (s.rfind("file:", 0) == 0) s = s.substr(5);
-    std::filesystem::path p(s);
-    if (p.is_relative() && !base_dir_.empty()) p = std::filesystem::path(base_dir_) / p;
+  /// The file a src attribute names, checked to lie inside the folders the chart may read.
+  std::string resolve_src(pugi::xml_node n, std::string s) {
+    std::filesystem::path p = resolve_ref(std::move(s), base_dir_);
+    try {
+      check_inside(m_->access, p);
+    } catch (const std::runtime_error& e) {
+      fail(n, e.what());
+    }
     return p.string();
   }
 
@@ -463,7 +458,7 @@ class Builder {
     set_pos(inv, n);
     inv.type = n.attribute("type").value();
     inv.typeexpr = expr_attr(n, "typeexpr");
-    if (n.attribute("src")) inv.src = resolve_src(n.attribute("src").value());
+    if (n.attribute("src")) inv.src = resolve_src(n, n.attribute("src").value());
     inv.srcexpr = expr_attr(n, "srcexpr");
     inv.id = n.attribute("id").value();
     inv.idlocation = expr_attr(n, "idlocation");
@@ -548,9 +543,12 @@ class Builder {
       set_pos(a.expr, c);
       if (auto s = c.attribute("src")) {
         if (has_content(c)) fail(c, "<script> has src or content, not both");
-        bool ok = false;
-        a.expr.text = read_file(resolve_src(s.value()), &ok);
-        if (!ok) fail(c, "cannot read script '" + std::string(s.value()) + "'");
+        std::string file = resolve_src(c, s.value());
+        try {
+          a.expr.text = read_bounded(file, m_->access.max_bytes);
+        } catch (const std::runtime_error& e) {
+          fail(c, "cannot read script: " + std::string(e.what()));
+        }
       } else {
         a.expr.text = inner_text(c);
         // Point positions at the text itself.
@@ -659,10 +657,17 @@ class Builder {
     int line, col;
   };
 
-  int find_state(std::string_view id) const {
-    for (size_t i = 1; i < m_->states.size(); ++i)
-      if (m_->states[i].id == id) return static_cast<int>(i);
-    return -1;
+  /// State index by id through a hash index (built once all states exist, rebuilt if more were
+  /// added): a linear scan here made loading a flat chart of n states O(n^2) (200k states: > 20 s).
+  int find_state(std::string_view id) {
+    if (state_index_size_ != m_->states.size()) {
+      state_index_.clear();
+      state_index_.reserve(m_->states.size());
+      for (size_t i = m_->states.size(); i-- > 1;) state_index_[m_->states[i].id] = static_cast<int>(i);
+      state_index_size_ = m_->states.size();
+    }
+    auto it = state_index_.find(std::string(id));
+    return it == state_index_.end() ? -1 : it->second;
   }
 
   bool is_desc(int a, int b) const {  // b is a proper descendant of a
@@ -840,6 +845,8 @@ class Builder {
   const LoadOptions& opts_;
   std::unique_ptr<Model> m_;
   std::set<std::string> ids_, data_ids_;
+  std::unordered_map<std::string, int> state_index_;
+  size_t state_index_size_ = 0;
   std::vector<PendingTargets> pending_targets_;
   int depth_ = 0;
 };
@@ -862,9 +869,12 @@ std::shared_ptr<const Chart> load(std::string_view xml, std::string source_name,
 }  // namespace detail
 
 std::shared_ptr<const Chart> load_chart(const std::filesystem::path& file, const LoadOptions& opts) {
-  bool ok = false;
-  std::string text = detail::read_file(file, &ok);
-  if (!ok) throw LoadError(file.string(), 0, 0, "cannot read file");
+  std::string text;
+  try {
+    text = detail::read_bounded(file, opts.max_file_bytes);
+  } catch (const std::runtime_error& e) {
+    throw LoadError(file.string(), 0, 0, e.what());
+  }
   return detail::load(text, file.string(), file.parent_path().string(), opts);
 }
 

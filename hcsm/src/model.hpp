@@ -8,6 +8,7 @@
 
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/value.hpp"
+#include "file_access.hpp"
 #include "native/program.hpp"
 
 namespace kestrel::hcsm::detail {
@@ -134,6 +135,7 @@ struct Model {
   Block script;  // top-level <script>
   native::Module native;  // compiled native expressions and variable table
   const HostBindings* bindings = nullptr;  // for charts invoked at run time from this one
+  FileAccess access;                       // where src attributes may read, and how much
   bool any_eventless = false;  // some transition (not initial/history default) has no event
 };
 

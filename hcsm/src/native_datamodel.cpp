@@ -32,11 +32,7 @@ class NativeDataModel final : public DataModel {
     } else if (d.has_inline) {
       slot = content_value(d.inline_text);
     } else if (!d.src.empty()) {
-      std::ifstream in(d.src, std::ios::binary);
-      if (!in) throw ExecError("cannot read data src '" + d.src + "'");
-      std::ostringstream ss;
-      ss << in.rdbuf();
-      slot = content_value(ss.str());
+      slot = content_value(read_data_src(*view_.model, d));
     }
   }
 

@@ -1,6 +1,8 @@
 // Event-script parsing and the virtual-time runner.
 #include "kestrel/hcsm/script.hpp"
 
+#include "kestrel/hcsm/declared_bindings.hpp"
+
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -33,6 +35,17 @@ std::vector<std::string> ids(const nlohmann::ordered_json& j, const std::string&
   return out;
 }
 
+SignalValues signal_values(const nlohmann::ordered_json& j, const std::string& src, const std::string& where) {
+  if (!j.is_object()) throw LoadError(src, 1, 1, where + ": \"signals\" must map signal names to values");
+  SignalValues out;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (!it.value().is_primitive() || it.value().is_null() || it.value().is_string())
+      throw LoadError(src, 1, 1, where + ": signal '" + it.key() + "' takes a number or a boolean");
+    out.emplace_back(it.key(), Value::from_json(it.value().dump()));
+  }
+  return out;
+}
+
 }  // namespace
 
 EventScript parse_event_script(std::string_view text, const std::string& src) {
@@ -48,6 +61,7 @@ EventScript parse_event_script(std::string_view text, const std::string& src) {
   if (!j.is_object()) throw LoadError(src, 1, 1, "an event script is a JSON object with an \"events\" array");
   EventScript s;
   if (j.contains("initialConfiguration")) s.initial = ids(j["initialConfiguration"], src, "initialConfiguration");
+  if (j.contains("signals")) s.signals = signal_values(j["signals"], src, "script");
   if (!j.contains("events")) return s;
   if (!j["events"].is_array()) throw LoadError(src, 1, 1, "\"events\" must be an array");
   int n = 0;
@@ -65,6 +79,7 @@ EventScript parse_event_script(std::string_view text, const std::string& src) {
         throw LoadError(src, 1, 1, where + ": \"after\" must be a non-negative number of milliseconds");
       se.after = Time{static_cast<int64_t>(e["after"].get<double>() * 1000.0)};
     }
+    if (e.contains("signals")) se.signals = signal_values(e["signals"], src, where);
     if (e.contains("nextConfiguration")) se.expected = ids(e["nextConfiguration"], src, "nextConfiguration");
     s.events.push_back(std::move(se));
   }
@@ -81,12 +96,20 @@ EventScript load_event_script(const std::filesystem::path& file) {
 
 namespace {
 
-/// Forwards records to the user's sink and reports top-session macrosteps to the runner.
+/// Forwards records (with the host calls made during them) to the user's sink and reports
+/// top-session macrosteps to the runner.
 class RunnerSink : public TraceSink {
  public:
-  RunnerSink(TraceSink* next, const std::function<void(const RunStep&)>& cb) : next_(next), cb_(cb) {}
+  RunnerSink(TraceSink* next, const std::function<void(const RunStep&)>& cb, ScriptedHost* host)
+      : next_(next), cb_(cb), host_(host) {}
   void macrostep(const MacrostepRecord& r) override {
-    if (next_) next_->macrostep(r);
+    if (next_ && host_) {
+      MacrostepRecord with = r;
+      with.calls = host_->take_calls();
+      next_->macrostep(with);
+    } else if (next_) {
+      next_->macrostep(r);
+    }
     if (!r.session.empty()) return;
     RunStep s;
     s.step = steps_++;
@@ -115,6 +138,7 @@ class RunnerSink : public TraceSink {
  private:
   TraceSink* next_;
   const std::function<void(const RunStep&)>& cb_;
+  ScriptedHost* host_;
   bool seen_external_ = false;
   int steps_ = 0;
 };
@@ -123,7 +147,24 @@ class RunnerSink : public TraceSink {
 
 RunResult run_script(std::shared_ptr<const Chart> chart, const EventScript& script, const RunOptions& o,
                      const std::function<void(const RunStep&)>& on_step) {
-  RunnerSink sink(o.trace, on_step);
+  auto set_signals = [&](const SignalValues& values, const std::string& where) {
+    if (values.empty()) return;
+    if (!o.host) throw LoadError(where, 0, 0, "the script sets signals but the chart has no declared bindings");
+    for (const auto& [name, v] : values) {
+      try {
+        o.host->set_signal(name, v);
+      } catch (const std::invalid_argument& e) {
+        throw LoadError(o.host->decl().source, 0, 0, where + ": " + e.what());
+      }
+    }
+  };
+  if (o.host)
+    for (const ScriptedEvent& e : script.events)
+      if (!o.host->decl().accepts(e.event.name))
+        throw LoadError(o.host->decl().source, 0, 0,
+                        "the script sends '" + e.event.name + "', which the host does not declare in \"events\"");
+  set_signals(script.signals, "script");
+  RunnerSink sink(o.trace, on_step, o.host);
   InterpreterOptions io;
   io.trace = &sink;
   io.log = o.log;
@@ -135,6 +176,7 @@ RunResult run_script(std::shared_ptr<const Chart> chart, const EventScript& scri
   for (const ScriptedEvent& e : script.events) {
     now += e.after;
     it.step(now);
+    set_signals(e.signals, "event '" + e.event.name + "'");
     it.enqueue(e.event);
     it.step(now);
     sink.scripted_done(e.event.name, now, it.configuration());

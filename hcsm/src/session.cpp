@@ -143,6 +143,7 @@ Session::Session(std::shared_ptr<const Chart> chart, Tree* tree, Session* parent
   view.sessionid = sessionid_;
   view.name = m_.name;
   view.script_budget = tree_->script_budget ? tree_->script_budget : ~uint64_t{0};
+  view.script_memory_bytes = tree_->script_memory_bytes;
   if (tree_->http) {
     HttpLink::Registration reg = tree_->http->attach(&tree_->inbox, sessionid_);
     http_reg_ = reg.id;
@@ -946,9 +947,16 @@ void Session::start_invoke(const Invoke& inv) {
     }
     std::string type = inv.typeexpr ? dm_->evaluate(inv.typeexpr).to_display() : inv.type;
     if (!type.empty() && !is_scxml_type(type)) throw ExecError("unsupported invoke type '" + type + "'");
+    int depth = 1;
+    for (const Session* p = parent_; p; p = p->parent_) ++depth;
+    if (depth > tree_->max_invoke_depth)
+      throw ExecError("<invoke> nested " + std::to_string(depth) + " deep, over the limit of " +
+                      std::to_string(tree_->max_invoke_depth) + " (does a chart invoke itself?)");
     std::shared_ptr<const Chart> chart = inv.inline_chart;
     LoadOptions lo;
     lo.bindings = m_.bindings;
+    lo.allowed_roots = m_.access.roots;
+    lo.max_file_bytes = m_.access.max_bytes;
     if (!chart) {
       if (inv.content.present) {
         Value v = content_value(inv.content);
@@ -957,11 +965,11 @@ void Session::start_invoke(const Invoke& inv) {
       } else {
         std::string src = inv.srcexpr ? dm_->evaluate(inv.srcexpr).to_display() : inv.src;
         if (src.empty()) throw ExecError("<invoke> needs src, srcexpr or <content>");
-        if (inv.srcexpr) {
-          if (src.rfind("file:", 0) == 0) src = src.substr(5);
-          std::filesystem::path p(src);
-          if (p.is_relative() && !m_.base_dir.empty()) p = std::filesystem::path(m_.base_dir) / p;
-          src = p.string();
+        if (inv.srcexpr) src = resolve_ref(src, m_.base_dir).string();
+        try {
+          check_inside(m_.access, src);
+        } catch (const std::runtime_error& e) {
+          throw ExecError(e.what());
         }
         chart = load_chart(src, lo);
       }

@@ -47,6 +47,8 @@ struct Tree {
   std::vector<Inbox::Item> batch;
   HttpLink* http = nullptr;  // BasicHTTP processor, when the host gave one
   uint64_t script_budget = 1'000'000;
+  uint64_t script_memory_bytes = 64u << 20;
+  int max_invoke_depth = 16;
   Session* top = nullptr;
   void remove_timers(const Session* owner);
   /// Moves the inbox into the sessions' external queues (in arrival order); true if it held anything.

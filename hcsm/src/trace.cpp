@@ -89,6 +89,7 @@ std::string to_json_line(const MacrostepRecord& r) {
   }
   list(out, "internal", r.internal_events, false);
   list(out, "sends", r.sends, false);
+  list(out, "calls", r.calls, false);
   list(out, "logs", r.logs, false);
   list(out, "errors", r.errors, false);
   if (r.finished) out += ",\"finished\":true";

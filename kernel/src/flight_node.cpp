@@ -306,6 +306,7 @@ std::string FlightNode::mode() const { return impl_->mode_text(); }
 const std::vector<MonitorViolation>& FlightNode::violations() const { return impl_->monitor->violations(); }
 std::uint64_t FlightNode::violation_count() const { return impl_->monitor->violation_count(); }
 const std::vector<MonitorRule>& FlightNode::monitored_rules() const { return impl_->monitor->rules(); }
+const hcsm::HostBindings& FlightNode::host_bindings() const { return impl_->bindings; }
 std::string FlightNode::control_law() const { return impl_->mode ? impl_->mode->name() : "idle"; }
 const FailsafeMonitor& FlightNode::failsafes() const { return impl_->failsafes; }
 void FlightNode::set_landing_target_source(const LandingTargetSource* s) { impl_->landing_source = s; }

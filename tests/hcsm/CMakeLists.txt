@@ -12,6 +12,17 @@ target_include_directories(hcsm_allocation_test PRIVATE ${CMAKE_SOURCE_DIR}/benc
 kestrel_test(NAME hcsm_golden_test SRCS golden_test.cpp DEPS kestrel::hcsm)
 kestrel_test(NAME hcsm_ecma_budget_test SRCS ecma_budget_test.cpp DEPS kestrel::hcsm)
 kestrel_test(NAME hcsm_http_test SRCS http_test.cpp DEPS kestrel::hcsm Boost::headers Threads::Threads)
+kestrel_test(NAME hcsm_declared_bindings_test SRCS declared_bindings_test.cpp DEPS kestrel::hcsm)
+kestrel_test(NAME hcsm_flight_node_bindings_test SRCS flight_node_bindings_test.cpp DEPS kestrel::hcsm kestrel::kernel)
+# Issue 19 items 6-8. Before the fixes the regular expression ran for minutes, the string took 1 GiB
+# and the 200k-state chart loaded for minutes: a TIMEOUT makes such a regression fail, not hang.
+kestrel_test(NAME hcsm_security_test SRCS security_test.cpp DEPS kestrel::hcsm)
+set(security_timeouts "${CMAKE_CURRENT_BINARY_DIR}/hcsm_security_test_timeouts.cmake")
+file(WRITE "${security_timeouts}"
+  "foreach(name IN LISTS hcsm_security_test_TESTS)\n"
+  "  set_tests_properties(\"\${name}\" PROPERTIES TIMEOUT 60)\n"
+  "endforeach()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${security_timeouts}")
 
 # CLI golden tests: the `kestrel hcsm` contract, exit statuses and outputs.
 if(TARGET kestrel)
@@ -50,5 +61,33 @@ if(TARGET kestrel)
   hcsm_cli(dot_step 0 GOLDEN dot_parent_child.out
            ARGS dot golden/parent_child.scxml --trace golden/parent_child.trace.jsonl --step 1)
   hcsm_cli(test_golden 0 ARGS test golden)
+  # The shipped charts: each validates with its declared bindings, has a golden trace of a scripted
+  # run (host calls recorded as "calls"), and a mission's trace can be drawn on its chart.
+  foreach(chart kernel/charts/flight_modes kernel/charts/deliberative_node kernel/charts/vision_node
+                tasks/charts/push_button_mission)
+    get_filename_component(name ${chart} NAME)
+    hcsm_cli(check_shipped_${name} 0 ARGS check ${CMAKE_SOURCE_DIR}/${chart}.scxml --strict)
+  endforeach()
+  hcsm_cli(test_shipped 0 ARGS test shipped --charts ${CMAKE_SOURCE_DIR}/kernel/charts
+                                            --charts ${CMAKE_SOURCE_DIR}/tasks/charts)
+  hcsm_cli(dot_mission_run 0 GOLDEN dot_mission_run.out
+           ARGS dot ${CMAKE_SOURCE_DIR}/tasks/charts/push_button_mission.scxml --trace shipped/push_button_mission.trace.jsonl)
+  hcsm_cli(check_self_invoke 1 ARGS check security/bad_self_invoke.scxml)
+  hcsm_cli(check_data_outside 2 STDERR_REGEX "bad_data_passwd.scxml:5:[0-9]+: .*outside the folders a chart may read"
+           ARGS check security/bad_data_passwd.scxml)
+  hcsm_cli(run_data_allowed_root 0 ARGS run security/bad_data_passwd.scxml --allow-root /etc)
+  hcsm_cli(run_bad_arity 2 STDERR_REGEX "takeoff\\(\\) takes 1 argument, not 2"
+           ARGS run cli/bad_arity.scxml --bindings ${CMAKE_SOURCE_DIR}/kernel/charts/flight_modes.bindings.json)
+  hcsm_cli(run_undeclared_event 2 STDERR_REGEX "sends 'ufo.sighted', which the host does not declare"
+           ARGS run ${CMAKE_SOURCE_DIR}/kernel/charts/flight_modes.scxml --events cli/undeclared_event.json)
+  add_test(NAME hcsm_cli_check_all_charts
+           COMMAND bash ${HCSM_FIX}/cli/check_all_charts.sh $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+  find_program(KESTREL_GRAPHVIZ_DOT dot)
+  if(NOT KESTREL_GRAPHVIZ_DOT)
+    set(KESTREL_GRAPHVIZ_DOT "dot-not-found:install-graphviz(scripts/setup.sh)")
+  endif()
+  add_test(NAME hcsm_cli_dot_renders
+           COMMAND bash ${HCSM_FIX}/cli/render_charts.sh $<TARGET_FILE:kestrel> ${KESTREL_GRAPHVIZ_DOT} ${CMAKE_SOURCE_DIR})
+  set_tests_properties(hcsm_cli_check_all_charts hcsm_cli_dot_renders PROPERTIES LABELS cli)
   hcsm_cli(bench_ring 0 ARGS bench golden/traffic_light.scxml --events golden/traffic_light.events.json --repeat 3)
 endif()

@@ -1,4 +1,4 @@
-// Scenario: the push-button mission in simulated time, with the real chart from kernel/charts.
+// Scenario: the push-button mission in simulated time, with the real chart from tasks/charts.
 #include "kestrel/tasks/mission.hpp"
 
 #include <gtest/gtest.h>
@@ -18,7 +18,7 @@ namespace {
 
 MissionConfig default_config() {
   MissionConfig c;
-  c.chart = std::string(KESTREL_SOURCE_DIR) + "/kernel/charts/push_button_mission.scxml";
+  c.chart = std::string(KESTREL_SOURCE_DIR) + "/tasks/charts/push_button_mission.scxml";
   return c;
 }
 

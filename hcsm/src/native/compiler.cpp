@@ -481,6 +481,12 @@ class Parser {
       if (!bi) fail(t.offset, "unknown function '" + name + "' (not a host function or builtin)");
     }
     std::vector<int> args = call_args();
+    if (fn >= 0) {
+      int arity = bindings_->arity(name);
+      if (arity >= 0 && static_cast<int>(args.size()) != arity)
+        fail(t.offset, name + "() takes " + std::to_string(arity) + " argument" + (arity == 1 ? "" : "s") + ", not " +
+                           std::to_string(args.size()));
+    }
     if (bi && (static_cast<int>(args.size()) < bi->min_args || static_cast<int>(args.size()) > bi->max_args))
       fail(t.offset, name + "() takes " + std::to_string(bi->min_args) +
                          (bi->max_args != bi->min_args ? ".." + std::to_string(bi->max_args) : "") +

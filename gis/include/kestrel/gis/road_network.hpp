@@ -17,14 +17,16 @@
 #include <string_view>
 #include <vector>
 
+#include "kestrel/core/input_error.hpp"
 #include "kestrel/gis/geodesy.hpp"
 
 namespace kestrel::gis {
 
 /// Loading error: bad file, bad content, unsupported schema. The message names the file, the line or
-/// feature (id and index) and what was expected.
-struct GisError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+/// feature (id and index) and what was expected. An InputError: the CLI's one catch (exit 2).
+struct GisError : core::InputError {
+  explicit GisError(const std::string& message) : core::InputError("", message) {}
+  const char* what() const noexcept override { return expected.c_str(); }  // the message as given
 };
 
 /// Direction of travel relative to the order of a road's coordinates.

@@ -9,6 +9,7 @@
 #include <map>
 #include <span>
 #include <string>
+#include <string_view>
 #include <variant>
 
 #include "kestrel/hcsm/value.hpp"
@@ -24,6 +25,16 @@ class HostBindings {
   using Signal = std::variant<const double*, const bool*, const int64_t*>;
 
   void function(std::string name, HostFunction fn) { functions_[std::move(name)] = std::move(fn); }
+  /// A function that takes exactly `arity` arguments: a call with another count is a load error.
+  void function(std::string name, HostFunction fn, int arity) {
+    arities_[name] = arity;
+    functions_[std::move(name)] = std::move(fn);
+  }
+  /// The declared arity of `name`, or -1 when it takes any number.
+  int arity(std::string_view name) const {
+    auto it = arities_.find(name);
+    return it == arities_.end() ? -1 : it->second;
+  }
   void signal(std::string name, const double* source) { signals_[std::move(name)] = source; }
   void signal(std::string name, const bool* source) { signals_[std::move(name)] = source; }
   void signal(std::string name, const int64_t* source) { signals_[std::move(name)] = source; }
@@ -34,6 +45,7 @@ class HostBindings {
  private:
   std::map<std::string, HostFunction, std::less<>> functions_;
   std::map<std::string, Signal, std::less<>> signals_;
+  std::map<std::string, int, std::less<>> arities_;
 };
 
 }  // namespace kestrel::hcsm

@@ -3,8 +3,14 @@
 // misuse, native-datamodel expressions that do not parse or name unknown things — and reports the
 // first problem as LoadError "file:line:col: message". A Chart is shareable: any number of
 // Interpreters (on any threads) can run one Chart.
+//
+// Files a chart names (<data src>, <script src>, <invoke src>/srcexpr) are read only from inside the
+// chart's own folder or the folders the user allows (LoadOptions::allowed_roots), after resolving
+// "..", symbolic links and "file:" prefixes; only regular files, and at most
+// LoadOptions::max_file_bytes each.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -12,14 +18,18 @@
 #include <string_view>
 #include <vector>
 
+#include "kestrel/core/input_error.hpp"
+
 namespace kestrel::hcsm {
 
 class HostBindings;
 
-struct LoadError : std::runtime_error {
+/// A chart, script, bindings file or referenced file that is not what was expected. An InputError
+/// (the CLI's one catch, exit status 2); `line` is inherited, `col` and `message` mirror
+/// `column` and `expected` for the interpreter's own callers.
+struct LoadError : core::InputError {
   LoadError(std::string file_, int line_, int col_, const std::string& message);
   std::string file;
-  int line;
   int col;
   std::string message;  // without the location prefix
 };
@@ -27,6 +37,12 @@ struct LoadError : std::runtime_error {
 struct LoadOptions {
   /// Names the native ("kestrel") datamodel may call or read; may be null. Ignored by other datamodels.
   const HostBindings* bindings = nullptr;
+  /// Folders besides the chart's own that its src attributes may read from (absolute or relative to
+  /// the working directory). A file outside them is a LoadError (or error.execution at run time).
+  std::vector<std::filesystem::path> allowed_roots;
+  /// Largest file a src attribute (or an invoked chart) may be; larger, or not a regular file
+  /// (a device, a FIFO, a folder), is refused. The chart file given to load_chart is held to it too.
+  std::uintmax_t max_file_bytes = 16u << 20;
 };
 
 namespace detail {
@@ -38,6 +54,9 @@ struct LintWarning {
   int line = 0;
   int col = 0;
   std::string message;
+  /// A finding that makes the chart unusable as it is (an <invoke> that reaches its own chart again:
+  /// unbounded recursion, cut at run time by InterpreterOptions::max_invoke_depth).
+  bool error = false;
 };
 
 class Chart {
@@ -53,7 +72,8 @@ class Chart {
   const std::string& source_name() const;
   /// Every state id in document order (including generated ids of anonymous states).
   std::vector<std::string> state_ids() const;
-  /// Lint: unreachable states, transitions that can never fire (shadowed), events nothing raises.
+  /// Lint: unreachable states, transitions that can never fire (shadowed), <invoke src> recursion
+  /// (the invoked charts are loaded with this chart's options to follow their own invokes).
   std::vector<LintWarning> lint() const;
 
   const detail::Model& model() const { return *model_; }

@@ -33,8 +33,16 @@ struct InterpreterOptions {
   int macrostep_limit = 100000;
   /// ECMAScript datamodel: loop iterations plus function calls one evaluation (an expression, a
   /// <script>, an <assign>) may run; beyond it the evaluation is stopped and error.execution raised
-  /// (a counted budget, not a time limit: deterministic). 0 means no limit.
+  /// (a counted budget, not a time limit: deterministic). Heap allocations count too, one each, so
+  /// a built-in that works long while it allocates (a backtracking regular expression with groups) is
+  /// stopped as well. 0 means no limit.
   uint64_t script_budget = 1'000'000;
+  /// ECMAScript datamodel: bytes one session's heap may hold; an allocation beyond it fails inside
+  /// the evaluation, which becomes error.execution ("heap limit ... reached"). 0 means no limit.
+  uint64_t script_memory_bytes = 64u << 20;
+  /// Sessions nested by <invoke> (the top session is depth 0): an invoke deeper than this is
+  /// error.execution instead of a new session (a chart that invokes itself ends here).
+  int max_invoke_depth = 16;
   /// Where <log> output goes when there is no trace sink; null discards it.
   std::ostream* log = nullptr;
   /// Basic HTTP Event I/O Processor (kestrel/hcsm/http.hpp): gives every session an access URI in

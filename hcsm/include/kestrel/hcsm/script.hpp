@@ -3,6 +3,9 @@
 //   {"initialConfiguration":[ids]?, "events":[{"event":{"name":N,"data":D?},"after":MS?,
 //     "nextConfiguration":[ids]?}]}
 // `after` advances the virtual clock by MS milliseconds (firing what falls due) before the event is sent.
+// Kestrel extension for charts with declared host bindings (declared_bindings.hpp): "signals":
+// {NAME: VALUE} at the top level (before start) and in an event (just before it is sent) set the
+// scripted host's signals.
 #pragma once
 
 #include <chrono>
@@ -19,14 +22,20 @@
 
 namespace kestrel::hcsm {
 
+class ScriptedHost;
+
+using SignalValues = std::vector<std::pair<std::string, Value>>;
+
 struct ScriptedEvent {
   Event event;
   Time after{0};
+  SignalValues signals;  // set just before the event is sent
   std::optional<std::vector<std::string>> expected;  // nextConfiguration, sorted
 };
 
 struct EventScript {
   std::optional<std::vector<std::string>> initial;  // initialConfiguration, sorted
+  SignalValues signals;                             // set before start
   std::vector<ScriptedEvent> events;
 };
 
@@ -49,6 +58,10 @@ struct RunOptions {
   std::ostream* log = nullptr;
   int microstep_limit = 10000;
   HttpEventProcessor* http = nullptr;        // BasicHTTP processor (see InterpreterOptions::http)
+  /// The host of a chart loaded with declared bindings: the script's signals go to it (a script that
+  /// sets signals without one, or sends an event it does not declare, is a LoadError), and each
+  /// macrostep's record gets the calls made during it.
+  ScriptedHost* host = nullptr;
 };
 
 struct RunResult {

@@ -41,6 +41,7 @@ struct MacrostepRecord {
   std::vector<TransitionRecord> transitions;  // in the order taken
   std::vector<std::string> internal_events;   // internal events consumed (raise, done.*, error.*)
   std::vector<std::string> sends;             // "event->target" for every <send> executed
+  std::vector<std::string> calls;             // host calls "name(args)" (a ScriptedHost's, see script.hpp)
   std::vector<std::string> logs;              // "label: value" for every <log>
   std::vector<std::string> errors;            // error.* messages raised
   StepCause cause = StepCause::Start;

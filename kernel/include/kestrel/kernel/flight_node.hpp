@@ -47,6 +47,7 @@
 #include "kestrel/kernel/vehicle.hpp"
 
 namespace kestrel::hcsm {
+class HostBindings;
 class TraceSink;
 }
 
@@ -117,6 +118,9 @@ class FlightNode {
   std::uint64_t violation_count() const;
   /// The rules monitored: FlightNodeConfig::monitors less the optional ones left out.
   const std::vector<MonitorRule>& monitored_rules() const;
+  /// The host functions and signals the node offers its chart (checked against the declared
+  /// bindings files of the shipped charts by tests/hcsm/flight_node_bindings_test.cpp).
+  const hcsm::HostBindings& host_bindings() const;
 
  private:
   struct Impl;

@@ -10,12 +10,15 @@
 #include <string_view>
 #include <vector>
 
+#include "kestrel/core/input_error.hpp"
 #include "kestrel/gis/geodesy.hpp"
 
 namespace kestrel::tasks {
 
-struct AreaError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+/// An InputError: the CLI's one catch (exit 2). The message names the file and what is wrong.
+struct AreaError : core::InputError {
+  explicit AreaError(const std::string& message) : core::InputError("", message) {}
+  const char* what() const noexcept override { return expected.c_str(); }  // the message as given
 };
 
 struct Area {

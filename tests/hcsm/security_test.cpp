@@ -1,0 +1,182 @@
+// Charts under attack (issue 19, items 6-8), each with the real file that showed the problem:
+// files outside the chart's folder, devices and oversized files are refused; a chart that invokes
+// itself is reported by lint and cut at the invoke depth limit; a backtracking regular expression
+// and a 1 GiB string are stopped by the script budget and the ECMAScript heap limit; and loading
+// a flat chart of 200,000 states is not quadratic (it took minutes; ctest's TIMEOUT bounds it).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "kestrel/hcsm/chart.hpp"
+#include "kestrel/hcsm/interpreter.hpp"
+
+using namespace kestrel::hcsm;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kDir = fs::path(KESTREL_SOURCE_DIR) / "tests/hcsm/security";
+
+std::string load_error(const fs::path& chart, const LoadOptions& o = {}) {
+  try {
+    load_chart(chart, o);
+  } catch (const LoadError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// Runs the chart to quiescence; the trace (JSONL) goes to `trace`.
+std::unique_ptr<Interpreter> run(const fs::path& chart, std::ostringstream& trace, InterpreterOptions o = {},
+                                 const LoadOptions& lo = {}) {
+  static std::vector<std::unique_ptr<JsonlTraceSink>> sinks;
+  sinks.push_back(std::make_unique<JsonlTraceSink>(trace));
+  o.trace = sinks.back().get();
+  auto it = std::make_unique<Interpreter>(load_chart(chart, lo), o);
+  it->start(Time{0});
+  it->step(Time{1000});
+  return it;
+}
+
+fs::path scratch(const std::string& name) {
+  fs::path d = fs::path(KESTREL_BINARY_DIR) / "tests/hcsm/security_scratch" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(ChartFiles, DataSrcOutsideTheChartsFolderIsRefusedAtLoad) {
+  std::string e = load_error(kDir / "bad_data_passwd.scxml");
+  EXPECT_NE(e.find("bad_data_passwd.scxml:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("outside the folders a chart may read"), std::string::npos) << e;
+  e = load_error(kDir / "bad_data_dotdot.scxml");
+  EXPECT_NE(e.find("outside the folders a chart may read"), std::string::npos) << e;
+}
+
+TEST(ChartFiles, AnAllowedRootIsReadable) {
+  LoadOptions lo;
+  lo.allowed_roots = {"/etc"};
+  std::ostringstream trace;
+  auto it = run(kDir / "bad_data_passwd.scxml", trace, {}, lo);
+  EXPECT_NE(trace.str().find("root:"), std::string::npos) << "the user allowed /etc: the data is read";
+}
+
+TEST(ChartFiles, DataInsideTheFolderIsRead) {
+  std::ostringstream trace;
+  auto it = run(kDir / "data_inside.scxml", trace);
+  EXPECT_EQ(it->done_state().value_or(""), "done") << trace.str();
+}
+
+TEST(ChartFiles, ADeviceIsNotReadAsAScript) {
+  std::string e = load_error(kDir / "bad_script_dev_zero.scxml");
+  EXPECT_NE(e.find("bad_script_dev_zero.scxml:4:"), std::string::npos) << e;
+  EXPECT_NE(e.find("not a regular file"), std::string::npos) << e;
+}
+
+TEST(ChartFiles, ASymbolicLinkOutOfTheFolderIsRefused) {
+  fs::path d = scratch("symlink");
+  fs::create_symlink("/etc/passwd", d / "innocent.json");
+  std::ofstream(d / "chart.scxml") << R"(<scxml xmlns="http://www.w3.org/2005/07/scxml" version="1.0"
+    datamodel="ecmascript" initial="a"><datamodel><data id="x" src="innocent.json"/></datamodel><state id="a"/></scxml>)";
+  std::string e = load_error(d / "chart.scxml");
+  EXPECT_NE(e.find("outside the folders a chart may read"), std::string::npos) << e;
+}
+
+TEST(ChartFiles, FilesOverTheSizeLimitAreRefused) {
+  fs::path d = scratch("size");
+  std::ofstream(d / "big.js") << std::string(5000, ' ') << "var x = 1;";
+  std::ofstream(d / "chart.scxml") << R"(<scxml xmlns="http://www.w3.org/2005/07/scxml" version="1.0"
+    datamodel="ecmascript" initial="a"><script src="big.js"/><state id="a"/></scxml>)";
+  LoadOptions lo;
+  lo.max_file_bytes = 4096;
+  std::string e = load_error(d / "chart.scxml", lo);
+  EXPECT_NE(e.find("over the limit of 4096 bytes"), std::string::npos) << e;
+  EXPECT_EQ(load_error(d / "chart.scxml"), "") << "within the default limit it loads";
+}
+
+TEST(ChartFiles, InvokeSrcexprOutsideTheFolderIsErrorExecution) {
+  std::ostringstream trace;
+  auto it = run(kDir / "srcexpr_outside.scxml", trace);
+  EXPECT_EQ(it->done_state().value_or(""), "refused") << trace.str();
+  EXPECT_NE(trace.str().find("outside the folders a chart may read"), std::string::npos) << trace.str();
+  EXPECT_EQ(trace.str().find("root:"), std::string::npos) << "nothing of /etc/passwd in the trace";
+}
+
+TEST(ChartInvoke, SelfInvocationIsReportedByLint) {
+  auto chart = load_chart(kDir / "bad_self_invoke.scxml");
+  bool found = false;
+  for (const auto& w : chart->lint())
+    if (w.error && w.message.find("<invoke> recursion: bad_self_invoke.scxml -> bad_self_invoke.scxml") !=
+                       std::string::npos) {
+      found = true;
+      EXPECT_EQ(w.line, 6);
+    }
+  EXPECT_TRUE(found);
+}
+
+TEST(ChartInvoke, SelfInvocationStopsAtTheDepthLimit) {
+  std::ostringstream trace;
+  InterpreterOptions o;
+  o.max_invoke_depth = 16;
+  auto it = run(kDir / "bad_self_invoke.scxml", trace, o);
+  EXPECT_NE(trace.str().find("nested 17 deep, over the limit of 16"), std::string::npos) << trace.str().substr(0, 2000);
+  // 17 sessions entered state a: the top one and 16 nested; no more.
+  size_t entered = 0;
+  for (size_t at = trace.str().find("\"entered\":[\"a\"]"); at != std::string::npos;
+       at = trace.str().find("\"entered\":[\"a\"]", at + 1))
+    ++entered;
+  EXPECT_EQ(entered, 17u);
+}
+
+TEST(EcmaLimits, BacktrackingRegexIsStoppedByTheBudget) {
+  std::ostringstream trace;
+  auto it = run(kDir / "regex_backtracking.scxml", trace);
+  EXPECT_EQ(it->done_state().value_or(""), "stopped") << trace.str();
+  EXPECT_NE(trace.str().find("execution budget of 1000000 operations"), std::string::npos) << trace.str();
+}
+
+TEST(EcmaLimits, AGibibyteStringHitsTheHeapLimit) {
+  std::ostringstream trace;
+  auto it = run(kDir / "huge_string.scxml", trace);
+  EXPECT_EQ(it->done_state().value_or(""), "stopped") << trace.str();
+  EXPECT_NE(trace.str().find("ECMAScript heap limit of 67108864 bytes reached"), std::string::npos) << trace.str();
+}
+
+TEST(EcmaLimits, TheHeapStaysUsableAfterTheLimit) {
+  // After a refused allocation the same session evaluates again (the limit is per evaluation).
+  std::ostringstream trace;
+  InterpreterOptions o;
+  auto chart = load_chart_text(R"(<scxml xmlns="http://www.w3.org/2005/07/scxml" version="1.0" datamodel="ecmascript" initial="a">
+    <datamodel><data id="n" expr="0"/></datamodel>
+    <state id="a">
+      <onentry><script>n = 'x'.repeat(Math.pow(2, 29)).length;</script></onentry>
+      <transition event="error.execution" target="b"/>
+    </state>
+    <state id="b">
+      <onentry><script>n = 'y'.repeat(1000).length;</script></onentry>
+      <transition cond="n === 1000" target="done"/>
+    </state>
+    <final id="done"/></scxml>)", "heap_again.scxml");
+  Interpreter it(chart, o);
+  it.start(Time{0});
+  EXPECT_EQ(it.done_state().value_or(""), "done");
+}
+
+TEST(ChartScale, AFlatChartOf200kStatesLoadsAndLintsInLinearTime) {
+  fs::path d = scratch("flat");
+  {
+    std::ofstream f(d / "flat_200k.scxml");
+    f << "<scxml xmlns=\"http://www.w3.org/2005/07/scxml\" version=\"1.0\" datamodel=\"null\" initial=\"s0\">\n";
+    const int n = 200000;
+    for (int i = 0; i < n; ++i)
+      f << "  <state id=\"s" << i << "\"><transition event=\"e\" target=\"s" << (i + 1) % n << "\"/></state>\n";
+    f << "</scxml>\n";
+  }
+  auto chart = load_chart(d / "flat_200k.scxml");
+  EXPECT_EQ(chart->state_ids().size(), 200000u);
+  EXPECT_TRUE(chart->lint().empty());
+}

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# cli.install: installs the build tree into a prefix inside it, builds the consumer project of
+# tests/install against that prefix twice — with find_package(Kestrel) and with pkg-config — runs
+# both, then moves the prefix and checks that the installed CLI finds its charts beside itself.
+#   run_install_test.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build="$(cd "$1" && pwd)"
+src="$(cd "$2" && pwd)"
+work="$build/install-test"
+rm -rf "$work"
+mkdir -p "$work"
+prefix="$work/prefix"
+
+cmake --install "$build" --prefix "$prefix" > "$work/install.log"
+for f in bin/kestrel include/kestrel/hcsm/chart.hpp include/kestrel/core/input_error.hpp \
+         lib/libkestrel_hcsm.a lib/cmake/Kestrel/KestrelConfig.cmake lib/pkgconfig/kestrel.pc \
+         share/kestrel/charts/flight_modes.scxml share/kestrel/charts/flight_modes.bindings.json \
+         share/kestrel/charts/push_button_mission.scxml share/kestrel/examples/vehicles/rmax.json; do
+  [ -e "$prefix/$f" ] || { echo "install: $f missing under $prefix"; exit 1; }
+done
+
+# find_package(Kestrel)
+cmake -S "$src/tests/install" -B "$work/consumer" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" > "$work/configure.log" \
+  || { cat "$work/configure.log"; exit 1; }
+cmake --build "$work/consumer" > "$work/build.log" || { cat "$work/build.log"; exit 1; }
+"$work/consumer/kestrel_consumer" "$prefix/share/kestrel/charts"
+
+# pkg-config (static libraries: --static brings their dependencies)
+export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
+[ "$(pkg-config --variable=chartdir kestrel)" = "$prefix/share/kestrel/charts" ]
+# shellcheck disable=SC2046
+c++ -std=c++20 "$src/tests/install/consumer.cpp" -o "$work/pc_consumer" $(pkg-config --cflags --static --libs kestrel)
+"$work/pc_consumer" "$prefix/share/kestrel/charts"
+
+# The installed CLI: its version, and charts found from its own folder (also after a move).
+"$prefix/bin/kestrel" hcsm check "$prefix/share/kestrel/charts/flight_modes.scxml"
+mv "$prefix" "$work/moved"
+out="$("$work/moved/bin/kestrel" --version)"
+echo "$out"
+case "$out" in
+  "kestrel "*"(shared files: $work/moved/share/kestrel)") ;;
+  *) echo "the moved CLI does not find share/kestrel beside itself"; exit 1 ;;
+esac
+echo "install test: ok"
