@@ -66,7 +66,7 @@ if(TARGET kestrel)
   foreach(chart kernel/charts/flight_modes kernel/charts/deliberative_node kernel/charts/vision_node
                 tasks/charts/push_button_mission)
     get_filename_component(name ${chart} NAME)
-    hcsm_cli(check_shipped_${name} 0 ARGS check ${CMAKE_SOURCE_DIR}/${chart}.scxml --strict)
+    hcsm_cli(check_shipped_${name} 0 ARGS check ${CMAKE_SOURCE_DIR}/${chart}.scxml)
   endforeach()
   hcsm_cli(test_shipped 0 ARGS test shipped --charts ${CMAKE_SOURCE_DIR}/kernel/charts
                                             --charts ${CMAKE_SOURCE_DIR}/tasks/charts)

@@ -99,7 +99,7 @@ TEST(DeclaredBindings, AScriptedRunRecordsCallsAndReadsSignals) {
   std::string t = trace.str();
   EXPECT_NE(t.find("\"calls\":[\"takeoff(12.5)\",\"status()\"]"), std::string::npos) << t;
   // The first mode.done comes at 11 m: the guard holds; the second at 12.5 m: hover.
-  EXPECT_NE(t.find("\"t\":2,\"event\":\"mode.done\",\"exited\":[\"climb\"],\"entered\":[\"hold\"]"), std::string::npos) << t;
+  EXPECT_NE(t.find("\"t\":2,\"event\":\"mode.done\",\"cause\":\"external\",\"exited\":[\"climb\"],\"entered\":[\"hold\"]"), std::string::npos) << t;
   EXPECT_NE(t.find("\"calls\":[\"hover()\"]"), std::string::npos) << t;
 }
 

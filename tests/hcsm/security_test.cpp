@@ -74,7 +74,12 @@ TEST(ChartFiles, DataInsideTheFolderIsRead) {
 TEST(ChartFiles, ADeviceIsNotReadAsAScript) {
   std::string e = load_error(kDir / "bad_script_dev_zero.scxml");
   EXPECT_NE(e.find("bad_script_dev_zero.scxml:4:"), std::string::npos) << e;
-  EXPECT_NE(e.find("not a regular file"), std::string::npos) << e;
+  EXPECT_NE(e.find("outside the folders a chart may read"), std::string::npos) << e;
+  // Even in an allowed folder a device is not read (it took 2.1 GB and ended in std::bad_alloc).
+  LoadOptions lo;
+  lo.allowed_roots = {"/dev"};
+  e = load_error(kDir / "bad_script_dev_zero.scxml", lo);
+  EXPECT_NE(e.find("'/dev/zero' is not a regular file"), std::string::npos) << e;
 }
 
 TEST(ChartFiles, ASymbolicLinkOutOfTheFolderIsRefused) {
