@@ -51,9 +51,12 @@ class Dot {
              << (n > 0 ? ", color=\"#2060c0\", fontcolor=\"#2060c0\", penwidth=2.5" : "") << tail(t.source) << "];\n";
         continue;
       }
+      int n = taken(t);
+      if (n > 0) label += " (" + std::to_string(n) + "x)";
+      const char* bold = n > 0 ? ", color=\"#2060c0\", fontcolor=\"#2060c0\", penwidth=2.5" : "";
       for (int target : t.targets) {
         out_ << "  " << q(node_of(t.source)) << " -> " << q(node_of(target)) << " [label=" << q(label)
-             << (t.internal ? ", style=dashed" : "") << tail(t.source) << head(target) << "];\n";
+             << (t.internal ? ", style=dashed" : "") << bold << tail(t.source) << head(target) << "];\n";
       }
     }
     out_ << "}\n";
@@ -106,7 +109,7 @@ class Dot {
         std::string dot = "__init_" + S.id;
         out_ << pad << "  " << q(dot) << " [shape=point, width=0.1];\n";
         for (int t : m_.transitions[static_cast<size_t>(S.initial)].targets)
-          out_ << pad << "  " << q(dot) << " -> " << q(node_of(t)) << " [" << head(t).substr(cluster(t) ? 2 : 0) << "];\n";
+          out_ << pad << "  " << q(dot) << " -> " << q(node_of(t)) << (cluster(t) ? " [" + head(t).substr(2) + "]" : std::string()) << ";\n";
       }
       for (int c : S.children) state(c, indent + 1);
       out_ << pad << "}\n";
