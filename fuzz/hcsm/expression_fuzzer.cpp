@@ -46,7 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                     "<state id=\"b\"><onentry><script>" + text + "</script></onentry></state></scxml>";
   std::shared_ptr<const Chart> chart;
   try {
-    chart = load_chart_text(xml, "expr.scxml", {&bindings});
+    chart = load_chart_text(xml, "expr.scxml", {.bindings = &bindings});
   } catch (const LoadError&) {
     return 0;
   }

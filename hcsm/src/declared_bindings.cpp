@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "json_input.hpp"
+
 #include <stdexcept>
 
 #include "file_access.hpp"
@@ -14,25 +16,13 @@ namespace {
 
 using json = nlohmann::ordered_json;
 
-std::pair<int, int> line_col(std::string_view text, size_t byte) {
-  int line = 1, col = 1;
-  for (size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return {line, col};
-}
 
 /// Reports a problem at the first occurrence of the quoted `key` (the JSON reader keeps no
 /// positions for values; the key a user wrote is where to look).
 [[noreturn]] void fail_at_key(std::string_view text, const std::string& src, const std::string& key,
                               const std::string& what) {
   size_t at = text.find("\"" + key + "\"");
-  auto [l, c] = line_col(text, at == std::string_view::npos ? 0 : at);
+  auto [l, c] = detail::line_col(text, at == std::string_view::npos ? 0 : at);
   throw LoadError(src, l, c, what);
 }
 
@@ -79,15 +69,7 @@ bool BindingsDecl::accepts(std::string_view event) const {
 }
 
 BindingsDecl parse_bindings_decl(std::string_view text, const std::string& src) {
-  json j;
-  try {
-    j = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    auto [l, c] = line_col(text, e.byte > 0 ? e.byte - 1 : 0);
-    std::string msg = e.what();
-    if (auto p = msg.find("parse error"); p != std::string::npos) msg = msg.substr(p);
-    throw LoadError(src, l, c, "JSON: " + msg);
-  }
+  json j = detail::parse_json_input(text, src);
   if (!j.is_object())
     throw LoadError(src, 1, 1, "a bindings file is a JSON object with \"functions\", \"signals\" and \"events\"");
   BindingsDecl d;

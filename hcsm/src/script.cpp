@@ -6,23 +6,13 @@
 #include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
+
+#include "json_input.hpp"
 #include <sstream>
 
 namespace kestrel::hcsm {
 namespace {
 
-std::pair<int, int> line_col(std::string_view text, size_t byte) {
-  int line = 1, col = 1;
-  for (size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return {line, col};
-}
 
 std::vector<std::string> ids(const nlohmann::ordered_json& j, const std::string& src, const char* what) {
   if (!j.is_array()) throw LoadError(src, 1, 1, std::string(what) + " must be an array of state ids");
@@ -49,15 +39,7 @@ SignalValues signal_values(const nlohmann::ordered_json& j, const std::string& s
 }  // namespace
 
 EventScript parse_event_script(std::string_view text, const std::string& src) {
-  nlohmann::ordered_json j;
-  try {
-    j = nlohmann::ordered_json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::parse_error& e) {
-    auto [l, c] = line_col(text, e.byte > 0 ? e.byte - 1 : 0);
-    std::string msg = e.what();
-    if (auto p = msg.find("parse error"); p != std::string::npos) msg = msg.substr(p);
-    throw LoadError(src, l, c, "JSON: " + msg);
-  }
+  auto j = detail::parse_json_input(text, src);
   if (!j.is_object()) throw LoadError(src, 1, 1, "an event script is a JSON object with an \"events\" array");
   EventScript s;
   if (j.contains("initialConfiguration")) s.initial = ids(j["initialConfiguration"], src, "initialConfiguration");

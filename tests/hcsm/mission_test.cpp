@@ -45,7 +45,7 @@ std::string fixture() { return std::string(KESTREL_SOURCE_DIR) + "/tests/hcsm/fi
 TEST(HcsmMission, FliesTheWholeMissionInVirtualTime) {
   Vehicle v;
   HostBindings b = v.bindings();
-  auto chart = load_chart(fixture(), {&b});
+  auto chart = load_chart(fixture(), {.bindings = &b});
   std::ostringstream trace;
   JsonlTraceSink sink(trace);
   Interpreter it(chart, {&sink});
@@ -87,7 +87,7 @@ TEST(HcsmMission, FliesTheWholeMissionInVirtualTime) {
 TEST(HcsmMission, TimeoutFiresInInjectedTimeAndReturns) {
   Vehicle v;
   HostBindings b = v.bindings();
-  auto chart = load_chart(fixture(), {&b});
+  auto chart = load_chart(fixture(), {.bindings = &b});
   Interpreter it(chart);
   it.start(0s);
   it.step(599s);
@@ -100,7 +100,7 @@ TEST(HcsmMission, TimeoutFiresInInjectedTimeAndReturns) {
 TEST(HcsmMission, FailureGoesToHoverOutsideTheNestedStates) {
   Vehicle v;
   HostBindings b = v.bindings();
-  auto chart = load_chart(fixture(), {&b});
+  auto chart = load_chart(fixture(), {.bindings = &b});
   Interpreter it(chart);
   it.start(0s);
   it.enqueue({"mode.failed", {}});
@@ -114,7 +114,7 @@ TEST(HcsmMission, FailureGoesToHoverOutsideTheNestedStates) {
 TEST(HcsmMission, UnknownHostNameIsALoadErrorWithPosition) {
   HostBindings none;
   try {
-    load_chart(fixture(), {&none});
+    load_chart(fixture(), {.bindings = &none});
     FAIL() << "expected a LoadError";
   } catch (const LoadError& e) {
     EXPECT_EQ(e.line, 23);

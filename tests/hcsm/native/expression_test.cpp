@@ -15,7 +15,7 @@ namespace {
 Value eval(const std::string& expr, const HostBindings* b = nullptr, const std::string& decls = "") {
   std::string xml = R"(<scxml xmlns="http://www.w3.org/2005/07/scxml" version="1.0" datamodel="kestrel">
   <datamodel>)" + decls + R"(<data id="r" expr=")" + expr + R"("/></datamodel><state id="s"/></scxml>)";
-  auto chart = load_chart_text(xml, "expr.scxml", {b});
+  auto chart = load_chart_text(xml, "expr.scxml", {.bindings = b});
   Interpreter it(chart);
   it.start(0s);
   return *it.variable("r");
@@ -26,7 +26,7 @@ std::string load_error(const std::string& expr, const HostBindings* b = nullptr)
                     "<datamodel><data id=\"x\" expr=\"1\"/></datamodel>\n"
                     "<state id=\"s\"><transition cond=\"" + expr + "\" target=\"s\"/></state></scxml>";
   try {
-    load_chart_text(xml, "bad.scxml", {b});
+    load_chart_text(xml, "bad.scxml", {.bindings = b});
   } catch (const LoadError& e) {
     return e.what();
   }
