@@ -11,6 +11,14 @@
 
 namespace {
 
+/// LoadOptions with these bindings (a designated initialiser would warn about the other fields).
+kestrel::hcsm::LoadOptions with_bindings(const kestrel::hcsm::HostBindings* b) {
+  kestrel::hcsm::LoadOptions o;
+  o.bindings = b;
+  return o;
+}
+
+
 std::string escape(std::string_view s) {
   std::string out;
   for (char c : s) {
@@ -46,7 +54,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                     "<state id=\"b\"><onentry><script>" + text + "</script></onentry></state></scxml>";
   std::shared_ptr<const Chart> chart;
   try {
-    chart = load_chart_text(xml, "expr.scxml", {.bindings = &bindings});
+    chart = load_chart_text(xml, "expr.scxml", with_bindings(&bindings));
   } catch (const LoadError&) {
     return 0;
   }

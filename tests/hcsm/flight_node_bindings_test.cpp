@@ -9,6 +9,7 @@
 #include "kestrel/hcsm/bindings.hpp"
 #include "kestrel/hcsm/declared_bindings.hpp"
 #include "kestrel/kernel/flight_node.hpp"
+#include "kestrel/kernel/sim/point_mass.hpp"
 
 namespace kestrel {
 namespace {
@@ -25,11 +26,11 @@ void expect_agreement(const std::string& chart) {
   auto decl = hcsm::load_bindings_decl(hcsm::bindings_file_for(chart));
   kernel::FlightNodeConfig fc;
   fc.chart = chart;
-  fc.rigid_body.reset();  // the point mass: the bindings do not depend on the vehicle
   const std::string prefix = "mission.";
   for (const auto& [name, sd] : decl.signals)
     if (name.rfind(prefix, 0) == 0) fc.parameters[name.substr(prefix.size())] = sd.initial.as_double();
-  kernel::FlightNode node(fc, nullptr);  // loads the chart against the real bindings
+  kernel::PointMassVehicle vehicle;  // the bindings do not depend on the vehicle
+  kernel::FlightNode node(fc, vehicle, nullptr);  // loads the chart against the real bindings
   const auto& real = node.host_bindings();
 
   std::set<std::string> declared_fns, real_fns;

@@ -13,6 +13,14 @@ using namespace std::chrono_literals;
 
 namespace {
 
+/// LoadOptions with these bindings (a designated initialiser would warn about the other fields).
+LoadOptions with_bindings(const HostBindings* b) {
+  LoadOptions o;
+  o.bindings = b;
+  return o;
+}
+
+
 struct Vehicle {
   double alt_m = 0;
   bool on_ground = true;
@@ -45,7 +53,7 @@ std::string fixture() { return std::string(KESTREL_SOURCE_DIR) + "/tests/hcsm/fi
 TEST(HcsmMission, FliesTheWholeMissionInVirtualTime) {
   Vehicle v;
   HostBindings b = v.bindings();
-  auto chart = load_chart(fixture(), {.bindings = &b});
+  auto chart = load_chart(fixture(), with_bindings(&b));
   std::ostringstream trace;
   JsonlTraceSink sink(trace);
   Interpreter it(chart, {&sink});
@@ -87,7 +95,7 @@ TEST(HcsmMission, FliesTheWholeMissionInVirtualTime) {
 TEST(HcsmMission, TimeoutFiresInInjectedTimeAndReturns) {
   Vehicle v;
   HostBindings b = v.bindings();
-  auto chart = load_chart(fixture(), {.bindings = &b});
+  auto chart = load_chart(fixture(), with_bindings(&b));
   Interpreter it(chart);
   it.start(0s);
   it.step(599s);
@@ -100,7 +108,7 @@ TEST(HcsmMission, TimeoutFiresInInjectedTimeAndReturns) {
 TEST(HcsmMission, FailureGoesToHoverOutsideTheNestedStates) {
   Vehicle v;
   HostBindings b = v.bindings();
-  auto chart = load_chart(fixture(), {.bindings = &b});
+  auto chart = load_chart(fixture(), with_bindings(&b));
   Interpreter it(chart);
   it.start(0s);
   it.enqueue({"mode.failed", {}});
@@ -114,7 +122,7 @@ TEST(HcsmMission, FailureGoesToHoverOutsideTheNestedStates) {
 TEST(HcsmMission, UnknownHostNameIsALoadErrorWithPosition) {
   HostBindings none;
   try {
-    load_chart(fixture(), {.bindings = &none});
+    load_chart(fixture(), with_bindings(&none));
     FAIL() << "expected a LoadError";
   } catch (const LoadError& e) {
     EXPECT_EQ(e.line, 23);

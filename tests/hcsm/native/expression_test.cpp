@@ -11,11 +11,19 @@ using namespace std::chrono_literals;
 
 namespace {
 
+/// LoadOptions with these bindings (a designated initialiser would warn about the other fields).
+LoadOptions with_bindings(const HostBindings* b) {
+  LoadOptions o;
+  o.bindings = b;
+  return o;
+}
+
+
 /// Evaluates `expr` as the initial value of <data id="r">, with the given extra declarations.
 Value eval(const std::string& expr, const HostBindings* b = nullptr, const std::string& decls = "") {
   std::string xml = R"(<scxml xmlns="http://www.w3.org/2005/07/scxml" version="1.0" datamodel="kestrel">
   <datamodel>)" + decls + R"(<data id="r" expr=")" + expr + R"("/></datamodel><state id="s"/></scxml>)";
-  auto chart = load_chart_text(xml, "expr.scxml", {.bindings = b});
+  auto chart = load_chart_text(xml, "expr.scxml", with_bindings(b));
   Interpreter it(chart);
   it.start(0s);
   return *it.variable("r");
@@ -26,7 +34,7 @@ std::string load_error(const std::string& expr, const HostBindings* b = nullptr)
                     "<datamodel><data id=\"x\" expr=\"1\"/></datamodel>\n"
                     "<state id=\"s\"><transition cond=\"" + expr + "\" target=\"s\"/></state></scxml>";
   try {
-    load_chart_text(xml, "bad.scxml", {.bindings = b});
+    load_chart_text(xml, "bad.scxml", with_bindings(b));
   } catch (const LoadError& e) {
     return e.what();
   }
