@@ -18,7 +18,8 @@ get_property(KESTREL_MODULES GLOBAL PROPERTY KESTREL_MODULES)
 install(TARGETS kestrel_duktape EXPORT KestrelTargets)
 install(EXPORT KestrelTargets NAMESPACE Kestrel:: DESTINATION ${KESTREL_CMAKE_DIR})
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/KestrelConfig.cmake.in
-  ${CMAKE_BINARY_DIR}/KestrelConfig.cmake INSTALL_DESTINATION ${KESTREL_CMAKE_DIR})
+  ${CMAKE_BINARY_DIR}/KestrelConfig.cmake INSTALL_DESTINATION ${KESTREL_CMAKE_DIR}
+  PATH_VARS CMAKE_INSTALL_DATADIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/KestrelConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/KestrelConfig.cmake ${CMAKE_BINARY_DIR}/KestrelConfigVersion.cmake
@@ -31,6 +32,8 @@ foreach(m IN LISTS KESTREL_MODULES)
   set(KESTREL_PC_LIBS "-lkestrel_${m} ${KESTREL_PC_LIBS}")
 endforeach()
 string(STRIP "${KESTREL_PC_LIBS}" KESTREL_PC_LIBS)
+file(RELATIVE_PATH KESTREL_PC_PREFIX_REL /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)  # ../.. for lib
+string(REGEX REPLACE "/$" "" KESTREL_PC_PREFIX_REL "${KESTREL_PC_PREFIX_REL}")
 configure_file(${CMAKE_CURRENT_LIST_DIR}/kestrel.pc.in ${CMAKE_BINARY_DIR}/kestrel.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/kestrel.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 

@@ -11,7 +11,7 @@ rm -rf "$work"
 mkdir -p "$work"
 prefix="$work/prefix"
 
-cmake --install "$build" --prefix "$prefix" > "$work/install.log"
+cmake --install "$build" --prefix "$prefix" > "$work/install.log" 2>&1 || { cat "$work/install.log"; exit 1; }
 for f in bin/kestrel include/kestrel/hcsm/chart.hpp include/kestrel/core/input_error.hpp \
          lib/libkestrel_hcsm.a lib/cmake/Kestrel/KestrelConfig.cmake lib/pkgconfig/kestrel.pc \
          share/kestrel/charts/flight_modes.scxml share/kestrel/charts/flight_modes.bindings.json \
@@ -20,14 +20,15 @@ for f in bin/kestrel include/kestrel/hcsm/chart.hpp include/kestrel/core/input_e
 done
 
 # find_package(Kestrel)
-cmake -S "$src/tests/install" -B "$work/consumer" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" > "$work/configure.log" \
+cmake -S "$src/tests/install" -B "$work/consumer" -G Ninja -DCMAKE_PREFIX_PATH="$prefix" > "$work/configure.log" 2>&1 \
   || { cat "$work/configure.log"; exit 1; }
-cmake --build "$work/consumer" > "$work/build.log" || { cat "$work/build.log"; exit 1; }
+cmake --build "$work/consumer" > "$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
 "$work/consumer/kestrel_consumer" "$prefix/share/kestrel/charts"
 
 # pkg-config (static libraries: --static brings their dependencies)
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
-[ "$(pkg-config --variable=chartdir kestrel)" = "$prefix/share/kestrel/charts" ]
+[ "$(realpath "$(pkg-config --variable=chartdir kestrel)")" = "$prefix/share/kestrel/charts" ] \
+  || { echo "pkg-config chartdir: $(pkg-config --variable=chartdir kestrel)"; exit 1; }
 # shellcheck disable=SC2046
 c++ -std=c++20 "$src/tests/install/consumer.cpp" -o "$work/pc_consumer" $(pkg-config --cflags --static --libs kestrel)
 "$work/pc_consumer" "$prefix/share/kestrel/charts"
