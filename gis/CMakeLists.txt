@@ -40,7 +40,7 @@ kestrel_module(NAME gis
        src/elevation_geotiff.cpp
        src/render.cpp
   DEPS
-  PRIVATE_DEPS ${GeographicLib_LIBRARIES} SQLite::SQLite3 nlohmann_json::nlohmann_json
+  PRIVATE_DEPS kestrel::core ${GeographicLib_LIBRARIES} SQLite::SQLite3 nlohmann_json::nlohmann_json
                ZLIB::ZLIB BZip2::BZip2 EXPAT::EXPAT Threads::Threads
                ${GEOTIFF_LIBRARY} TIFF::TIFF
                opencv_core opencv_imgproc opencv_imgcodecs)

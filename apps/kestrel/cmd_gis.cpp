@@ -3,13 +3,14 @@
 // fails otherwise exits 1.
 #include <cstdio>
 #include <deque>
-#include <fstream>
+#include <filesystem>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "kestrel/core/atomic_file.hpp"
 #include "kestrel/gis/import.hpp"
 #include "kestrel/gis/map_matching.hpp"
 #include "kestrel/gis/render.hpp"
@@ -80,6 +81,10 @@ int cmd_import(const Words& w) {
   if (a.positionals().size() < 2) throw UsageError("import needs at least one INPUT file");
   auto db = a.get("db");
   if (!db) throw UsageError("import needs --db OUT.sqlite");
+  // Checked before any work: an existing file is replaced only if it is a Kestrel store.
+  if (std::filesystem::exists(*db) && !gis::is_kestrel_store(*db))
+    throw InputError(*db + ": exists and is not a Kestrel road network store; refusing to overwrite it "
+                     "(remove it or choose another --db)");
   gis::RoadNetworkBuilder b;
   gis::ImportReport rep;
   std::string sources;
@@ -98,6 +103,9 @@ int cmd_import(const Words& w) {
     sources += (sources.empty() ? "" : " ") + in;
   }
   gis::RoadNetwork net = std::move(b).build(rep);
+  if (net.roads().empty())
+    throw InputError(sources + ": no road found (expected GeoJSON LineString features or OSM ways tagged "
+                     "highway=<a vehicle road>; " + std::to_string(rep.skipped) + " feature(s) skipped)");
   try {
     gis::save_sqlite(net, *db, sources);
   } catch (const gis::GisError& e) {
@@ -147,10 +155,12 @@ int cmd_export(const Words& w) {
   gis::ImportReport rep;
   auto net = load(*db, rep);
   if (out) {
-    std::ofstream f(*out, std::ios::binary);
-    if (!f) { std::fprintf(stderr, "kestrel gis: %s: cannot write\n", out->c_str()); return kExitJobFailed; }
-    f << gis::to_geojson(net);
-    if (!f) { std::fprintf(stderr, "kestrel gis: %s: write failed\n", out->c_str()); return kExitJobFailed; }
+    try {
+      core::write_file_atomic(*out, gis::to_geojson(net));  // complete or absent, even if killed
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "kestrel gis: %s\n", e.what());
+      return kExitJobFailed;
+    }
   }
   return png ? render(net, *png, a) : kExitOk;
 }
@@ -226,11 +236,19 @@ int cmd_match(const Words& w) {
   matcher.flush(res);
   take();
   progress.finish();
-  std::ofstream f(*out, std::ios::binary);
-  if (!f) { std::fprintf(stderr, "kestrel gis: %s: cannot write\n", out->c_str()); return kExitJobFailed; }
-  f << gis::matched_csv_header() << '\n';
-  for (const auto& r : rows) f << r << '\n';
-  if (!f) { std::fprintf(stderr, "kestrel gis: %s: write failed\n", out->c_str()); return kExitJobFailed; }
+  try {
+    core::AtomicFile f(*out);  // complete or absent
+    f.write(gis::matched_csv_header());
+    f.write("\n");
+    for (const auto& r : rows) {
+      f.write(r);
+      f.write("\n");
+    }
+    f.commit();
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "kestrel gis: %s\n", e.what());
+    return kExitJobFailed;
+  }
   nlohmann::json j;
   j["positions"] = obs.size();
   j["on_road"] = on_road;

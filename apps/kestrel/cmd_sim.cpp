@@ -3,13 +3,16 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <random>
+
+#include <nlohmann/json.hpp>
 
 #include "cli.hpp"
 #include "commands.hpp"
 #include "monitor_rules.hpp"
+#include "kestrel/core/atomic_file.hpp"
+#include "kestrel/core/latlon.hpp"
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/trace.hpp"
 #include "kestrel/kernel/flight_node.hpp"
@@ -54,19 +57,22 @@ options:
 std::atomic<bool> g_stop{false};
 extern "C" void on_sim_signal(int) { g_stop = true; }
 
-gis::LatLonAlt parse_latlon(const std::string& s) {
-  auto comma = s.find(',');
-  try {
-    if (comma == std::string::npos) throw std::invalid_argument("no comma");
-    size_t u1 = 0, u2 = 0;
-    double lat = std::stod(s.substr(0, comma), &u1), lon = std::stod(s.substr(comma + 1), &u2);
-    gis::LatLonAlt h{lat, lon, 0};
-    if (u1 != comma || u2 != s.size() - comma - 1 || !gis::is_valid(h)) throw std::invalid_argument("range");
-    return h;
-  } catch (const std::exception&) {
-    throw UsageError("--home expects LAT,LON in degrees, got '" + s + "'");
-  }
+gis::LatLonAlt parse_home(const std::string& s) {
+  auto p = core::parse_latlon(s);
+  if (!p) throw UsageError("--home expects LAT,LON in degrees, got '" + s + "'");
+  return {p->lat_deg, p->lon_deg, 0};
 }
+
+/// The chart's trace as it runs: one JSON line per macrostep, flushed at once (core::LineLog), so a
+/// run that is killed keeps every record written before the kill.
+class LineLogTraceSink final : public hcsm::TraceSink {
+ public:
+  explicit LineLogTraceSink(const std::string& path) : log_(path) {}
+  void macrostep(const hcsm::MacrostepRecord& r) override { log_.line(hcsm::to_json_line(r)); }
+
+ private:
+  core::LineLog log_;
+};
 
 std::string random_token() {
   std::random_device rd;
@@ -99,7 +105,7 @@ int sim_serve(const Words& words) {
   o.ground_heartbeat_timeout_s = args.number("heartbeat-timeout", 3);
   if (!(o.ground_heartbeat_timeout_s >= 0.1 && o.ground_heartbeat_timeout_s <= 600))
     throw UsageError("--heartbeat-timeout must be 0.1..600 seconds");
-  if (auto h = args.get("home")) o.home = parse_latlon(*h);
+  if (auto h = args.get("home")) o.home = parse_home(*h);
   try {
     if (auto v = args.get("vehicle")) o.vehicle = kernel::sim::load_vehicle_params(*v);
     if (auto g = args.get("geofence")) o.geofence = kernel::Geofence::load(*g, gis::LocalFrame(o.home));
@@ -109,13 +115,8 @@ int sim_serve(const Words& words) {
   o.chart = args.get_or("chart", std::string(KESTREL_CHART_DIR) + "/flight_modes.scxml");
   add_monitor_rules(args, o.monitors);
 
-  std::unique_ptr<std::ofstream> trace_file;
-  std::unique_ptr<hcsm::JsonlTraceSink> trace;
-  if (auto t = args.get("trace")) {
-    trace_file = std::make_unique<std::ofstream>(*t, std::ios::binary);
-    if (!*trace_file) throw std::runtime_error(*t + ": cannot write");
-    trace = std::make_unique<hcsm::JsonlTraceSink>(*trace_file);
-  }
+  std::unique_ptr<LineLogTraceSink> trace;
+  if (auto t = args.get("trace")) trace = std::make_unique<LineLogTraceSink>(*t);
   std::unique_ptr<kernel::SimServer> server;
   try {
     server = std::make_unique<kernel::SimServer>(o, trace.get());
@@ -126,8 +127,13 @@ int sim_serve(const Words& words) {
   }
   std::signal(SIGINT, on_sim_signal);
   std::signal(SIGTERM, on_sim_signal);
-  std::printf("{\"listening\":\"%s\",\"port\":%u,\"token\":\"%s\",\"vehicle\":\"%s\",\"lockstep\":%s}\n",
-              o.address.c_str(), server->port(), o.token.c_str(), o.vehicle.name.c_str(), o.lockstep ? "true" : "false");
+  nlohmann::ordered_json ready;
+  ready["listening"] = o.address;
+  ready["port"] = server->port();
+  ready["token"] = o.token;
+  ready["vehicle"] = o.vehicle.name;
+  ready["lockstep"] = o.lockstep;
+  std::printf("%s\n", ready.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
   std::fflush(stdout);
   server->run(g_stop);
   const auto& st = server->loop_stats();

@@ -6,7 +6,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <iomanip>
 #include <sstream>
 
 #include "kestrel/gis/import.hpp"
@@ -216,38 +215,53 @@ void read_geojson_file(const std::string& path, RoadNetworkBuilder& builder, Imp
 }
 
 std::string to_geojson(const RoadNetwork& net) {
-  std::ostringstream o;
-  o << std::setprecision(10);
-  auto str = [](const std::string& s) { return json(s).dump(); };
-  o << "{\"type\":\"FeatureCollection\",\"features\":[\n";
+  using ojson = nlohmann::ordered_json;
+  // Each feature is one nlohmann object, dumped on its own line (a whole-network document would
+  // hold every coordinate as a JSON value at once); the collection around them is fixed text.
+  auto position = [](const LatLonAlt& p) { return ojson::array({p.lon_deg, p.lat_deg}); };
+  auto dump = [](const ojson& j) { return j.dump(-1, ' ', false, ojson::error_handler_t::replace); };
+  std::string out = "{\"type\":\"FeatureCollection\",\"features\":[\n";
   bool first = true;
-  for (const auto& r : net.roads()) {
-    if (!first) o << ",\n";
+  auto add = [&](const ojson& feature) {
+    if (!first) out += ",\n";
     first = false;
-    o << "{\"type\":\"Feature\",\"properties\":{\"id\":" << str(r.id) << ",\"name\":" << str(r.name)
-      << ",\"class\":" << str(r.road_class) << ",\"lanes\":" << r.lanes_forward + r.lanes_backward
-      << ",\"lanes_forward\":" << r.lanes_forward << ",\"lanes_backward\":" << r.lanes_backward
-      << ",\"oneway\":" << (r.lanes_backward == 0 ? "true" : "false")
-      << ",\"maxspeed_kmh\":" << r.speed_limit_mps * 3.6 << ",\"width_m\":" << r.width_m
-      << ",\"roundabout\":" << (r.roundabout ? "true" : "false")
-      << "},\"geometry\":{\"type\":\"LineString\",\"coordinates\":[";
-    for (size_t i = 0; i < r.geometry_wgs84.size(); ++i)
-      o << (i ? "," : "") << '[' << r.geometry_wgs84[i].lon_deg << ',' << r.geometry_wgs84[i].lat_deg << ']';
-    o << "]}}";
+    out += dump(feature);
+  };
+  for (const auto& r : net.roads()) {
+    ojson props;
+    props["id"] = r.id;
+    props["name"] = r.name;
+    props["class"] = r.road_class;
+    props["lanes"] = r.lanes_forward + r.lanes_backward;
+    props["lanes_forward"] = r.lanes_forward;
+    props["lanes_backward"] = r.lanes_backward;
+    props["oneway"] = r.lanes_backward == 0;
+    props["maxspeed_kmh"] = r.speed_limit_mps * 3.6;
+    props["width_m"] = r.width_m;
+    props["roundabout"] = r.roundabout;
+    ojson coords = ojson::array();
+    for (const auto& p : r.geometry_wgs84) coords.push_back(position(p));
+    ojson f;
+    f["type"] = "Feature";
+    f["properties"] = std::move(props);
+    f["geometry"] = {{"type", "LineString"}, {"coordinates", std::move(coords)}};
+    add(f);
   }
   for (const auto& c : net.crossings()) {
-    if (!first) o << ",\n";
-    first = false;
-    o << "{\"type\":\"Feature\",\"properties\":{\"id\":" << str(c.id) << ",\"kind\":\"crossing\",\"derived\":"
-      << (c.explicit_area ? "false" : "true") << "},\"geometry\":{\"type\":\"Polygon\",\"coordinates\":[[";
-    for (size_t i = 0; i <= c.polygon_wgs84.size(); ++i) {
-      const auto& p = c.polygon_wgs84[i % c.polygon_wgs84.size()];
-      o << (i ? "," : "") << '[' << p.lon_deg << ',' << p.lat_deg << ']';
-    }
-    o << "]]}}";
+    ojson ring = ojson::array();
+    for (size_t i = 0; i <= c.polygon_wgs84.size(); ++i) ring.push_back(position(c.polygon_wgs84[i % c.polygon_wgs84.size()]));
+    ojson props;
+    props["id"] = c.id;
+    props["kind"] = "crossing";
+    props["derived"] = !c.explicit_area;
+    ojson f;
+    f["type"] = "Feature";
+    f["properties"] = std::move(props);
+    f["geometry"] = {{"type", "Polygon"}, {"coordinates", ojson::array({std::move(ring)})}};
+    add(f);
   }
-  o << "\n]}\n";
-  return o.str();
+  out += "\n]}\n";
+  return out;
 }
 
 }  // namespace kestrel::gis

@@ -6,6 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
+#include <vector>
+
+#include "kestrel/core/atomic_file.hpp"
 
 namespace kestrel::gis {
 
@@ -100,9 +104,16 @@ void render_png(const RoadNetwork& net, const std::string& path, const RenderOpt
   const int bar = static_cast<int>(100 * scale);
   cv::line(img, {w - bar - 20, h - 20}, {w - 20, h - 20}, cv::Scalar(255, 255, 255), 2);
   cv::putText(img, buf, {w - bar - 20, h - 26}, cv::FONT_HERSHEY_PLAIN, 1.0, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  // Encoded in memory, then written complete-or-absent (a killed run leaves no truncated PNG).
+  std::vector<unsigned char> png;
   try {
-    if (!cv::imwrite(path, img)) throw GisError(path + ": cannot write PNG");
+    if (!cv::imencode(".png", img, png)) throw GisError(path + ": cannot encode PNG");
   } catch (const cv::Exception& e) {
+    throw GisError(path + ": cannot encode PNG: " + e.what());
+  }
+  try {
+    core::write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  } catch (const std::runtime_error& e) {
     throw GisError(path + ": cannot write PNG: " + e.what());
   }
 }

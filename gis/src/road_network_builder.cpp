@@ -4,6 +4,7 @@
 #include "kestrel/gis/road_network_builder.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <numeric>
 #include <unordered_map>
@@ -36,6 +37,10 @@ bool segments_cross(const Enu& a, const Enu& b, const Enu& c, const Enu& d) {
   double d3 = cross(sub(s, r), sub(p, r)), d4 = cross(sub(s, r), sub(q, r));
   return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
 }
+
+/// Longer than this, a road is most likely a coordinate error (a swapped or mistyped position): it
+/// is kept, with a warning. OSM splits real roads into ways far shorter.
+constexpr double kLongRoad_m = 1000e3;
 
 bool self_intersects(const std::vector<Enu>& g) {
   const size_t n = g.size();
@@ -222,6 +227,11 @@ RoadNetwork RoadNetworkBuilder::build(ImportReport& report) && {
       report.warn("road " + road.id + ": zero length, skipped");
       ++report.skipped;
       continue;
+    }
+    if (road.length_m > kLongRoad_m) {
+      char km[64];
+      std::snprintf(km, sizeof km, "%.1f km long (over %.0f km)", road.length_m / 1000, kLongRoad_m / 1000);
+      report.warn("road " + road.id + ": " + km + ": check its coordinates (kept)");
     }
     if (self_intersects(road.geometry)) report.warn("road " + road.id + ": self-intersecting geometry (kept)");
     net.roads_.push_back(std::move(road));

@@ -8,6 +8,9 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+
+#include "kestrel/core/atomic_file.hpp"
 
 #include "kestrel/gis/road_network_builder.hpp"
 #include "kestrel/gis/store.hpp"
@@ -150,10 +153,30 @@ void check_version(Db& db) {
 
 }  // namespace
 
+bool is_kestrel_store(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[16] = {};
+  if (!in.read(magic, sizeof magic) || std::memcmp(magic, "SQLite format 3", 16) != 0) return false;
+  try {
+    Db db(path, SQLITE_OPEN_READONLY);
+    Stmt s(db, "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='meta'");
+    if (!s.step() || s.i64(0) == 0) return false;
+    Stmt v(db, "SELECT count(*) FROM meta WHERE key='schema_version'");
+    return v.step() && v.i64(0) > 0;
+  } catch (const GisError&) {
+    return false;
+  }
+}
+
 void save_sqlite(const RoadNetwork& net, const std::string& path, const std::string& source) {
-  std::error_code ec;
-  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(path + suffix, ec);
-  Db db(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  // The new store is built beside the old one and renamed over it when complete: a run killed at
+  // any moment leaves the old store (or none) and at most a temporary file, never half a store.
+  if (std::filesystem::exists(path) && !is_kestrel_store(path))
+    throw GisError(path + ": exists and is not a Kestrel road network store; refusing to overwrite it");
+  core::AtomicFile out(path);
+  const std::string temp = out.temp_path().string();
+  {
+  Db db(temp, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   db.exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;");
   db.exec("BEGIN");
   db.exec(kSchema);
@@ -172,14 +195,17 @@ void save_sqlite(const RoadNetwork& net, const std::string& path, const std::str
     auto roads = net.roads();
     auto edges = net.edges();
     auto nodes = net.nodes();
+    // Each road's edges, found once (not by a pass over every edge for every road).
+    std::vector<std::vector<std::uint32_t>> edges_of(roads.size());
+    for (std::uint32_t e = 0; e < edges.size(); ++e) edges_of[edges[e].road].push_back(e);
     for (std::uint32_t i = 0; i < roads.size(); ++i) {
       const Road& road = roads[i];
       auto g = latlon_blob(road.geometry_wgs84);
       // node keys: reconstruct per vertex (junction keys from nodes, others from coordinates)
       std::vector<std::int64_t> keys(road.geometry_wgs84.size());
       for (size_t k = 0; k < keys.size(); ++k) keys[k] = coordinate_key(road.geometry_wgs84[k]);
-      for (const auto& e : edges) {
-        if (e.road != i) continue;
+      for (std::uint32_t ei : edges_of[i]) {
+        const auto& e = edges[ei];
         keys[e.first_vertex] = nodes[e.from_node].key;
         keys[e.last_vertex] = nodes[e.to_node].key;
       }
@@ -242,6 +268,16 @@ void save_sqlite(const RoadNetwork& net, const std::string& path, const std::str
   }
   db.exec("COMMIT");
   db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  }  // closed: everything is in the temporary file
+  // A leftover -wal/-shm of the old store must not be applied to the new one. The old store was
+  // checkpointed when it was written, so its content does not depend on them.
+  std::error_code ec;
+  for (const char* suffix : {"-wal", "-shm", "-journal"}) std::filesystem::remove(path + suffix, ec);
+  try {
+    out.commit();
+  } catch (const std::runtime_error& e) {
+    throw GisError(e.what());
+  }
 }
 
 RoadNetwork load_sqlite(const std::string& path, ImportReport* report) {

@@ -1,70 +1,100 @@
 // SimServer: flight node + command server on the executive (see sim_server.hpp).
+//
+// Between the server and the flight node sit two things of this file: the per-client inbox
+// (server/inbox.hpp; at most kCommandsPerTick commands reach the node per control period,
+// round-robin over the clients), and the translation of command ids. Clients choose their own ids,
+// so two clients may both send command 7; the node sees a server-wide unique id instead, and the
+// replies are given back the client's id, with "superseded by command N" saying whose command N was.
 #include "kestrel/kernel/sim_server.hpp"
 
-#include <condition_variable>
-#include <deque>
 #include <limits>
-#include <mutex>
+#include <unordered_map>
 #include <utility>
+
+#include <nlohmann/json.hpp>
 
 #include "kestrel/kernel/flight_node.hpp"
 #include "kestrel/kernel/server/command_server.hpp"
 #include "kestrel/kernel/sim/simulated_uav.hpp"
+#include "kestrel/kernel/server/inbox.hpp"
 
 namespace kestrel::kernel {
 
 namespace {
-/// Thread-safe inbox between the server's I/O thread and the control loop.
-class Inbox final : public server::CommandSink {
+/// Commands handed to the flight node per control period at most (the node's own queue holds 64).
+constexpr std::size_t kCommandsPerTick = 32;
+
+/// Where a node-side command id came from.
+struct Origin {
+  server::ClientId client = 0;
+  int64_t id = 0;
+};
+
+/// Node-side ids and the way back. Used from the control loop's thread only.
+class CommandIds {
  public:
-  bool submit(server::ClientId c, server::Command cmd) override {
-    std::lock_guard lk(mu_);
-    if (q_.size() >= 256) return false;
-    q_.emplace_back(c, std::move(cmd));
-    cv_.notify_one();
-    return true;
+  int64_t issue(server::ClientId client, int64_t id) {
+    int64_t n = next_++;
+    live_[n] = {client, id};
+    return n;
   }
-  std::deque<std::pair<server::ClientId, server::Command>> take() {
-    std::lock_guard lk(mu_);
-    return std::exchange(q_, {});
-  }
-  /// Waits up to `ms` for something to arrive.
-  void wait(int ms) {
-    std::unique_lock lk(mu_);
-    cv_.wait_for(lk, std::chrono::milliseconds(ms), [this] { return !q_.empty(); });
+  /// The reply line for the client: its own id back, the superseding command named by its id and
+  /// client. Forgets the command once its final status has gone.
+  std::string translate(const std::string& line, server::ClientId to) {
+    auto j = nlohmann::ordered_json::parse(line, nullptr, false);
+    if (!j.is_object() || !j.contains("id") || !j["id"].is_number_integer()) return line;
+    const int64_t node_id = j["id"].get<int64_t>();
+    auto it = live_.find(node_id);
+    if (it == live_.end()) return line;
+    const std::string status = j.value("status", "");
+    std::string error = j.value("error", "");
+    static const std::string kSuperseded = "superseded by command ";
+    if (error.rfind(kSuperseded, 0) == 0) {
+      try {
+        auto by = live_.find(std::stoll(error.substr(kSuperseded.size())));
+        if (by != live_.end())
+          error = kSuperseded + std::to_string(by->second.id) +
+                  (by->second.client == to ? " (yours)" : " of client " + std::to_string(by->second.client));
+      } catch (const std::exception&) {
+      }
+    }
+    std::string out = server::reply_status(it->second.id, status, error);
+    if (status != "accepted") live_.erase(it);
+    return out;
   }
 
  private:
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::deque<std::pair<server::ClientId, server::Command>> q_;
+  int64_t next_ = 1;
+  std::unordered_map<int64_t, Origin> live_;
 };
 }  // namespace
 
 struct SimServer::Impl {
   SimServerOptions opt;
-  Inbox inbox;
+  SteadyClock server_clock;  // the server's deadlines and rate limits are in real time, lockstep or not
+  server::Inbox inbox;
   std::unique_ptr<sim::SimulatedUav> uav;  // the vehicle the node flies
   std::unique_ptr<FlightNode> node;
   std::unique_ptr<server::CommandServer> server;
   std::function<void(Time, const FlightNode&)> tick_fn;
   Executive exec;
   server::GroundLinkMonitor ground_link;
-  std::mutex node_mu;  // real-time mode: the loop thread owns the node; held per tick
+  CommandIds ids;
 
   void handle_commands(Time now, VirtualClock* lockstep_clock, const std::atomic<bool>& stop) {
-    for (auto& [client, cmd] : inbox.take()) {
-      auto reply = [this, c = client](const std::string& line) { server->reply(c, line); };
+    for (auto& [client, cmd] : inbox.take(kCommandsPerTick)) {
+      auto reply = [this, c = client](const std::string& line) { server->reply(c, ids.translate(line, c)); };
       if (cmd.name == "step" && lockstep_clock) {
         // Commands sent before the step take effect at the current instant, however the lines were
         // batched on the way in: that keeps lockstep runs deterministic.
         node->process_commands(lockstep_clock->now());
-        reply(server::reply_status(cmd.id, "accepted"));
+        server->reply(client, server::reply_status(cmd.id, "accepted"));
         Time until = lockstep_clock->now() + from_seconds(*cmd.seconds);
         exec.run_lockstep(*lockstep_clock, until, [&] { return stop.load(); });
-        reply(server::reply_status(cmd.id, "done"));
+        server->reply(client, server::reply_status(cmd.id, "done"));
         continue;
       }
+      cmd.id = ids.issue(client, cmd.id);
       node->submit(cmd, reply);
     }
     node->process_commands(lockstep_clock ? lockstep_clock->now() : now);
@@ -93,6 +123,7 @@ SimServer::SimServer(SimServerOptions options, hcsm::TraceSink* trace) : impl_(s
   so.address = m.opt.address;
   so.port = m.opt.port;
   so.token = m.opt.token;
+  so.clock = &m.server_clock;
   m.server = std::make_unique<server::CommandServer>(so, m.inbox);
 }
 
@@ -119,7 +150,7 @@ void SimServer::run(const std::atomic<bool>& stop) {
     VirtualClock clock;
     m.node->start(clock.now());
     while (!stop.load()) {
-      m.inbox.wait(50);
+      m.inbox.wait(std::chrono::milliseconds(50));
       m.handle_commands(clock.now(), &clock, stop);
     }
     return;

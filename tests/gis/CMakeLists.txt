@@ -73,3 +73,10 @@ if(TARGET kestrel AND Python3_FOUND)
     set_tests_properties(gis_sumo_scenario PROPERTIES LABELS scenario TIMEOUT 300)
   endif()
 endif()
+
+# issue 19: import and export killed with SIGKILL, a non-store --db, no road, a 12,525 km road
+if(TARGET kestrel)
+  add_test(NAME cli.gis_import_hardening
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/import_hardening_test.py $<TARGET_FILE:kestrel>)
+  set_tests_properties(cli.gis_import_hardening PROPERTIES LABELS cli TIMEOUT 300)
+endif()

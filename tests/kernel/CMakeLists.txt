@@ -23,3 +23,8 @@ add_test(NAME kernel.flight_stack_check_catches_a_sim_include
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/flight_stack_check
           -P ${CMAKE_CURRENT_SOURCE_DIR}/flight_stack_check_test.cmake)
 set_tests_properties(kernel.flight_stack_is_sim_free kernel.flight_stack_check_catches_a_sim_include PROPERTIES LABELS "unit")
+# issue 19: the command server and the flight loop under attack (real loopback sockets)
+kestrel_test(NAME kernel_sim_server_hardening_test SRCS sim_server_hardening_test.cpp DEPS kestrel::kernel
+  LABELS "unit;hardening")
+kestrel_test(NAME kernel_flight_loop_hardening_test SRCS flight_loop_hardening_test.cpp DEPS kestrel::kernel
+  LABELS "unit;hardening")

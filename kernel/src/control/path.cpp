@@ -13,9 +13,21 @@ SplinePath::SplinePath(const std::vector<Eigen::Vector3d>& wps_in, const PathLim
   for (const auto& p : wps_in)
     if (w.empty() || (p - w.back()).norm() > 1e-3) w.push_back(p);
   if (w.size() < 2) throw std::invalid_argument("a path needs at least two distinct points");
+  if (w.size() > kMaxWaypoints)
+    throw std::invalid_argument("a path has at most " + std::to_string(kMaxWaypoints) + " points");
+  if (!(ds_ > 0)) throw std::invalid_argument("the sample spacing must be positive");
+  // Spacing: the requested one unless the path would need more than kMaxSamples. Legs and corners
+  // together are at most the polyline's length; each leg takes one sample more and each corner
+  // four at least, whatever the spacing.
+  double polyline_m = 0;
+  for (size_t i = 1; i < w.size(); ++i) polyline_m += (w[i] - w[i - 1]).norm();
+  const double fixed = 5.0 * static_cast<double>(w.size()) + 2;
+  ds_ = std::max(ds_, polyline_m / (static_cast<double>(kMaxSamples) - fixed));
+  ds = ds_;
 
   // Dense polyline of the geometry: legs and Bezier corners.
   std::vector<Eigen::Vector3d> pts{w.front()};
+  pts.reserve(static_cast<size_t>(polyline_m / ds) + static_cast<size_t>(fixed));
   auto line_to = [&](const Eigen::Vector3d& b) {
     Eigen::Vector3d a = pts.back();
     int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / ds)));

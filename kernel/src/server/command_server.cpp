@@ -1,15 +1,16 @@
-// Command server over Boost.Asio (see command_server.hpp).
+// Command server over Boost.Asio (see command_server.hpp). Everything here runs on the one I/O
+// thread except the public calls, which post to it.
 #include "kestrel/kernel/server/command_server.hpp"
 
 #include <array>
 #include <atomic>
+#include <cstdio>
 #include <future>
 #include <optional>
 #include <utility>  // before Asio: Boost 1.74's awaitable.hpp needs std::exchange
 #include <boost/asio.hpp>
 #include <deque>
 #include <map>
-#include <mutex>
 #include <thread>
 
 namespace kestrel::kernel::server {
@@ -25,38 +26,59 @@ struct LinkCounters {
   std::atomic<uint64_t> beats{0};
 };
 
+/// What every session of one server shares (I/O thread only, except `link`).
+struct Shared {
+  const ServerOptions& opt;
+  CommandSink& sink;
+  ServerStats& stats;
+  LinkCounters& link;
+  AuthLimiter& limiter;
+  const Clock& clock;
+  std::function<size_t()> authenticated;  // authenticated sessions now
+  std::function<void(ClientId)> on_close;
+  double now_s() const { return to_seconds(clock.now()); }
+};
+
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", s);
+  return buf;
+}
+
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(tcp::socket s, ClientId id, const ServerOptions& opt, CommandSink& sink, ServerStats& stats,
-          LinkCounters& link, std::function<void(ClientId)> on_close)
-      : socket_(std::move(s)), timer_(socket_.get_executor()), id_(id), opt_(opt), sink_(sink), stats_(stats),
-        link_(link), on_close_(std::move(on_close)) {}
+  Session(tcp::socket s, ClientId id, Shared& sh) : socket_(std::move(s)), id_(id), sh_(sh) {
+    boost::system::error_code ec;
+    auto ep = socket_.remote_endpoint(ec);
+    peer_ = ec ? std::string("?") : ep.address().to_string();
+    connected_s_ = sh_.now_s();
+  }
 
   void start() {
     boost::system::error_code ec;
     socket_.set_option(asio::socket_base::keep_alive(true), ec);
     socket_.set_option(tcp::no_delay(true), ec);
-    arm_timer(opt_.auth_timeout_s);
     read();
   }
   void send(std::string line, bool droppable) {
     if (closed_) return;
-    if (droppable && backlog_ > opt_.telemetry_drop_bytes) {
-      ++stats_.telemetry_dropped;
+    if (droppable && backlog_ > sh_.opt.telemetry_drop_bytes) {
+      ++sh_.stats.telemetry_dropped;
       return;
     }
-    if (backlog_ + line.size() + 1 > opt_.max_backlog_bytes) {
-      ++stats_.disconnected_slow;
+    if (backlog_ + line.size() + 1 > sh_.opt.max_backlog_bytes) {
+      ++sh_.stats.disconnected_slow;
       return close();
     }
-    if (droppable) ++stats_.telemetry_sent;
+    if (droppable) ++sh_.stats.telemetry_sent;
     line += '\n';
+    if (out_.empty()) progress_s_ = sh_.now_s();
     backlog_ += line.size();
     out_.push_back(std::move(line));
     if (out_.size() == 1) write();
   }
   void offer_telemetry(const Telemetry& t, const std::string& line) {
-    if (!authed_ || rate_hz_ <= 0) return;
+    if (!authed_ || closing_ || rate_hz_ <= 0) return;
     if (next_due_ && t.t_s + 1e-9 < *next_due_) return;
     next_due_ = (next_due_ && t.t_s - *next_due_ < 1.0 / rate_hz_) ? *next_due_ + 1.0 / rate_hz_ : t.t_s + 1.0 / rate_hz_;
     send(line, true);
@@ -64,32 +86,43 @@ class Session : public std::enable_shared_from_this<Session> {
   void close() {
     if (closed_) return;
     closed_ = true;
-    if (authed_) --(heartbeat_mode_ ? link_.heartbeat_clients : link_.plain_clients);
+    if (authed_) --(heartbeat_mode_ ? sh_.link.heartbeat_clients : sh_.link.plain_clients);
     boost::system::error_code ec;
     socket_.shutdown(tcp::socket::shutdown_both, ec);
     socket_.close(ec);
-    timer_.cancel();
-    on_close_(id_);
+    sh_.on_close(id_);
+  }
+  /// Answers `line` and closes once it is written; nothing more is read from this connection.
+  void refuse(std::string line) {
+    closing_ = true;
+    closing_s_ = sh_.now_s();
+    line_.clear();
+    send(std::move(line), false);
+  }
+  /// The periodic look at this session's deadlines (injected time).
+  void sweep(double now_s) {
+    if (closed_) return;
+    if (closing_) {
+      if (now_s - closing_s_ > 1.0) close();  // the peer does not take its last reply
+    } else if (!authed_) {
+      if (now_s - connected_s_ >= sh_.opt.auth_timeout_s) {
+        ++sh_.stats.auth_failures;
+        ++sh_.stats.auth_timeouts;
+        refuse(reply_not_ok("authentication timed out after " + seconds_text(sh_.opt.auth_timeout_s) + " s"));
+      }
+    } else if (!out_.empty() && now_s - progress_s_ > sh_.opt.write_stall_s) {
+      ++sh_.stats.disconnected_slow;
+      close();  // writes stalled
+    }
   }
   bool authed() const { return authed_; }
+  bool pending_auth() const { return !authed_ && !closing_ && !closed_; }
+  ClientId id() const { return id_; }
 
  private:
-  void arm_timer(double seconds) {
-    timer_.expires_after(std::chrono::milliseconds(static_cast<long>(seconds * 1000)));
-    timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
-      if (ec || self->closed_) return;
-      if (!self->authed_) {
-        ++self->stats_.auth_failures;
-        self->close();  // half-open or silent client: never authenticated
-      } else if (!self->out_.empty()) {
-        ++self->stats_.disconnected_slow;
-        self->close();  // writes stalled
-      }
-    });
-  }
   void read() {
-    if (closed_ || reading_) return;
-    if (backlog_ > opt_.pause_reading_bytes) return;  // resumed by write()
+    if (closed_ || closing_ || reading_) return;
+    if (backlog_ > sh_.opt.pause_reading_bytes) return;  // resumed by write()
     reading_ = true;
     socket_.async_read_some(asio::buffer(buf_), [self = shared_from_this()](boost::system::error_code ec, size_t n) {
       self->reading_ = false;
@@ -99,12 +132,12 @@ class Session : public std::enable_shared_from_this<Session> {
     });
   }
   void consume(size_t n) {
-    for (size_t i = 0; i < n && !closed_; ++i) {
+    for (size_t i = 0; i < n && !closed_ && !closing_; ++i) {
       char c = buf_[i];
       if (c == '\n') {
         if (skipping_) {
           skipping_ = false;
-          ++stats_.errors;
+          ++sh_.stats.errors;
           send(reply_error("line too long (limit 65536 bytes)"), false);
         } else {
           handle(line_);
@@ -113,6 +146,10 @@ class Session : public std::enable_shared_from_this<Session> {
       } else if (!skipping_) {
         line_ += c;
         if (line_.size() > kMaxLineBytes) {
+          if (!authed_) {
+            ++sh_.stats.auth_failures;
+            return refuse(reply_not_ok("authentication required: first line must be {\"auth\":\"TOKEN\"}"));
+          }
           skipping_ = true;
           line_.clear();
           line_.shrink_to_fit();
@@ -120,34 +157,46 @@ class Session : public std::enable_shared_from_this<Session> {
       }
     }
   }
+  void authenticate(const ParsedLine& p) {
+    if (p.kind != ParsedLine::Kind::kAuth) {
+      ++sh_.stats.auth_failures;
+      return refuse(reply_not_ok("authentication required: first line must be {\"auth\":\"TOKEN\"}"));
+    }
+    const double now = sh_.now_s();
+    if (double wait = sh_.limiter.wait_s(peer_, now); wait > 0) {
+      ++sh_.stats.auth_rate_limited;
+      return refuse(reply_not_ok("too many failed authentication attempts from " + peer_ + ": retry in " +
+                                 seconds_text(wait + 0.05) + " s"));
+    }
+    if (!token_equals(p.token, sh_.opt.token)) {
+      ++sh_.stats.auth_failures;
+      sh_.limiter.failed(peer_, now);
+      return refuse(reply_not_ok("authentication failed"));
+    }
+    if (sh_.authenticated() >= sh_.opt.max_clients) {
+      ++sh_.stats.refused_full;
+      return refuse(reply_error("too many clients"));
+    }
+    authed_ = true;
+    ++sh_.link.plain_clients;
+    ++sh_.stats.authenticated;
+    send(reply_ok(), false);
+  }
   void handle(const std::string& line) {
-    ++stats_.lines;
+    ++sh_.stats.lines;
     if (line.empty() || line == "\r") return;
     ParsedLine p = parse_line(line);
-    if (!authed_) {
-      if (p.kind == ParsedLine::Kind::kAuth && p.token == opt_.token) {
-        authed_ = true;
-        ++link_.plain_clients;
-        ++stats_.authenticated;
-        timer_.cancel();
-        send(reply_ok(), false);
-      } else {
-        ++stats_.auth_failures;
-        send(R"({"ok":false,"error":"authentication required: first line must be {\"auth\":\"TOKEN\"}"})", false);
-        closing_after_write_ = true;
-      }
-      return;
-    }
+    if (!authed_) return authenticate(p);
     switch (p.kind) {
       case ParsedLine::Kind::kAuth:
         send(reply_ok(), false);
         break;
       case ParsedLine::Kind::kError:
-        ++stats_.errors;
+        ++sh_.stats.errors;
         send(reply_error(p.error), false);
         break;
       case ParsedLine::Kind::kReject:
-        ++stats_.errors;
+        ++sh_.stats.errors;
         send(reply_status(*p.id, "rejected", p.error), false);
         break;
       case ParsedLine::Kind::kSubscribe:
@@ -160,16 +209,19 @@ class Session : public std::enable_shared_from_this<Session> {
       case ParsedLine::Kind::kHeartbeat:
         if (!heartbeat_mode_) {
           heartbeat_mode_ = true;
-          --link_.plain_clients;
-          ++link_.heartbeat_clients;
+          --sh_.link.plain_clients;
+          ++sh_.link.heartbeat_clients;
         }
-        ++stats_.heartbeats;
-        ++link_.beats;
+        ++sh_.stats.heartbeats;
+        ++sh_.link.beats;
         break;
       case ParsedLine::Kind::kCommand: {
-        ++stats_.commands;
+        ++sh_.stats.commands;
         int64_t id = p.command.id;
-        if (!sink_.submit(id_, std::move(p.command))) send(reply_status(id, "rejected", "busy: too many pending commands"), false);
+        if (!sh_.sink.submit(id_, std::move(p.command))) {
+          ++sh_.stats.busy;
+          send(reply_status(id, "rejected", "busy: too many commands of this client waiting"), false);
+        }
         break;
       }
     }
@@ -179,28 +231,22 @@ class Session : public std::enable_shared_from_this<Session> {
       if (ec || self->closed_) return self->close();
       self->backlog_ -= self->out_.front().size();
       self->out_.pop_front();
-      if (!self->out_.empty()) {
-        self->write();
-      } else if (self->closing_after_write_) {
-        return self->close();
-      }
-      if (self->authed_) self->arm_timer(self->opt_.write_stall_s);
+      self->progress_s_ = self->sh_.now_s();
+      if (!self->out_.empty()) self->write();
+      else if (self->closing_) return self->close();
       self->read();
     });
   }
 
   tcp::socket socket_;
-  asio::steady_timer timer_;
   ClientId id_;
-  const ServerOptions& opt_;
-  CommandSink& sink_;
-  ServerStats& stats_;
-  LinkCounters& link_;
+  Shared& sh_;
+  std::string peer_;
+  double connected_s_ = 0, progress_s_ = 0, closing_s_ = 0;
   bool heartbeat_mode_ = false;
-  std::function<void(ClientId)> on_close_;
   std::array<char, 8192> buf_{};
   std::string line_;
-  bool skipping_ = false, authed_ = false, closed_ = false, reading_ = false, closing_after_write_ = false;
+  bool skipping_ = false, authed_ = false, closed_ = false, closing_ = false, reading_ = false;
   std::deque<std::string> out_;
   size_t backlog_ = 0;
   double rate_hz_ = 0;
@@ -211,17 +257,39 @@ class Session : public std::enable_shared_from_this<Session> {
 
 struct CommandServer::Impl {
   ServerOptions opt;
-  CommandSink& sink;
+  std::unique_ptr<SteadyClock> own_clock;  // only when none was handed in
   asio::io_context io;
   tcp::acceptor acceptor{io};
-  std::map<ClientId, std::shared_ptr<Session>> sessions;  // I/O thread only
+  asio::steady_timer sweeper{io};  // a wake-up only: deadlines are read from the injected clock
+  std::map<ClientId, std::shared_ptr<Session>> sessions;  // I/O thread only; ids grow with age
   ClientId next_id = 1;
   ServerStats stats;                                      // written on the I/O thread
   LinkCounters link;
+  AuthLimiter limiter;
+  std::optional<Shared> shared;
   std::thread thread;
   uint16_t port = 0;
 
-  Impl(ServerOptions o, CommandSink& s) : opt(std::move(o)), sink(s) {}
+  Impl(ServerOptions o, CommandSink& sink) : opt(std::move(o)), limiter(opt.auth_limits) {
+    if (!opt.clock) own_clock = std::make_unique<SteadyClock>();
+    const Clock& clock = opt.clock ? *opt.clock : *own_clock;
+    shared.emplace(Shared{opt, sink, stats, link, limiter, clock, [this] { return authenticated(); },
+                          [this](ClientId c) { sessions.erase(c); }});
+  }
+
+  size_t authenticated() const {
+    size_t n = 0;
+    for (const auto& [id, s] : sessions) n += s->authed();
+    return n;
+  }
+
+  void refuse_socket(tcp::socket& s, const std::string& line) {
+    boost::system::error_code ec;
+    std::string msg = line + "\n";
+    s.non_blocking(true, ec);
+    asio::write(s, asio::buffer(msg), ec);  // a fresh socket's buffer takes a line; never blocks
+    s.close(ec);
+  }
 
   void accept() {
     acceptor.async_accept([this](boost::system::error_code ec, tcp::socket s) {
@@ -230,20 +298,42 @@ struct CommandServer::Impl {
         return;
       }
       ++stats.connections;
-      if (sessions.size() >= opt.max_clients) {
+      if (authenticated() >= opt.max_clients) {
         ++stats.refused_full;
-        boost::system::error_code e2;
-        std::string msg = reply_error("too many clients") + "\n";
-        asio::write(s, asio::buffer(msg), e2);
-        s.close(e2);
-      } else {
-        ClientId id = next_id++;
-        auto sess = std::make_shared<Session>(std::move(s), id, opt, sink, stats, link,
-                                              [this](ClientId c) { sessions.erase(c); });
-        sessions[id] = sess;
-        sess->start();
+        refuse_socket(s, reply_error("too many clients"));
+        return accept();
       }
+      // The unauthenticated budget is separate: a newcomer evicts the oldest connection still
+      // waiting to authenticate, so silent connections cannot keep the operator out.
+      std::vector<std::shared_ptr<Session>> waiting;
+      for (const auto& [id, sess] : sessions)
+        if (sess->pending_auth()) waiting.push_back(sess);
+      if (opt.max_unauthenticated == 0) {
+        refuse_socket(s, reply_not_ok("no unauthenticated connections accepted"));
+        return accept();
+      }
+      for (size_t i = 0; i + opt.max_unauthenticated <= waiting.size(); ++i) {
+        ++stats.evicted_unauthenticated;
+        waiting[i]->refuse(reply_not_ok("closed: too many unauthenticated connections (limit " +
+                                        std::to_string(opt.max_unauthenticated) + ")"));
+      }
+      ClientId id = next_id++;
+      auto sess = std::make_shared<Session>(std::move(s), id, *shared);
+      sessions[id] = sess;
+      sess->start();
       accept();
+    });
+  }
+
+  void sweep() {
+    sweeper.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(opt.sweep_s)));
+    sweeper.async_wait([this](boost::system::error_code ec) {
+      if (ec) return;
+      const double now = shared->now_s();
+      auto copy = sessions;
+      for (auto& [id, s] : copy) s->sweep(now);
+      sweep();
     });
   }
 };
@@ -264,6 +354,7 @@ CommandServer::CommandServer(ServerOptions options, CommandSink& sink)
                              ": " + ec.message());
   m.port = m.acceptor.local_endpoint().port();
   m.accept();
+  m.sweep();
   m.thread = std::thread([this] { impl_->io.run(); });
 }
 
@@ -272,6 +363,7 @@ CommandServer::~CommandServer() {
   asio::post(m.io, [&m] {
     boost::system::error_code ec;
     m.acceptor.close(ec);
+    m.sweeper.cancel();
     auto copy = m.sessions;
     for (auto& [id, s] : copy) s->close();
   });

@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -45,34 +44,58 @@ void only(const json& o, std::initializer_list<const char*> allowed) {
   }
 }
 
+/// Great-circle distance (spherical Earth, mean radius) plus the height difference: within 0.5 % of
+/// the geodesic, enough for a limit.
+double approx_distance_m(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  constexpr double kRad = 3.14159265358979323846 / 180, kEarth_m = 6371008.8;
+  const double dlat = (b[0] - a[0]) * kRad, dlon = (b[1] - a[1]) * kRad;
+  const double h = std::sin(dlat / 2) * std::sin(dlat / 2) +
+                   std::cos(a[0] * kRad) * std::cos(b[0] * kRad) * std::sin(dlon / 2) * std::sin(dlon / 2);
+  const double ground = 2 * kEarth_m * std::asin(std::min(1.0, std::sqrt(h)));
+  return std::hypot(ground, b[2] - a[2]);
+}
+
 void parse_command(const json& o, Command& c) {
   const std::string& n = c.name;
   if (n == "takeoff") {
     only(o, {"alt_m"});
-    c.alt_m = number(o, "alt_m", true, 0.5, 10000);
+    c.alt_m = number(o, "alt_m", true, 0.5, kMaxAltitude_m);
   } else if (n == "goto") {
     only(o, {"lat", "lon", "alt_m", "speed_mps"});
     c.lat = number(o, "lat", true, -90, 90);
     c.lon = number(o, "lon", true, -180, 180);
-    c.alt_m = number(o, "alt_m", true, 0.5, 10000);
-    c.speed_mps = number(o, "speed_mps", false, 0.1, 100);
+    c.alt_m = number(o, "alt_m", true, 0.5, kMaxAltitude_m);
+    c.speed_mps = number(o, "speed_mps", false, 0.1, kMaxSpeed_mps);
   } else if (n == "follow_path") {
     only(o, {"points", "speed_mps"});
     auto it = o.find("points");
     if (it == o.end()) throw Reject{"missing field 'points'"};
-    if (!it->is_array() || it->size() < 1 || it->size() > kMaxPathPoints)
+    if (!it->is_array() || it->size() < 1)
       throw Reject{"'points' must be an array of 1.." + std::to_string(kMaxPathPoints) + " [lat,lon,alt_m] triples"};
+    if (it->size() > kMaxPathPoints)
+      throw Reject{"too many points: " + std::to_string(it->size()) + " (limit " + std::to_string(kMaxPathPoints) + ")"};
+    c.points.reserve(it->size());
+    double length_m = 0;
     for (size_t i = 0; i < it->size(); ++i) {
       const json& p = (*it)[i];
       if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
         throw Reject{"points[" + std::to_string(i) + "] must be [lat,lon,alt_m]"};
       std::array<double, 3> v{p[0].get<double>(), p[1].get<double>(), p[2].get<double>()};
       if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) || std::abs(v[0]) > 90 ||
-          std::abs(v[1]) > 180 || v[2] < 0.5 || v[2] > 10000)
+          std::abs(v[1]) > 180 || v[2] < 0.5 || v[2] > kMaxAltitude_m)
         throw Reject{"points[" + std::to_string(i) + "] out of range (lat in [-90,90], lon in [-180,180], alt_m in [0.5,10000])"};
+      if (!c.points.empty()) {
+        length_m += approx_distance_m(c.points.back(), v);
+        if (length_m > kMaxPathLength_m) {
+          char buf[160];
+          std::snprintf(buf, sizeof buf, "path too long: over %.0f km by points[%zu] (limit %.0f km)",
+                        kMaxPathLength_m / 1000, i, kMaxPathLength_m / 1000);
+          throw Reject{buf};
+        }
+      }
       c.points.push_back(v);
     }
-    c.speed_mps = number(o, "speed_mps", false, 0.1, 100);
+    c.speed_mps = number(o, "speed_mps", false, 0.1, kMaxSpeed_mps);
   } else if (n == "land") {
     only(o, {"lat", "lon"});
     c.lat = number(o, "lat", false, -90, 90);
@@ -80,7 +103,7 @@ void parse_command(const json& o, Command& c) {
     if (c.lat.has_value() != c.lon.has_value()) throw Reject{"'land' takes both 'lat' and 'lon' or neither"};
   } else if (n == "return_home") {
     only(o, {"speed_mps"});
-    c.speed_mps = number(o, "speed_mps", false, 0.1, 100);
+    c.speed_mps = number(o, "speed_mps", false, 0.1, kMaxSpeed_mps);
   } else if (n == "set_ptu") {
     only(o, {"pan_deg", "tilt_deg"});
     c.pan_deg = number(o, "pan_deg", true, -360, 360);
@@ -207,19 +230,35 @@ std::string reply_error(std::string_view error) {
   return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 
+std::string reply_not_ok(std::string_view error) {
+  nlohmann::ordered_json j;
+  j["ok"] = false;
+  j["error"] = error;
+  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
 std::string telemetry_line(const Telemetry& t) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "{\"type\":\"telemetry\",\"t\":%.3f,\"lat\":%.8f,\"lon\":%.8f,\"alt_m\":%.3f,\"vn\":%.3f,"
-                "\"ve\":%.3f,\"vd\":%.3f,\"roll_deg\":%.2f,\"pitch_deg\":%.2f,\"yaw_deg\":%.2f,\"mode\":",
-                t.t_s, t.lat_deg, t.lon_deg, t.alt_m, t.vn, t.ve, t.vd, t.roll_deg, t.pitch_deg, t.yaw_deg);
-  std::string s = buf;
-  // The mode is a chart state id (a user's chart): invalid UTF-8 is replaced, never thrown.
-  s += json(t.mode).dump(-1, ' ', false, json::error_handler_t::replace);
-  std::snprintf(buf, sizeof buf, ",\"battery_pct\":%.2f,\"on_ground\":%s,\"pan_deg\":%.2f,\"tilt_deg\":%.2f}",
-                t.battery_pct, t.on_ground ? "true" : "false", t.pan_deg, t.tilt_deg);
-  s += buf;
-  return s;
+  // Values rounded to fixed decimals (mm, 1e-8 degree, 0.01 degree), so equal inputs give equal text
+  // and the line stays short; the shortest round-trip form of each rounded number is printed.
+  auto r = [](double v, double scale) { return std::round(v * scale) / scale; };
+  nlohmann::ordered_json j;
+  j["type"] = "telemetry";
+  j["t"] = r(t.t_s, 1e3);
+  j["lat"] = r(t.lat_deg, 1e8);
+  j["lon"] = r(t.lon_deg, 1e8);
+  j["alt_m"] = r(t.alt_m, 1e3);
+  j["vn"] = r(t.vn, 1e3);
+  j["ve"] = r(t.ve, 1e3);
+  j["vd"] = r(t.vd, 1e3);
+  j["roll_deg"] = r(t.roll_deg, 1e2);
+  j["pitch_deg"] = r(t.pitch_deg, 1e2);
+  j["yaw_deg"] = r(t.yaw_deg, 1e2);
+  j["mode"] = t.mode;  // a chart state id (a user's chart): invalid UTF-8 is replaced, never thrown
+  j["battery_pct"] = r(t.battery_pct, 1e2);
+  j["on_ground"] = t.on_ground;
+  j["pan_deg"] = r(t.pan_deg, 1e2);
+  j["tilt_deg"] = r(t.tilt_deg, 1e2);
+  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 
 }  // namespace kestrel::kernel::server

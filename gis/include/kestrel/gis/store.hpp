@@ -11,8 +11,13 @@ namespace kestrel::gis {
 
 inline constexpr int kSchemaVersion = 1;
 
-/// Writes `net` to a new store at `path` (an existing file there is replaced).
+/// Writes `net` to a new store at `path`: built in a temporary file beside it and renamed over it
+/// when complete, so an existing store stays intact until then (and if the run is killed). Throws
+/// GisError when `path` exists and is not a Kestrel store (it is never overwritten then).
 void save_sqlite(const RoadNetwork& net, const std::string& path, const std::string& source_description = {});
+
+/// Whether `path` is an SQLite file with a Kestrel `meta` table (of any schema version).
+bool is_kestrel_store(const std::string& path);
 
 /// Loads a store written by save_sqlite. Throws GisError when the file is missing, not a Kestrel
 /// store, or of another schema version.

@@ -3,6 +3,11 @@
 // length with tangent and curvature, and a speed profile: at most the cruise speed, at most
 // sqrt(a_lat/curvature) in curves, and decelerations no harder than a_long so that the vehicle stops
 // at the end. Paths are values; the follower keeps its own progress along them.
+//
+// Building one costs time and memory in proportion to its samples, and it is built in the control
+// loop when a follow_path command starts, so the samples are bounded: at most kMaxSamples
+// (8.8 MB), the spacing growing beyond `ds_m` for paths longer than that allows, and at most
+// kMaxWaypoints waypoints (each corner takes at least four samples).
 #pragma once
 
 #include <vector>
@@ -29,9 +34,13 @@ struct PathSample {
 
 class SplinePath {
  public:
-  /// Needs at least two distinct waypoints (throws std::invalid_argument otherwise).
+  static constexpr size_t kMaxSamples = 100'000;
+  static constexpr size_t kMaxWaypoints = 5'000;
+  /// Needs two to kMaxWaypoints distinct waypoints (throws std::invalid_argument otherwise).
   SplinePath(const std::vector<Eigen::Vector3d>& waypoints, const PathLimits& limits, double ds_m = 0.25);
   double length_m() const { return samples_.back().s_m; }
+  /// The spacing of the samples used (ds_m, or wider for a long path).
+  double spacing_m() const { return ds_; }
   const std::vector<PathSample>& samples() const { return samples_; }
   /// Index of the sample closest to `p`, searched forward (and a little back) from `hint`.
   size_t closest(const Eigen::Vector3d& p, size_t hint) const;

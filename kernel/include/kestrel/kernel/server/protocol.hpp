@@ -23,8 +23,13 @@
 
 namespace kestrel::kernel::server {
 
+// Limits on what one command may ask of the flight loop (docs/SECURITY.md): a command over them is
+// rejected here, on the server's I/O thread, with the limit named in the reply.
 inline constexpr size_t kMaxLineBytes = 64 * 1024;
-inline constexpr size_t kMaxPathPoints = 5000;
+inline constexpr size_t kMaxPathPoints = 1000;          ///< follow_path waypoints
+inline constexpr double kMaxPathLength_m = 50'000;      ///< follow_path, through its waypoints
+inline constexpr double kMaxAltitude_m = 10'000;        ///< alt_m of any command (above home)
+inline constexpr double kMaxSpeed_mps = 100;            ///< speed_mps of any command
 
 struct Command {
   int64_t id = 0;
@@ -53,6 +58,8 @@ std::string command_line(const Command& c);
 std::string reply_ok();
 std::string reply_status(int64_t id, std::string_view status, std::string_view error = {});
 std::string reply_error(std::string_view error);
+/// {"ok":false,"error":ERROR}: the answer to a refused authentication (the connection then closes).
+std::string reply_not_ok(std::string_view error);
 
 struct Telemetry {
   double t_s = 0, lat_deg = 0, lon_deg = 0, alt_m = 0, vn = 0, ve = 0, vd = 0;

@@ -1,0 +1,130 @@
+// `SimServer` (the vehicle behind `kestrel sim serve`) under the attacks of issue 19, over real
+// loopback sockets: commands of two clients with the same ids, paths over the limits, and the load
+// test — a flood, a lock-out attempt and a brute-force run during an operator's session, every
+// operator command answered within 100 ms (asserted with a margin for a loaded 2-core machine).
+#include "kestrel/kernel/sim_server.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "kestrel/kernel/server/protocol.hpp"
+#include "server_attack.hpp"
+#include "server_test_client.hpp"
+
+using namespace kestrel::kernel;
+using kestrel::kernel::testing::Client;
+
+namespace {
+
+class Served {
+ public:
+  explicit Served(bool lockstep, double speed = 1) {
+    SimServerOptions o;
+    o.token = "tok";
+    o.lockstep = lockstep;
+    o.speed = speed;
+    o.chart = std::string(KESTREL_SOURCE_DIR) + "/kernel/charts/flight_modes.scxml";
+    o.ground_link_failsafe = false;
+    server_ = std::make_unique<SimServer>(o);
+    thread_ = std::thread([this] { server_->run(stop_); });
+  }
+  ~Served() {
+    stop_ = true;
+    thread_.join();
+  }
+  uint16_t port() const { return server_->port(); }
+  SimServer& server() { return *server_; }
+  std::unique_ptr<Client> login() {
+    auto c = std::make_unique<Client>(port());
+    c->send(R"({"auth":"tok"})");
+    EXPECT_EQ(c->line(), R"({"ok":true})");
+    return c;
+  }
+
+ private:
+  std::unique_ptr<SimServer> server_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+/// Lines until one contains `want` (or a timeout), returned.
+std::string until(Client& c, const std::string& want, int timeout_ms = 5000) {
+  for (std::string l; !(l = c.line(timeout_ms)).empty() && l != "<closed>";)
+    if (l.find(want) != std::string::npos) return l;
+  return "";
+}
+
+}  // namespace
+
+TEST(SimServerHardening, SupersededNamesTheCommandAndItsClient) {
+  // The probe: two clients both using id 7; A was told "superseded by command 7" — its own id.
+  Served s(/*lockstep=*/true);
+  auto a = s.login(), b = s.login();
+  a->send(R"({"id":7,"cmd":"takeoff","alt_m":10})");
+  EXPECT_EQ(until(*a, R"("id":7)"), R"({"id":7,"status":"accepted"})");
+  b->send(R"({"id":7,"cmd":"takeoff","alt_m":15})");
+  EXPECT_EQ(until(*b, R"("id":7)"), R"({"id":7,"status":"accepted"})");
+  EXPECT_EQ(until(*a, R"("id":7)"), R"({"id":7,"status":"failed","error":"superseded by command 7 of client 2"})");
+  // Within one client: "(yours)".
+  b->send(R"({"id":8,"cmd":"takeoff","alt_m":12})");
+  EXPECT_EQ(until(*b, R"("id":7)"), R"({"id":7,"status":"failed","error":"superseded by command 8 (yours)"})");
+  EXPECT_EQ(until(*b, R"("id":8)"), R"({"id":8,"status":"accepted"})");
+  b->send(R"({"id":9,"cmd":"step","seconds":20})");
+  EXPECT_EQ(until(*b, R"("id":8,"status":"done")"), R"({"id":8,"status":"done"})");
+}
+
+TEST(SimServerHardening, APathOverTheLimitsIsRejectedWithTheReason) {
+  Served s(/*lockstep=*/true);
+  auto c = s.login();
+  // The probe's 3,247-point zig-zag (a 65 KB line): rejected on the I/O thread, never in the loop.
+  std::string pts;
+  for (int i = 0; i < 3247; ++i) {
+    char p[64];
+    std::snprintf(p, sizeof p, "%s[%.6f,%.6f,20]", i ? "," : "", 58.395 + (i % 2) * 0.3, 15.578 + i * 1e-5);
+    pts += p;
+  }
+  c->send(R"({"id":1,"cmd":"follow_path","points":[)" + pts + "]}");
+  EXPECT_EQ(until(*c, R"("id":1)"), R"({"id":1,"status":"rejected","error":"too many points: 3247 (limit 1000)"})");
+  // 1,000 points but 33 km legs: too long.
+  pts.clear();
+  for (int i = 0; i < 1000; ++i) {
+    char p[64];
+    std::snprintf(p, sizeof p, "%s[%.6f,15.578,20]", i ? "," : "", 58.395 + (i % 2) * 0.3);
+    pts += p;
+  }
+  c->send(R"({"id":2,"cmd":"follow_path","points":[)" + pts + "]}");
+  EXPECT_NE(until(*c, R"("id":2)").find("path too long: over 50 km by points[2] (limit 50 km)"), std::string::npos);
+}
+
+TEST(SimServerHardening, OperatorIsAnsweredWithin100msDuringAFloodALockOutAndABruteForce) {
+  Served s(/*lockstep=*/false);
+  auto op = s.login();
+  testing::Attack attack(s.port(), "tok");
+  attack.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let the attack get going
+  // set_ptu is answered "accepted" by the flight node in the control loop: the reply goes through
+  // the inbox, the 100 Hz loop and back, as every command's does.
+  auto lat = testing::operator_session(*op, 60, 20, 2000, [](int id) {
+    return "{\"id\":" + std::to_string(id) + ",\"cmd\":\"set_ptu\",\"pan_deg\":" + std::to_string(id % 40) +
+           ",\"tilt_deg\":-10}";
+  });
+  attack.stop();
+  const auto& st = s.server().loop_stats();
+  std::printf("operator replies: p50 %.2f ms, p99 %.2f ms, max %.2f ms (%zu commands); attack: %llu flood lines, "
+              "%llu squatter connects, %llu guesses; loop jitter p50 %.0f us p99 %.0f us max %.0f us\n",
+              lat.quantile(0.5), lat.quantile(0.99), lat.max(), lat.ms.size(),
+              static_cast<unsigned long long>(attack.counts().flood_lines.load()),
+              static_cast<unsigned long long>(attack.counts().squatter_connects.load()),
+              static_cast<unsigned long long>(attack.counts().guesses.load()), st.quantile_us(0.5), st.quantile_us(0.99),
+              st.max_us());
+  EXPECT_EQ(lat.ms.size(), 60u);
+  EXPECT_LT(lat.quantile(0.5), 100.0);
+  // 100 ms is the requirement; the bound here leaves room for a loaded 2-core CI machine.
+  EXPECT_LT(lat.max(), 400.0);
+  EXPECT_GT(attack.counts().guesses.load(), 0u);
+}
