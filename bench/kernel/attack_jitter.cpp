@@ -49,13 +49,13 @@ void run(double seconds, bool attacked) {
   });
   std::atomic<bool> stop{false};
   std::thread loop([&] { server.run(stop); });
-  testing::Client op(server.port());
+  kestrel::kernel::testing::Client op(server.port());
   op.send(R"({"auth":"tok"})");
   op.line();
-  testing::Attack attack(server.port(), "tok");
+  kestrel::kernel::testing::Attack attack(server.port(), "tok");
   if (attacked) attack.start();
   const int n = static_cast<int>(seconds * 1000 / 50);
-  auto lat = testing::operator_session(op, n, 50, 2000, [](int id) {
+  auto lat = kestrel::kernel::testing::operator_session(op, n, 50, 2000, [](int id) {
     return "{\"id\":" + std::to_string(id) + ",\"cmd\":\"set_ptu\",\"pan_deg\":" + std::to_string(id % 40) +
            ",\"tilt_deg\":-10}";
   });

@@ -1,8 +1,11 @@
 // libFuzzer target: arbitrary bytes as a GeoJSON road network. Reading may throw GisError (bad
 // input, reported to the user); anything else - a crash, a sanitizer report, another exception -
-// is a bug. Networks that build are also queried and matched against.
+// is a bug. Networks that build are also queried and matched against, and every road over the
+// 1,000 km limit must have been warned about (issue 19).
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <string>
 #include <string_view>
 
 #include "kestrel/gis/import.hpp"
@@ -19,6 +22,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   RoadNetwork net = std::move(b).build(rep);
   if (net.roads().empty()) return 0;
+  if (rep.warnings <= 100)  // all warnings kept: each long road has its own
+    for (const auto& road : net.roads()) {
+      if (road.length_m <= 1000e3) continue;
+      bool warned = false;
+      for (const auto& m : rep.messages) warned = warned || (m.rfind("road " + road.id + ": ", 0) == 0 && m.find("km long") != std::string::npos);
+      if (!warned) std::abort();
+    }
   const auto& r = net.roads()[0];
   Enu p = r.geometry[r.geometry.size() / 2];
   std::vector<RoadHit> hits;

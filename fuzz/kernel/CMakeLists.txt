@@ -5,6 +5,7 @@
 #   build-fuzz/fuzz/kernel/kernel_protocol_fuzzer fuzz/kernel/corpus_protocol -max_total_time=60
 kestrel_fuzzer(NAME kernel_protocol_fuzzer
   SRCS protocol_fuzzer.cpp ${CMAKE_SOURCE_DIR}/kernel/src/server/protocol.cpp
+       ${CMAKE_SOURCE_DIR}/kernel/src/server/auth_limiter.cpp
   DEPS nlohmann_json::nlohmann_json)
 target_include_directories(kernel_protocol_fuzzer PRIVATE ${CMAKE_SOURCE_DIR}/kernel/include)
 kestrel_fuzzer(NAME kernel_frame_fuzzer

@@ -80,7 +80,7 @@ TEST(Protocol, RepliesAndTelemetryFollowTheContract) {
   t.t_s = 1.5;
   t.mode = "hover";
   auto line = telemetry_line(t);
-  for (const char* k : {"\"type\":\"telemetry\"", "\"t\":1.500", "\"lat\":", "\"lon\":", "\"alt_m\":", "\"vn\":",
+  for (const char* k : {"\"type\":\"telemetry\"", "\"t\":1.5", "\"lat\":", "\"lon\":", "\"alt_m\":", "\"vn\":",
                         "\"ve\":", "\"vd\":", "\"roll_deg\":", "\"pitch_deg\":", "\"yaw_deg\":", "\"mode\":\"hover\"",
                         "\"battery_pct\":"})
     EXPECT_NE(line.find(k), std::string::npos) << k;
@@ -92,9 +92,11 @@ TEST(Protocol, HugeAndDeepInputsDoNotCrash) {
   std::string nested = std::string(20000, '[') + std::string(20000, ']');
   EXPECT_EQ(parse_line(nested).kind, K::kError);
   std::string big = R"({"id":1,"cmd":"follow_path","points":[)";
-  for (int i = 0; i < 6000; ++i) big += (i ? "," : "") + std::string("[1,2,3]");
+  for (int i = 0; i < 1001; ++i) big += (i ? "," : "") + std::string("[1,2,3]");
   big += "]}";
-  EXPECT_EQ(parse_line(big).kind, K::kReject);  // more than 5000 points
+  auto p = parse_line(big);
+  EXPECT_EQ(p.kind, K::kReject);
+  EXPECT_EQ(p.error, "too many points: 1001 (limit 1000)");
 }
 
 TEST(Protocol, ErrorsAndTelemetryStayValidUtf8WhateverTheInput) {
@@ -111,4 +113,14 @@ TEST(Protocol, ErrorsAndTelemetryStayValidUtf8WhateverTheInput) {
   std::string line;
   EXPECT_NO_THROW(line = telemetry_line(t));
   EXPECT_NE(line.find("\"mode\":\"ho"), std::string::npos);
+}
+
+TEST(Protocol, PathsOverTheLengthLimitAreRejectedNamingThePoint) {
+  // 0.2 degree of latitude is 22.2 km: the third point takes the path over 50 km.
+  auto p = parse_line(R"({"id":3,"cmd":"follow_path","points":[[58.0,15.0,20],[58.2,15.0,20],[58.0,15.0,20],[58.2,15.0,20]]})");
+  ASSERT_EQ(p.kind, K::kReject);
+  EXPECT_EQ(p.error, "path too long: over 50 km by points[3] (limit 50 km)");
+  auto ok = parse_line(R"({"id":4,"cmd":"follow_path","points":[[58.0,15.0,20],[58.2,15.0,20],[58.0,15.0,20]]})");
+  EXPECT_EQ(ok.kind, K::kCommand) << ok.error;
+  EXPECT_EQ(reply_not_ok("no \"entry\""), R"({"ok":false,"error":"no \"entry\""})");
 }

@@ -105,6 +105,26 @@ with tempfile.TemporaryDirectory() as d:
     ta, tb = open(os.path.join(d, "a.jsonl")).read(), open(os.path.join(d, "b.jsonl")).read()
     check(len(ta) > 0 and ta == tb, "lockstep traces differ")
 
+# A killed `sim serve --trace` keeps every record written before the kill (the trace is a
+# line-flushed log): it used to leave 0 bytes after a take-off and a go-to.
+with tempfile.TemporaryDirectory() as d:
+    trace = os.path.join(d, "killed.jsonl")
+    p, port = start("--lockstep", "--trace", trace)
+    c = FlightClient(port, "t0k")
+    c.subscribe(1)
+    i = c.send({"cmd": "takeoff", "alt_m": 15})
+    c.wait(c.send({"cmd": "step", "seconds": 25}))
+    tele = c.telemetry[-1]
+    g = c.send({"cmd": "goto", "lat": tele["lat"] + 0.0003, "lon": tele["lon"], "alt_m": 20})
+    c.wait(c.send({"cmd": "step", "seconds": 2}))
+    check(c.last(i) == "done" and c.last(g) == "accepted", f"takeoff and goto before the kill: {c.status}")
+    p.kill()
+    p.wait()
+    lines = open(trace).read().splitlines()
+    events = [json.loads(line).get("event") for line in lines]  # every line whole JSON
+    check("cmd.takeoff" in events and "cmd.goto" in events, f"killed trace keeps takeoff and goto: {len(lines)} lines")
+    print(f"killed sim serve: {len(lines)} trace records kept")
+
 # Real time, 20x faster (SCHED_FIFO asked for; ignored without the privilege): a takeoff completes
 # within a few wall seconds.
 p, port = start("--speed", "20", "--realtime-priority", "--vehicle", os.path.join(src, "examples/vehicles/quadrotor.json"))

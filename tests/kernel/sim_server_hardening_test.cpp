@@ -17,7 +17,7 @@
 #include "server_test_client.hpp"
 
 using namespace kestrel::kernel;
-using kestrel::kernel::testing::Client;
+using kestrel::kernel::testing::Client;  // NOLINT
 
 namespace {
 
@@ -72,7 +72,7 @@ TEST(SimServerHardening, SupersededNamesTheCommandAndItsClient) {
   EXPECT_EQ(until(*a, R"("id":7)"), R"({"id":7,"status":"failed","error":"superseded by command 7 of client 2"})");
   // Within one client: "(yours)".
   b->send(R"({"id":8,"cmd":"takeoff","alt_m":12})");
-  EXPECT_EQ(until(*b, R"("id":7)"), R"({"id":7,"status":"failed","error":"superseded by command 8 (yours)"})");
+  EXPECT_EQ(until(*b, R"("id":7)"), R"x({"id":7,"status":"failed","error":"superseded by command 8 (yours)"})x");
   EXPECT_EQ(until(*b, R"("id":8)"), R"({"id":8,"status":"accepted"})");
   b->send(R"({"id":9,"cmd":"step","seconds":20})");
   EXPECT_EQ(until(*b, R"("id":8,"status":"done")"), R"({"id":8,"status":"done"})");
@@ -89,7 +89,7 @@ TEST(SimServerHardening, APathOverTheLimitsIsRejectedWithTheReason) {
     pts += p;
   }
   c->send(R"({"id":1,"cmd":"follow_path","points":[)" + pts + "]}");
-  EXPECT_EQ(until(*c, R"("id":1)"), R"({"id":1,"status":"rejected","error":"too many points: 3247 (limit 1000)"})");
+  EXPECT_EQ(until(*c, R"("id":1)"), R"x({"id":1,"status":"rejected","error":"too many points: 3247 (limit 1000)"})x");
   // 1,000 points but 33 km legs: too long.
   pts.clear();
   for (int i = 0; i < 1000; ++i) {
@@ -104,12 +104,12 @@ TEST(SimServerHardening, APathOverTheLimitsIsRejectedWithTheReason) {
 TEST(SimServerHardening, OperatorIsAnsweredWithin100msDuringAFloodALockOutAndABruteForce) {
   Served s(/*lockstep=*/false);
   auto op = s.login();
-  testing::Attack attack(s.port(), "tok");
+  kestrel::kernel::testing::Attack attack(s.port(), "tok");
   attack.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let the attack get going
   // set_ptu is answered "accepted" by the flight node in the control loop: the reply goes through
   // the inbox, the 100 Hz loop and back, as every command's does.
-  auto lat = testing::operator_session(*op, 60, 20, 2000, [](int id) {
+  auto lat = kestrel::kernel::testing::operator_session(*op, 60, 20, 2000, [](int id) {
     return "{\"id\":" + std::to_string(id) + ",\"cmd\":\"set_ptu\",\"pan_deg\":" + std::to_string(id % 40) +
            ",\"tilt_deg\":-10}";
   });
