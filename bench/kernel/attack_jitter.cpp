@@ -4,6 +4,10 @@
 // every 50 ms, and prints, for each run, the control loop's lateness quantiles and a histogram of
 // it, and the operator's reply latencies. This is the table in docs/SECURITY.md.
 //
+// Each pair runs twice: the control loop at normal priority, and under SCHED_FIFO
+// (SimServerOptions::realtime_priority, `sim serve --realtime-priority`; ignored without root or
+// CAP_SYS_NICE).
+//
 // usage: kernel_attack_jitter [SECONDS]   (default 20)
 #include <atomic>
 #include <chrono>
@@ -32,11 +36,12 @@ struct Histogram {
   }
 };
 
-void run(double seconds, bool attacked) {
+void run(double seconds, bool attacked, bool fifo) {
   SimServerOptions o;
   o.token = "tok";
   o.chart = std::string(KESTREL_SOURCE_DIR) + "/kernel/charts/flight_modes.scxml";
   o.ground_link_failsafe = false;
+  o.realtime_priority = fifo;
   SimServer server(o);
   Histogram hist;
   std::chrono::steady_clock::time_point first;
@@ -63,8 +68,8 @@ void run(double seconds, bool attacked) {
   stop = true;
   loop.join();
   const auto& st = server.loop_stats();
-  std::printf("%s: %llu periods; loop lateness p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us, %llu overruns\n",
-              attacked ? "attacked" : "quiet", static_cast<unsigned long long>(st.count()), st.quantile_us(0.5),
+  std::printf("%s, %s: %llu periods; loop lateness p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us, %llu overruns\n",
+              attacked ? "attacked" : "quiet", fifo ? "SCHED_FIFO loop" : "normal priority", static_cast<unsigned long long>(st.count()), st.quantile_us(0.5),
               st.quantile_us(0.99), st.quantile_us(0.999), st.max_us(), static_cast<unsigned long long>(st.overruns()));
   std::printf("  histogram of tick lateness (us):");
   for (size_t i = 0; i < hist.counts.size(); ++i) {
@@ -84,7 +89,9 @@ void run(double seconds, bool attacked) {
 
 int main(int argc, char** argv) {
   const double seconds = argc > 1 ? std::atof(argv[1]) : 20;
-  run(seconds, false);
-  run(seconds, true);
+  for (bool fifo : {false, true}) {
+    run(seconds, false, fifo);
+    run(seconds, true, fifo);
+  }
   return 0;
 }

@@ -22,7 +22,7 @@ namespace kestrel::kernel {
 
 namespace {
 /// Commands handed to the flight node per control period at most (the node's own queue holds 64).
-constexpr std::size_t kCommandsPerTick = 32;
+constexpr std::size_t kCommandsPerTick = 8;
 
 /// Where a node-side command id came from.
 struct Origin {

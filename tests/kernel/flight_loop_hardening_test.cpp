@@ -60,10 +60,15 @@ TEST(FlightLoopHardening, FencesHaveAtMostAThousandVertices) {
 
 TEST(FlightLoopHardening, ASplinePathHasBoundedSamplesWhateverItsLength) {
   // The probe took 2.6 GB: 23 million samples of 0.25 m. Now at most kMaxSamples (8.8 MB).
-  SplinePath huge(probe_zigzag(), PathLimits{});
+  const auto zz = probe_zigzag();
+  double polyline_m = 0;
+  for (size_t i = 1; i < zz.size(); ++i) polyline_m += (zz[i] - zz[i - 1]).norm();
+  SplinePath huge(zz, PathLimits{});
   EXPECT_LE(huge.samples().size(), SplinePath::kMaxSamples);
   EXPECT_GT(huge.spacing_m(), 0.25);
-  EXPECT_NEAR(huge.length_m(), 5.845e6, 0.01e6);
+  // The rounded corners cut a few metres off each of the 3,245 hairpins.
+  EXPECT_LT(huge.length_m(), polyline_m);
+  EXPECT_GT(huge.length_m(), polyline_m - 3245 * 12.0);
   EXPECT_LT(huge.distance_to({1800, 2, -20}), 10.0);  // still the same geometry, corners rounded
   // A short path keeps the fine spacing.
   SplinePath small({{0, 0, -10}, {100, 0, -10}, {100, 100, -10}}, PathLimits{});

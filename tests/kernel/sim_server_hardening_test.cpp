@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "kestrel/kernel/server/protocol.hpp"
+
 #include "server_attack.hpp"
 #include "server_test_client.hpp"
 
@@ -85,10 +86,12 @@ TEST(SimServerHardening, APathOverTheLimitsIsRejectedWithTheReason) {
   std::string pts;
   for (int i = 0; i < 3247; ++i) {
     char p[64];
-    std::snprintf(p, sizeof p, "%s[%.6f,%.6f,20]", i ? "," : "", 58.395 + (i % 2) * 0.3, 15.578 + i * 1e-5);
+    std::snprintf(p, sizeof p, "%s[%.3f,%.4f,20]", i ? "," : "", 58.395 + (i % 2) * 0.3, 15.578 + i * 1e-5);
     pts += p;
   }
-  c->send(R"({"id":1,"cmd":"follow_path","points":[)" + pts + "]}");
+  const std::string line = R"({"id":1,"cmd":"follow_path","points":[)" + pts + "]}";
+  ASSERT_LT(line.size(), server::kMaxLineBytes);  // like the probe's, under the line limit
+  c->send(line);
   EXPECT_EQ(until(*c, R"("id":1)"), R"x({"id":1,"status":"rejected","error":"too many points: 3247 (limit 1000)"})x");
   // 1,000 points but 33 km legs: too long.
   pts.clear();
