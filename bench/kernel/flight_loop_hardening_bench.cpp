@@ -46,9 +46,9 @@ void BM_SplineOfTheLargestAcceptedPath(benchmark::State& st) {
 }
 BENCHMARK(BM_SplineOfTheLargestAcceptedPath)->Unit(benchmark::kMillisecond);
 
-void BM_SplineOfTheProbePath(benchmark::State& st) {
+void BM_SplineOfA3600kmZigzag(benchmark::State& st) {  // 2,000 of the probe's points
   std::vector<Eigen::Vector3d> w;
-  for (int i = 0; i < 3247; ++i) w.emplace_back((i % 2) * 1800.0, i * 2.0, -20);
+  for (int i = 0; i < 2000; ++i) w.emplace_back((i % 2) * 1800.0, i * 2.0, -20);
   size_t samples = 0;
   for (auto _ : st) {
     SplinePath p(w, PathLimits{});
@@ -58,7 +58,7 @@ void BM_SplineOfTheProbePath(benchmark::State& st) {
   st.counters["samples"] = static_cast<double>(samples);
   st.counters["MB"] = static_cast<double>(samples * sizeof(PathSample)) / 1e6;
 }
-BENCHMARK(BM_SplineOfTheProbePath)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SplineOfA3600kmZigzag)->Unit(benchmark::kMillisecond);
 
 void BM_FenceCheckOfTheLargestAcceptedPath(benchmark::State& st) {
   Geofence fence = polygon_fence(static_cast<int>(st.range(0)), 20000);
@@ -71,7 +71,7 @@ void BM_ParseTheProbeLine(benchmark::State& st) {
   std::string line = R"({"id":1,"cmd":"follow_path","points":[)";
   for (int i = 0; i < 3247; ++i) {
     char p[64];
-    std::snprintf(p, sizeof p, "%s[%.6f,%.6f,20]", i ? "," : "", 58.395 + (i % 2) * 0.0162, 15.578 + i * 3.4e-5);
+    std::snprintf(p, sizeof p, "%s[%.3f,%.4f,20]", i ? "," : "", 58.395 + (i % 2) * 0.0162, 15.578 + i * 3.4e-5);
     line += p;
   }
   line += "]}";
@@ -80,3 +80,4 @@ void BM_ParseTheProbeLine(benchmark::State& st) {
 }
 BENCHMARK(BM_ParseTheProbeLine)->Unit(benchmark::kMicrosecond);
 }  // namespace
+BENCHMARK_MAIN();

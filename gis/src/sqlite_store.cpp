@@ -2,10 +2,13 @@
 // little-endian float64/int64 BLOBs; derived tables (nodes, edges, lanes, crossings, connections)
 // are written for SQL users and tools, and the loader rebuilds them from roads plus explicit
 // crossings, which is deterministic and as fast as reading them.
+#include <signal.h>
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -153,6 +156,25 @@ void check_version(Db& db) {
 
 }  // namespace
 
+namespace {
+/// Temporary stores (`<path>.tmp-<pid>-<n>` and their -wal/-shm) left by an import that was killed:
+/// removed when their process is gone, so repeated kills do not fill the disk.
+void remove_dead_temporaries(const std::string& path) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path dir = target.has_parent_path() ? target.parent_path() : ".";
+  const std::string prefix = target.filename().string() + ".tmp-";
+  std::error_code ec;
+  std::vector<std::filesystem::path> dead;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) dead.push_back(e.path());
+  }
+  for (const auto& p : dead) std::filesystem::remove(p, ec);
+}
+}  // namespace
+
 bool is_kestrel_store(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   char magic[16] = {};
@@ -173,6 +195,7 @@ void save_sqlite(const RoadNetwork& net, const std::string& path, const std::str
   // any moment leaves the old store (or none) and at most a temporary file, never half a store.
   if (std::filesystem::exists(path) && !is_kestrel_store(path))
     throw GisError(path + ": exists and is not a Kestrel road network store; refusing to overwrite it");
+  remove_dead_temporaries(path);
   core::AtomicFile out(path);
   const std::string temp = out.temp_path().string();
   {

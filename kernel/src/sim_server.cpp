@@ -1,19 +1,17 @@
 // SimServer: flight node + command server on the executive (see sim_server.hpp).
 //
-// Between the server and the flight node sit two things of this file: the per-client inbox
+// Between the server and the flight node sit two things: the per-client inbox
 // (server/inbox.hpp; at most kCommandsPerTick commands reach the node per control period,
-// round-robin over the clients), and the translation of command ids. Clients choose their own ids,
+// round-robin over the clients), and the translation of command ids (server/command_ids.hpp). Clients choose their own ids,
 // so two clients may both send command 7; the node sees a server-wide unique id instead, and the
 // replies are given back the client's id, with "superseded by command N" saying whose command N was.
 #include "kestrel/kernel/sim_server.hpp"
 
 #include <limits>
-#include <unordered_map>
 #include <utility>
 
-#include <nlohmann/json.hpp>
-
 #include "kestrel/kernel/flight_node.hpp"
+#include "kestrel/kernel/server/command_ids.hpp"
 #include "kestrel/kernel/server/command_server.hpp"
 #include "kestrel/kernel/sim/simulated_uav.hpp"
 #include "kestrel/kernel/server/inbox.hpp"
@@ -23,50 +21,6 @@ namespace kestrel::kernel {
 namespace {
 /// Commands handed to the flight node per control period at most (the node's own queue holds 64).
 constexpr std::size_t kCommandsPerTick = 8;
-
-/// Where a node-side command id came from.
-struct Origin {
-  server::ClientId client = 0;
-  int64_t id = 0;
-};
-
-/// Node-side ids and the way back. Used from the control loop's thread only.
-class CommandIds {
- public:
-  int64_t issue(server::ClientId client, int64_t id) {
-    int64_t n = next_++;
-    live_[n] = {client, id};
-    return n;
-  }
-  /// The reply line for the client: its own id back, the superseding command named by its id and
-  /// client. Forgets the command once its final status has gone.
-  std::string translate(const std::string& line, server::ClientId to) {
-    auto j = nlohmann::ordered_json::parse(line, nullptr, false);
-    if (!j.is_object() || !j.contains("id") || !j["id"].is_number_integer()) return line;
-    const int64_t node_id = j["id"].get<int64_t>();
-    auto it = live_.find(node_id);
-    if (it == live_.end()) return line;
-    const std::string status = j.value("status", "");
-    std::string error = j.value("error", "");
-    static const std::string kSuperseded = "superseded by command ";
-    if (error.rfind(kSuperseded, 0) == 0) {
-      try {
-        auto by = live_.find(std::stoll(error.substr(kSuperseded.size())));
-        if (by != live_.end())
-          error = kSuperseded + std::to_string(by->second.id) +
-                  (by->second.client == to ? " (yours)" : " of client " + std::to_string(by->second.client));
-      } catch (const std::exception&) {
-      }
-    }
-    std::string out = server::reply_status(it->second.id, status, error);
-    if (status != "accepted") live_.erase(it);
-    return out;
-  }
-
- private:
-  int64_t next_ = 1;
-  std::unordered_map<int64_t, Origin> live_;
-};
 }  // namespace
 
 struct SimServer::Impl {
@@ -79,7 +33,7 @@ struct SimServer::Impl {
   std::function<void(Time, const FlightNode&)> tick_fn;
   Executive exec;
   server::GroundLinkMonitor ground_link;
-  CommandIds ids;
+  server::CommandIds ids;
 
   void handle_commands(Time now, VirtualClock* lockstep_clock, const std::atomic<bool>& stop) {
     for (auto& [client, cmd] : inbox.take(kCommandsPerTick)) {

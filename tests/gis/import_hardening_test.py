@@ -81,7 +81,10 @@ with tempfile.TemporaryDirectory() as d:
         if ok and got["roads"] == n_big:  # it finished before the kill: start again from the small one
             run("gis", "import", small, "--db", db)
     leftovers = [f for f in os.listdir(d) if ".tmp-" in f]
-    print(f"temporary files left by the kills: {leftovers}")
+    print(f"temporary files left by the last kill: {leftovers}")
+    r = run("gis", "import", small, "--db", db)  # the next import removes a dead run's temporaries
+    check(r.returncode == 0 and not [f for f in os.listdir(d) if ".tmp-" in f],
+          f"temporaries of killed imports removed: {os.listdir(d)}")
 
     # Not a Kestrel store: never overwritten.
     notes = os.path.join(d, "notes.txt")

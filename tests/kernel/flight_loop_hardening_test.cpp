@@ -13,10 +13,10 @@
 using namespace kestrel::kernel;
 
 namespace {
-/// The probe's path: 3,247 points zig-zagging 1.8 km apart (5,845 km in all).
-std::vector<Eigen::Vector3d> probe_zigzag() {
+/// The probe's path: 3,247 points zig-zagging 1.8 km apart (5,845 km in all), or its first n points.
+std::vector<Eigen::Vector3d> probe_zigzag(int n = 3247) {
   std::vector<Eigen::Vector3d> w;
-  for (int i = 0; i < 3247; ++i) w.emplace_back((i % 2) * 1800.0, i * 2.0, -20);
+  for (int i = 0; i < n; ++i) w.emplace_back((i % 2) * 1800.0, i * 2.0, -20);
   return w;
 }
 }  // namespace
@@ -59,17 +59,21 @@ TEST(FlightLoopHardening, FencesHaveAtMostAThousandVertices) {
 }
 
 TEST(FlightLoopHardening, ASplinePathHasBoundedSamplesWhateverItsLength) {
-  // The probe took 2.6 GB: 23 million samples of 0.25 m. Now at most kMaxSamples (8.8 MB).
-  const auto zz = probe_zigzag();
+  // The probe took 2.6 GB: 23 million samples of 0.25 m. Now its 3,247 points are refused (the
+  // protocol's 1,000 long before), and 2,000 of them (3,600 km) take at most kMaxSamples (1.8 MB).
+  EXPECT_THROW(SplinePath(probe_zigzag(), PathLimits{}), std::invalid_argument);
+  const auto zz = probe_zigzag(2000);
   double polyline_m = 0;
   for (size_t i = 1; i < zz.size(); ++i) polyline_m += (zz[i] - zz[i - 1]).norm();
   SplinePath huge(zz, PathLimits{});
   EXPECT_LE(huge.samples().size(), SplinePath::kMaxSamples);
   EXPECT_GT(huge.spacing_m(), 0.25);
-  // The rounded corners cut a few metres off each of the 3,245 hairpins.
+  // The rounded corners cut a few metres off each of the 1,998 hairpins.
   EXPECT_LT(huge.length_m(), polyline_m);
-  EXPECT_GT(huge.length_m(), polyline_m - 3245 * 12.0);
+  EXPECT_GT(huge.length_m(), polyline_m - 1998 * 12.0);
   EXPECT_LT(huge.distance_to({1800, 2, -20}), 10.0);  // still the same geometry, corners rounded
+  SplinePath longest_accepted(probe_zigzag(1001), PathLimits{});
+  EXPECT_LE(longest_accepted.samples().size(), SplinePath::kMaxSamples);
   // A short path keeps the fine spacing.
   SplinePath small({{0, 0, -10}, {100, 0, -10}, {100, 100, -10}}, PathLimits{});
   EXPECT_DOUBLE_EQ(small.spacing_m(), 0.25);

@@ -50,9 +50,13 @@ class Attack {
     std::string burst;
     for (int i = 0; i < 200; ++i)
       burst += i % 2 ? std::string("{\"id\":") + std::to_string(i) + ",\"cmd\":\"hover\"}\n" : std::string("{garbage\n");
+    size_t off = 0;
     while (!stop_) {
-      c.send_raw(burst);  // blocks when the server pauses reading: the flood throttles itself
-      counts_.flood_lines += 200;
+      // Blocks (0.2 s at most) when the server pauses reading: the flood throttles itself.
+      ssize_t n = ::send(c.fd(), burst.data() + off, burst.size() - off, MSG_NOSIGNAL);
+      if (n <= 0) continue;
+      for (ssize_t k = 0; k < n; ++k) counts_.flood_lines += burst[off + static_cast<size_t>(k)] == '\n';
+      off = (off + static_cast<size_t>(n)) % burst.size();
     }
   }
   void squat() {

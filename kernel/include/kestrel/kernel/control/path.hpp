@@ -6,8 +6,9 @@
 //
 // Building one costs time and memory in proportion to its samples, and it is built in the control
 // loop when a follow_path command starts, so the samples are bounded: at most kMaxSamples
-// (8.8 MB), the spacing growing beyond `ds_m` for paths longer than that allows, and at most
-// kMaxWaypoints waypoints (each corner takes at least four samples).
+// (1.8 MB, about 0.6 ms to build), the spacing growing beyond `ds_m` for paths longer than that
+// allows (a 4 km path keeps 0.25 m), and at most kMaxWaypoints waypoints (each corner takes at
+// least four samples).
 #pragma once
 
 #include <vector>
@@ -34,8 +35,8 @@ struct PathSample {
 
 class SplinePath {
  public:
-  static constexpr size_t kMaxSamples = 100'000;
-  static constexpr size_t kMaxWaypoints = 5'000;
+  static constexpr size_t kMaxSamples = 20'000;
+  static constexpr size_t kMaxWaypoints = 2'000;  ///< each takes 5 samples at most, whatever the spacing
   /// Needs two to kMaxWaypoints distinct waypoints (throws std::invalid_argument otherwise).
   SplinePath(const std::vector<Eigen::Vector3d>& waypoints, const PathLimits& limits, double ds_m = 0.25);
   double length_m() const { return samples_.back().s_m; }
