@@ -1,8 +1,9 @@
 // The flight loop's jitter with and without an attack on the command server (issue 19): runs
 // `SimServer` in real time for S seconds twice — quiet, then with the flood, lock-out and
 // brute-force attackers of tests/kernel/server_attack.hpp — with an operator sending a command
-// every 50 ms, and prints, for each run, the control loop's lateness quantiles and a histogram of
-// it, and the operator's reply latencies. This is the table in docs/SECURITY.md.
+// every 50 ms, and prints, for each run, the distribution of the control loop's lateness (the
+// executive's 1 us histogram, as quantiles) and the operator's reply latencies. This is the table
+// in docs/SECURITY.md.
 //
 // Each pair runs twice: the control loop at normal priority, and under SCHED_FIFO
 // (SimServerOptions::realtime_priority, `sim serve --realtime-priority`; ignored without root or
@@ -16,7 +17,6 @@
 #include <memory>
 #include <string>
 #include <thread>
-#include <vector>
 
 #include "kestrel/kernel/sim_server.hpp"
 #include "server_attack.hpp"
@@ -25,17 +25,6 @@ using namespace kestrel::kernel;
 
 namespace {
 
-struct Histogram {
-  // Lateness of each control period against the first one's, in microseconds.
-  static constexpr double kEdges_us[] = {50, 100, 200, 500, 1000, 2000, 5000, 10000};
-  std::vector<uint64_t> counts = std::vector<uint64_t>(std::size(kEdges_us) + 1, 0);
-  void add(double us) {
-    size_t i = 0;
-    while (i < std::size(kEdges_us) && us >= kEdges_us[i]) ++i;
-    ++counts[i];
-  }
-};
-
 void run(double seconds, bool attacked, bool fifo) {
   SimServerOptions o;
   o.token = "tok";
@@ -43,15 +32,6 @@ void run(double seconds, bool attacked, bool fifo) {
   o.ground_link_failsafe = false;
   o.realtime_priority = fifo;
   SimServer server(o);
-  Histogram hist;
-  std::chrono::steady_clock::time_point first;
-  bool have_first = false;
-  server.on_tick([&](Time now, const FlightNode&) {
-    auto t = std::chrono::steady_clock::now();
-    if (!have_first) first = t - std::chrono::duration_cast<std::chrono::steady_clock::duration>(now), have_first = true;
-    double late_us = std::chrono::duration<double, std::micro>(t - first - now).count();
-    hist.add(late_us < 0 ? 0 : late_us);
-  });
   std::atomic<bool> stop{false};
   std::thread loop([&] { server.run(stop); });
   kestrel::kernel::testing::Client op(server.port());
@@ -68,14 +48,10 @@ void run(double seconds, bool attacked, bool fifo) {
   stop = true;
   loop.join();
   const auto& st = server.loop_stats();
-  std::printf("%s, %s: %llu periods; loop lateness p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us, %llu overruns\n",
-              attacked ? "attacked" : "quiet", fifo ? "SCHED_FIFO loop" : "normal priority", static_cast<unsigned long long>(st.count()), st.quantile_us(0.5),
-              st.quantile_us(0.99), st.quantile_us(0.999), st.max_us(), static_cast<unsigned long long>(st.overruns()));
-  std::printf("  histogram of tick lateness (us):");
-  for (size_t i = 0; i < hist.counts.size(); ++i) {
-    if (i < std::size(Histogram::kEdges_us)) std::printf(" <%g: %llu", Histogram::kEdges_us[i], static_cast<unsigned long long>(hist.counts[i]));
-    else std::printf(" >=%g: %llu", Histogram::kEdges_us[i - 1], static_cast<unsigned long long>(hist.counts[i]));
-  }
+  std::printf("%s, %s: %llu periods; loop lateness (us) p50 %.0f, p90 %.0f, p99 %.0f, p99.9 %.0f, max %.0f; %llu overruns",
+              attacked ? "attacked" : "quiet", fifo ? "SCHED_FIFO loop" : "normal priority",
+              static_cast<unsigned long long>(st.count()), st.quantile_us(0.5), st.quantile_us(0.9), st.quantile_us(0.99),
+              st.quantile_us(0.999), st.max_us(), static_cast<unsigned long long>(st.overruns()));
   std::printf("\n  operator: %zu commands, reply p50 %.2f ms, p99 %.2f ms, max %.2f ms\n", lat.ms.size(), lat.quantile(0.5),
               lat.quantile(0.99), lat.max());
   if (attacked)
