@@ -3,6 +3,7 @@
 #include "kestrel/kernel/server/auth_limiter.hpp"
 
 #include <algorithm>
+#include <iterator>
 
 namespace kestrel::kernel::server {
 
@@ -22,17 +23,16 @@ AuthLimiter::Bucket& AuthLimiter::peer(const std::string& p, double now_s) {
   if (peers_.size() >= lim_.max_peers) {
     // Forget the peers whose bucket has refilled (they are as good as new); if none has, the one
     // closest to full. Either way the map stays bounded.
-    auto fullest = peers_.begin();
     for (auto i = peers_.begin(); i != peers_.end();) {
       refill(i->second, lim_.peer_burst, lim_.peer_refill_per_s, now_s);
-      if (i->second.tokens >= lim_.peer_burst) {
-        i = peers_.erase(i);
-        continue;
-      }
-      if (i->second.tokens > fullest->second.tokens) fullest = i;
-      ++i;
+      i = i->second.tokens >= lim_.peer_burst ? peers_.erase(i) : std::next(i);
     }
-    if (peers_.size() >= lim_.max_peers) peers_.erase(fullest);
+    if (peers_.size() >= lim_.max_peers) {
+      auto fullest = peers_.begin();
+      for (auto i = peers_.begin(); i != peers_.end(); ++i)
+        if (i->second.tokens > fullest->second.tokens) fullest = i;
+      peers_.erase(fullest);
+    }
   }
   return peers_.emplace(p, Bucket{lim_.peer_burst, now_s}).first->second;
 }
