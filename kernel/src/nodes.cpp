@@ -15,13 +15,18 @@
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/kernel/exec/executive.hpp"
 #include "kestrel/kernel/flight_node.hpp"
+#include "kestrel/kernel/server/command_ids.hpp"
 #include "kestrel/kernel/server/command_server.hpp"
+#include "kestrel/kernel/server/inbox.hpp"
 #include "kestrel/kernel/sim/simulated_uav.hpp"
 
 namespace kestrel::kernel {
 
 namespace {
 using nlohmann::json;
+
+/// Commands relayed to the flight node per deliberative period at most (as in sim_server.cpp).
+constexpr std::size_t kCommandsPerTick = 8;
 
 std::string jstr(const std::string& s) { return json(s).dump(); }
 
@@ -39,24 +44,6 @@ server::Telemetry telemetry_from(const std::vector<double>& v, const std::string
   t.mode = mode;
   return t;
 }
-
-class Inbox final : public server::CommandSink {
- public:
-  bool submit(server::ClientId c, server::Command cmd) override {
-    std::lock_guard lk(mu_);
-    if (q_.size() >= 256) return false;
-    q_.emplace_back(c, std::move(cmd));
-    return true;
-  }
-  std::deque<std::pair<server::ClientId, server::Command>> take() {
-    std::lock_guard lk(mu_);
-    return std::exchange(q_, {});
-  }
-
- private:
-  std::mutex mu_;
-  std::deque<std::pair<server::ClientId, server::Command>> q_;
-};
 
 }  // namespace
 
@@ -226,10 +213,16 @@ void run_flight_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_
 
 void run_deliberative_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_flight,
                            const std::atomic<bool>& stop, const NodeLog& log) {
-  Inbox inbox;
+  // Each client has its own bounded queue; the server's deadlines and rate limits run on the
+  // real-time clock handed to it; ids are made unique across clients before they reach the flight
+  // node, and its replies translated back (server/inbox.hpp, server/command_ids.hpp).
+  server::Inbox inbox;
+  SteadyClock server_clock;
+  server::CommandIds ids;
   server::ServerOptions so;
   so.port = c.server_port;
   so.token = c.token;
+  so.clock = &server_clock;
   server::CommandServer srv(so, inbox);
   log("{\"node\":\"deliberative\",\"listening\":\"127.0.0.1\",\"port\":" + std::to_string(srv.port()) +
       ",\"token\":" + jstr(c.token) + "}");
@@ -249,6 +242,7 @@ void run_deliberative_node(const KernelConfig& c, std::unique_ptr<link::Transpor
   Time now_s{0};
   struct Handler : link::LinkHandler {
     server::CommandServer* srv;
+    server::CommandIds* ids;
     hcsm::Interpreter* interp;
     const NodeLog* log;
     Time* now;
@@ -257,7 +251,10 @@ void run_deliberative_node(const KernelConfig& c, std::unique_ptr<link::Transpor
       if (e.name == "cmd.reply") {
         json j = json::parse(e.data_json, nullptr, false);
         if (j.is_object() && j.contains("client") && j.contains("line"))
-          srv->reply(j["client"].get<uint64_t>(), j["line"].get<std::string>());
+          if (j["client"].is_number_unsigned() && j["line"].is_string()) {
+            const auto client = j["client"].get<uint64_t>();
+            srv->reply(client, ids->translate(j["line"].get<std::string>(), client));
+          }
       } else if (e.name == "mode") {
         json j = json::parse(e.data_json, nullptr, false);
         if (j.is_string()) mode = j.get<std::string>();
@@ -273,18 +270,19 @@ void run_deliberative_node(const KernelConfig& c, std::unique_ptr<link::Transpor
              (up ? "up" : "lost") + "\"}");
     }
   } h;
-  h.srv = &srv, h.interp = &interp, h.log = &log, h.now = &now_s;
+  h.srv = &srv, h.ids = &ids, h.interp = &interp, h.log = &log, h.now = &now_s;
   server::GroundLinkMonitor ground_link(c.ground_heartbeat_timeout_s);
   Executive exec;
   exec.add_loop({"deliberative", 10, [&](Time now, double) {
                    now_s = now;
                    fl.poll(now, h);
                    interp.step(now);
-                   for (auto& [client, cmd] : inbox.take()) {
+                   for (auto& [client, cmd] : inbox.take(kCommandsPerTick)) {
                      if (!relay) {
                        srv.reply(client, server::reply_status(cmd.id, "rejected", "flight node unreachable"));
                        continue;
                      }
+                     cmd.id = ids.issue(client, cmd.id);
                      fl.send_event("cmd.request", json{{"client", client}, {"line", server::command_line(cmd)}}.dump());
                    }
                    bool ground_up = ground_link.update(srv.link_activity(), to_seconds(now) / c.speed);
