@@ -19,6 +19,8 @@
 #include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/mission.hpp"
 #include "kestrel/tasks/mission_report.hpp"
+#include "kestrel/tasks/plan.hpp"
+#include "kestrel/tasks/plan_flight.hpp"
 
 #ifndef KESTREL_CHART_DIR
 #define KESTREL_CHART_DIR "kernel/charts"
@@ -26,12 +28,15 @@
 
 namespace kestrel::cli {
 
+int mission_plan(const Words& words);  // cmd_mission_plan.cpp
+
 namespace {
 
 constexpr const char* kHelp = R"(usage: kestrel mission run [options]
+       kestrel mission plan (--area SPEC|FILE | --plan FILE.plan) [options] --out FILE.plan
 
-Plans a lawnmower scan of an area and flies it in the built-in simulator, driven by the mission
-chart: take-off, transit, scan, return, land. Writes trace.jsonl, telemetry.csv, summary.json and
+run: plans a lawnmower scan of an area (or takes the path of a QGroundControl plan) and flies it in
+the built-in simulator, driven by the mission chart: take-off, transit, scan, return, land. Writes trace.jsonl, telemetry.csv, summary.json and
 flight.png into the output folder and prints a short summary.
 
 The folder says whether the run finished: while it flies, a file INCOMPLETE stands there and the
@@ -42,6 +47,10 @@ flight.png, telemetry.csv and trace.jsonl are deleted when the flight starts (ot
 alone; a run refused for bad input, exit status 2, changes nothing).
 
 options:
+  --plan FILE.plan   fly a QGroundControl plan as it says (docs/MISSIONS.md): its planned home,
+                     take-off height, waypoints, survey transects (angle, spacing, turnaround,
+                     entry, alternation), structure-scan orbits and speed; its geofence is checked
+                     against the whole path before flying. --alt and --speed override it
   --area SPEC|FILE   lat1,lon1,lat2,lon2 (opposite corners), lat,lon;lat,lon;... (polygon), or a
                      QGroundControl .plan / GeoJSON file (default: built-in example area)
   --home LAT,LON     take-off and landing point (default: 40 m south of the area)
@@ -119,23 +128,8 @@ class LineTraceSink final : public hcsm::TraceSink {
   std::optional<core::LineLog> log_;
 };
 
-int mission_run(const Words& words) {
-  Args args(words, {"area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors"},
-            {"realtime", "no-default-monitors"});
-  if (args.help()) {
-    std::fputs(kHelp, stdout);
-    return kExitOk;
-  }
-  if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals().front() + "'");
-
-  tasks::MissionConfig cfg;
-  try {
-    if (auto a = args.get("area")) {
-      cfg.area = std::filesystem::is_regular_file(*a) ? tasks::load_area_file(*a) : tasks::parse_area_spec(*a);
-    }
-  } catch (const tasks::AreaError& e) {
-    throw InputError(e.what());
-  }
+/// The lawnmower's options (--home, --alt, --speed, --fov, --overlap) into `cfg`.
+void configure_lawnmower(const Args& args, tasks::MissionConfig& cfg) {
   if (auto h = args.get("home")) cfg.home = parse_home(*h);
   cfg.alt_m = args.number("alt", cfg.alt_m);
   if (cfg.alt_m < 2 || cfg.alt_m > 500) throw UsageError("--alt must be between 2 and 500 m");
@@ -146,7 +140,70 @@ int mission_run(const Words& words) {
   if (cfg.camera.fov_across_deg < 5 || cfg.camera.fov_across_deg > 150) throw UsageError("--fov must be in 5..150 degrees");
   cfg.camera.overlap = args.number("overlap", cfg.camera.overlap);
   if (cfg.camera.overlap < 0 || cfg.camera.overlap > 0.9) throw UsageError("--overlap must be in 0..0.9");
+
+}
+
+/// Fills `cfg` from a plan: its path, home, speeds, survey area, swath and geofence.
+void config_from_plan(tasks::MissionConfig& cfg, const std::string& file, std::optional<double> alt,
+                      std::optional<double> speed) {
+  const tasks::Plan plan = tasks::read_plan(file);
+  const tasks::PlanFlight f = tasks::plan_flight(plan, file, alt, speed);
+  cfg.home = gis::LatLonAlt{f.home.lat_deg, f.home.lon_deg, 0};
+  cfg.path_enu_m = f.path_enu_m;
+  cfg.path_kind = f.kind;
+  cfg.alt_m = f.takeoff_alt_m;
+  cfg.scan_speed_mps = f.speed_mps;
+  cfg.transit_speed_mps = std::max(cfg.transit_speed_mps, f.speed_mps);
+  cfg.swath_m = f.swath_m;
+  cfg.area = tasks::Area{};
+  cfg.area.source = file;
+  if (!f.survey_polygon_en.empty()) {
+    const gis::LocalFrame frame(cfg.home.value());
+    for (const auto& p : f.survey_polygon_en) cfg.area.vertices.push_back(frame.to_geodetic(gis::Enu{p.x(), p.y(), 0}));
+  }
+  // The flight node's fence is one inclusion polygon (or a circle around home); other zones are
+  // checked against the whole planned path by plan_flight.
+  if (f.fence.size() == 1 && f.fence[0].inclusion) {
+    const auto& z = f.fence[0];
+    if (!z.polygon_en.empty()) {
+      std::vector<Eigen::Vector2d> ne;
+      for (const auto& p : z.polygon_en) ne.emplace_back(p.y(), p.x());
+      cfg.geofence = kernel::Geofence(ne, 1e9);
+    } else if (z.center_en.norm() < 1.0) {
+      cfg.geofence = kernel::Geofence::circle(z.radius_m, 1e9);
+    }
+  }
+}
+
+int mission_run(const Words& words) {
+  Args args(words, {"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors"},
+            {"realtime", "no-default-monitors"});
+  if (args.help()) {
+    std::fputs(kHelp, stdout);
+    return kExitOk;
+  }
+  if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals().front() + "'");
+
+  tasks::MissionConfig cfg;
   cfg.chart = args.get_or("chart", chart_path("push_button_mission.scxml").string());
+  if (auto p = args.get("plan")) {
+    for (const char* o : {"area", "home", "fov", "overlap"})
+      if (args.get(o)) throw UsageError(std::string("--") + o + " cannot be combined with --plan (the plan says it)");
+    std::optional<double> alt, speed;
+    if (args.get("alt")) alt = args.number("alt", 0);
+    if (args.get("speed")) speed = args.number("speed", 0);
+    if (alt && (*alt < 2 || *alt > 500)) throw UsageError("--alt must be between 2 and 500 m");
+    if (speed && (*speed < 0.5 || *speed > 15)) throw UsageError("--speed must be between 0.5 and 15 m/s");
+    config_from_plan(cfg, *p, alt, speed);
+  }
+  try {
+    if (auto a = args.get("area"); a && !args.get("plan")) {
+      cfg.area = std::filesystem::is_regular_file(*a) ? tasks::load_area_file(*a) : tasks::parse_area_spec(*a);
+    }
+  } catch (const tasks::AreaError& e) {
+    throw InputError(e.what());
+  }
+  if (!args.get("plan")) configure_lawnmower(args, cfg);
   if (args.flag("no-default-monitors")) cfg.monitors.clear();
   add_monitor_rules(args, cfg.monitors);
 
@@ -171,6 +228,8 @@ int mission_run(const Words& words) {
     throw InputError(e.what());
   } catch (const tasks::AreaError& e) {
     throw InputError(e.what());
+  } catch (const std::invalid_argument& e) {  // the planner refusing the path's options
+    throw InputError(e.what());
   }
   bar.finish();
   tasks::write_telemetry_csv(r, out / "telemetry.csv");
@@ -186,8 +245,12 @@ int mission_run(const Words& words) {
   std::printf("  modes      %s\n", modes.c_str());
   std::printf("  flight     %.1f s, %.0f m flown, scan %.0f m on %zu waypoints, line spacing %.1f m\n",
               r.flight_time_s, r.flown_length_m, r.planned_scan_length_m, r.scan_path_en.size(), r.line_spacing_m);
-  std::printf("  coverage   %.1f%% of %.0f m2, landed %.2f m from home\n", r.coverage * 100,
-              tasks::polygon_area_m2(r.area_en), r.landing_error_m);
+  if (r.area_en.empty())
+    std::printf("  path       %s, %zu points, landed %.2f m from home\n", cfg.path_kind.c_str(), r.scan_path_en.size(),
+                r.landing_error_m);
+  else
+    std::printf("  coverage   %.1f%% of %.0f m2, landed %.2f m from home\n", r.coverage * 100,
+                tasks::polygon_area_m2(r.area_en), r.landing_error_m);
   if (r.violations.empty()) {
     std::printf("  monitor    %zu rules, no violation\n", r.monitored.size());
   } else {
@@ -215,7 +278,8 @@ int cmd_mission(const Words& words) {
     return words.empty() ? kExitBadInput : kExitOk;
   }
   if (words[0] == "run") return mission_run(Words(words.begin() + 1, words.end()));
-  throw UsageError("unknown verb '" + words[0] + "' (expected: run)");
+  if (words[0] == "plan") return mission_plan(Words(words.begin() + 1, words.end()));
+  throw UsageError("unknown verb '" + words[0] + "' (expected: run, plan)");
 }
 
 }  // namespace kestrel::cli

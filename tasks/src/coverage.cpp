@@ -26,6 +26,17 @@ double polygon_area_m2(const std::vector<Eigen::Vector2d>& poly) {
   return std::abs(a) / 2;
 }
 
+double distance_to_polygon_m(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
+  double best = INFINITY;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    const Eigen::Vector2d a = poly[i], ab = poly[(i + 1) % poly.size()] - a;
+    const double l2 = ab.squaredNorm();
+    const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + ab * t - p).norm());
+  }
+  return best;
+}
+
 bool point_in_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vector2d& p) {
   bool inside = false;
   for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
@@ -38,21 +49,18 @@ bool point_in_polygon(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vec
   return inside;
 }
 
-std::vector<Eigen::Vector2d> plan_lawnmower(const std::vector<Eigen::Vector2d>& poly, double spacing_m,
-                                            const Eigen::Vector2d& start_en) {
+namespace {
+
+using Segment = std::pair<Eigen::Vector2d, Eigen::Vector2d>;
+
+/// Lines along `u` across the polygon, spread evenly (never wider apart than `spacing_m`), the first
+/// and last half a step inside; each spans its outermost crossings with the boundary. Ordered by
+/// their offset along v = u rotated +90 degrees; each runs in +u.
+std::vector<Segment> transect_segments(const std::vector<Eigen::Vector2d>& poly, double spacing_m,
+                                       const Eigen::Vector2d& u) {
   if (poly.size() < 3) throw std::invalid_argument("lawnmower: polygon needs at least 3 vertices");
   if (!(spacing_m > 0)) throw std::invalid_argument("lawnmower: spacing must be positive");
-
-  // Sweep lines parallel to the longest edge: fewest turns for typical fields.
-  size_t best = 0;
-  double best_len = -1;
-  for (size_t i = 0; i < poly.size(); ++i) {
-    double len = (poly[(i + 1) % poly.size()] - poly[i]).norm();
-    if (len > best_len) best_len = len, best = i;
-  }
-  Eigen::Vector2d u = (poly[(best + 1) % poly.size()] - poly[best]).normalized();  // along lines
-  Eigen::Vector2d v(-u.y(), u.x());                                                 // across lines
-
+  const Eigen::Vector2d v(-u.y(), u.x());
   double vmin = INFINITY, vmax = -INFINITY;
   for (const auto& p : poly) {
     vmin = std::min(vmin, p.dot(v));
@@ -60,9 +68,8 @@ std::vector<Eigen::Vector2d> plan_lawnmower(const std::vector<Eigen::Vector2d>& 
   }
   double width = vmax - vmin;
   int lines = std::max(1, static_cast<int>(std::ceil(width / spacing_m - 1e-9)));
-  double step = width / lines;  // spread lines evenly, never wider than the spacing asked for
-
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> segments;
+  double step = width / lines;
+  std::vector<Segment> segments;
   for (int k = 0; k < lines; ++k) {
     double c = vmin + step * (k + 0.5);
     double tmin = INFINITY, tmax = -INFINITY;
@@ -77,16 +84,10 @@ std::vector<Eigen::Vector2d> plan_lawnmower(const std::vector<Eigen::Vector2d>& 
     }
     if (tmin < tmax) segments.push_back({u * tmin + v * c, u * tmax + v * c});
   }
-  if (segments.empty()) return {};
+  return segments;
+}
 
-  // Start from the corner of the pattern nearest the start point, then alternate.
-  auto nearest_end = [&](const std::pair<Eigen::Vector2d, Eigen::Vector2d>& seg) {
-    return std::min((seg.first - start_en).norm(), (seg.second - start_en).norm());
-  };
-  bool reverse_order = nearest_end(segments.back()) < nearest_end(segments.front());
-  if (reverse_order) std::reverse(segments.begin(), segments.end());
-  bool flip = (segments.front().second - start_en).norm() < (segments.front().first - start_en).norm();
-
+std::vector<Eigen::Vector2d> boustrophedon(std::vector<Segment> segments, bool flip) {
   std::vector<Eigen::Vector2d> path;
   for (auto& [a, b] : segments) {
     if (flip) std::swap(a, b);
@@ -95,6 +96,67 @@ std::vector<Eigen::Vector2d> plan_lawnmower(const std::vector<Eigen::Vector2d>& 
     flip = !flip;
   }
   return path;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> plan_lawnmower(const std::vector<Eigen::Vector2d>& poly, double spacing_m,
+                                            const Eigen::Vector2d& start_en) {
+  if (poly.size() < 3) throw std::invalid_argument("lawnmower: polygon needs at least 3 vertices");
+  // Sweep lines parallel to the longest edge: fewest turns for typical fields.
+  size_t best = 0;
+  double best_len = -1;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    double len = (poly[(i + 1) % poly.size()] - poly[i]).norm();
+    if (len > best_len) best_len = len, best = i;
+  }
+  const Eigen::Vector2d u = (poly[(best + 1) % poly.size()] - poly[best]).normalized();
+  auto segments = transect_segments(poly, spacing_m, u);
+  if (segments.empty()) return {};
+
+  // Start from the corner of the pattern nearest the start point, then alternate.
+  auto nearest_end = [&](const Segment& seg) {
+    return std::min((seg.first - start_en).norm(), (seg.second - start_en).norm());
+  };
+  if (nearest_end(segments.back()) < nearest_end(segments.front())) std::reverse(segments.begin(), segments.end());
+  bool flip = (segments.front().second - start_en).norm() < (segments.front().first - start_en).norm();
+  return boustrophedon(std::move(segments), flip);
+}
+
+double lawnmower_angle_deg(const std::vector<Eigen::Vector2d>& poly) {
+  size_t best = 0;
+  double best_len = -1;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    double len = (poly[(i + 1) % poly.size()] - poly[i]).norm();
+    if (len > best_len) best_len = len, best = i;
+  }
+  const Eigen::Vector2d d = poly[(best + 1) % poly.size()] - poly[best];
+  double a = std::atan2(d.x(), d.y()) * 180.0 / std::numbers::pi;  // clockwise from north
+  a = std::fmod(a + 360.0, 180.0);
+  return a;
+}
+
+std::vector<Eigen::Vector2d> plan_transects(const std::vector<Eigen::Vector2d>& poly, double spacing_m,
+                                            const TransectOptions& o) {
+  if (!std::isfinite(o.angle_deg)) throw std::invalid_argument("transects: the angle must be finite");
+  if (o.turnaround_m < 0) throw std::invalid_argument("transects: the turnaround distance must be >= 0");
+  if (o.entry_location < 0 || o.entry_location > 3) throw std::invalid_argument("transects: entry location is 0..3");
+  const double a = o.angle_deg * std::numbers::pi / 180.0;
+  const Eigen::Vector2d u(std::sin(a), std::cos(a));  // east, north
+  auto segments = transect_segments(poly, spacing_m, u);
+  for (auto& [p, q] : segments) p -= u * o.turnaround_m, q += u * o.turnaround_m;
+  if (o.entry_location & 2) std::reverse(segments.begin(), segments.end());
+  if (o.alternate && segments.size() > 2) {
+    // Every other transect out, the skipped ones on the way back: turns twice as wide, none tight.
+    std::vector<Segment> order;
+    for (size_t i = 0; i < segments.size(); i += 2) order.push_back(segments[i]);
+    for (size_t i = (segments.size() % 2 == 0 ? segments.size() - 1 : segments.size() - 2);; i -= 2) {
+      order.push_back(segments[i]);
+      if (i < 2) break;
+    }
+    segments = std::move(order);
+  }
+  return boustrophedon(std::move(segments), (o.entry_location & 1) != 0);
 }
 
 double coverage_fraction(const std::vector<Eigen::Vector2d>& poly, const std::vector<Eigen::Vector2d>& path,

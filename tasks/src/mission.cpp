@@ -32,6 +32,14 @@ class RecordingSink final : public hcsm::TraceSink {
   std::vector<std::string> entered_;
 };
 
+double path_length(const std::vector<Eigen::Vector2d>& p) {
+  double l = 0;
+  for (size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
+  return l;
+}
+
+}  // namespace
+
 gis::LatLonAlt default_home(const Area& area) {
   gis::LocalFrame f(area.vertices.front());
   double emin = INFINITY, emax = -INFINITY, nmin = INFINITY;
@@ -44,14 +52,6 @@ gis::LatLonAlt default_home(const Area& area) {
   return h;
 }
 
-double path_length(const std::vector<Eigen::Vector2d>& p) {
-  double l = 0;
-  for (size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
-  return l;
-}
-
-}  // namespace
-
 std::vector<kernel::MonitorRule> default_mission_monitors() {
   return {
       {"scan_height", "always (in.scan -> state.alt_m > mission.scan_alt_min_m && state.alt_m < mission.scan_alt_max_m)", true},
@@ -63,31 +63,46 @@ std::vector<kernel::MonitorRule> default_mission_monitors() {
 
 MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::TraceSink* trace,
                           const MissionProgress& progress) {
-  validate_area(cfg.area);
+  const bool has_area = !cfg.area.vertices.empty();
+  if (has_area) validate_area(cfg.area);
+  if (!has_area && !cfg.home) throw AreaError("mission: neither an area nor a home to fly from");
+  if (!has_area && cfg.path_enu_m.empty()) throw AreaError("mission: neither an area nor a path to fly");
   MissionResult r;
-  r.home = cfg.home.value_or(default_home(cfg.area));
+  r.home = cfg.home.value_or(has_area ? default_home(cfg.area) : gis::LatLonAlt{});
   r.home.alt_m = 0;
   const kernel::HomeFrame frame(r.home);
   for (const auto& v : cfg.area.vertices) r.area_en.push_back(frame.to_en(v));
 
-  // Plan: lawnmower lines spaced by the camera footprint at scan height.
-  r.swath_width_m = cfg.camera.swath_width_m(cfg.alt_m);
-  r.line_spacing_m = cfg.camera.line_spacing_m(cfg.alt_m);
-  r.scan_path_en = plan_lawnmower(r.area_en, r.line_spacing_m, Eigen::Vector2d::Zero());
-  r.planned_scan_length_m = path_length(r.scan_path_en);
+  // Plan: the path given, or lawnmower lines spaced by the camera footprint at scan height.
   std::vector<Eigen::Vector3d> scan_ned;
-  for (const auto& p : r.scan_path_en) scan_ned.push_back(kernel::HomeFrame::ned_of_en(p, cfg.alt_m));
+  double scan_alt_min = cfg.alt_m, scan_alt_max = cfg.alt_m;
+  if (!cfg.path_enu_m.empty()) {
+    r.swath_width_m = cfg.swath_m > 0 ? cfg.swath_m : cfg.camera.swath_width_m(cfg.alt_m);
+    r.line_spacing_m = cfg.swath_m;
+    for (const auto& p : cfg.path_enu_m) {
+      r.scan_path_en.push_back(p.head<2>());
+      scan_ned.push_back(kernel::HomeFrame::ned_of_en(p.head<2>(), p.z()));
+      scan_alt_min = std::min(scan_alt_min, p.z()), scan_alt_max = std::max(scan_alt_max, p.z());
+    }
+  } else {
+    r.swath_width_m = cfg.camera.swath_width_m(cfg.alt_m);
+    r.line_spacing_m = cfg.camera.line_spacing_m(cfg.alt_m);
+    r.scan_path_en = plan_lawnmower(r.area_en, r.line_spacing_m, Eigen::Vector2d::Zero());
+    for (const auto& p : r.scan_path_en) scan_ned.push_back(kernel::HomeFrame::ned_of_en(p, cfg.alt_m));
+  }
+  r.planned_scan_length_m = path_length(r.scan_path_en);
 
   kernel::FlightNodeConfig fc;
   fc.chart = cfg.chart;
   fc.parameters = {{"alt_m", cfg.alt_m},
                    {"scan_speed_mps", cfg.scan_speed_mps},
                    {"transit_speed_mps", cfg.transit_speed_mps},
-                   {"scan_alt_min_m", cfg.alt_m - 5},
-                   {"scan_alt_max_m", cfg.alt_m + 5},
-                   {"ceiling_m", cfg.alt_m + 20},
+                   {"scan_alt_min_m", scan_alt_min - 5},
+                   {"scan_alt_max_m", scan_alt_max + 5},
+                   {"ceiling_m", scan_alt_max + 20},
                    {"max_speed_mps", std::max(cfg.transit_speed_mps, cfg.scan_speed_mps) + 3}};
   fc.monitors = cfg.monitors;
+  fc.geofence = cfg.geofence;
   RecordingSink sink(trace);
   kernel::sim::SimulatedUav uav(cfg.vehicle, r.home, "uav");
   kernel::FlightNode node(fc, uav.vehicle(), &sink);
@@ -163,7 +178,7 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
     if (ts.mode == "scan") scanned.push_back(en);
   }
   r.flown_length_m = path_length(flown);
-  r.coverage = coverage_fraction(r.area_en, scanned, r.swath_width_m);
+  r.coverage = has_area ? coverage_fraction(r.area_en, scanned, r.swath_width_m) : 0.0;
   if (progress) progress(r.sim_time_s, node.mode(), 1.0);
   return r;
 }

@@ -43,6 +43,7 @@ void write_summary_json(const MissionResult& r, const MissionConfig& c, const st
   j["complete"] = true;  // written last, only by a run that finished (kestrel mission run)
   auto& area = j["area"];
   area["source"] = c.area.source;
+  j["path_kind"] = c.path_kind;
   for (const auto& v : c.area.vertices) area["polygon"].push_back({v.lat_deg, v.lon_deg});
   area["area_m2"] = round_to(polygon_area_m2(r.area_en), 0.1);
   j["home"] = {r.home.lat_deg, r.home.lon_deg};
@@ -97,7 +98,7 @@ void render_flight_png(const MissionResult& r, const std::filesystem::path& file
   // Area.
   std::vector<cv::Point> poly;
   for (const auto& p : r.area_en) poly.push_back(px(p));
-  cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(200, 235, 200), cv::LINE_AA);
+  if (!poly.empty()) cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(200, 235, 200), cv::LINE_AA);
 
   // Camera swath actually seen while scanning (translucent).
   cv::Mat swath = img.clone();

@@ -5,3 +5,8 @@ kestrel_test(NAME tasks_mission_test SRCS mission_test.cpp DEPS kestrel::tasks L
 # summary, and a reused output folder keeps nothing of the previous run.
 add_test(NAME cli.mission_kill COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mission_kill_cli_test.py $<TARGET_FILE:kestrel>)
 set_tests_properties(cli.mission_kill PROPERTIES LABELS "cli" TIMEOUT 400)
+kestrel_test(NAME tasks_plan_test SRCS plan_test.cpp DEPS kestrel::tasks)
+# `kestrel mission run --plan` / `mission plan` on the shared samples and the bad fixtures (exit 2, nothing flown).
+add_test(NAME cli.mission_plan COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plan_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.mission_plan PROPERTIES LABELS "cli;scenario" TIMEOUT 600)
+kestrel_test(NAME tasks_plan_mission_test SRCS plan_mission_test.cpp DEPS kestrel::tasks LABELS "unit;scenario")

@@ -27,6 +27,23 @@ struct CameraFootprint {
 std::vector<Eigen::Vector2d> plan_lawnmower(const std::vector<Eigen::Vector2d>& polygon_en, double spacing_m,
                                             const Eigen::Vector2d& start_en);
 
+/// Options of a survey's transects (QGroundControl's survey item).
+struct TransectOptions {
+  double angle_deg = 0;       ///< direction of the transects, degrees clockwise from north
+  double turnaround_m = 0;    ///< straight extension past the polygon at both ends of each transect
+  int entry_location = 0;     ///< 0..3: bit 0 flies the first transect backwards, bit 1 starts from the last
+  bool alternate = false;     ///< fly every other transect, then the skipped ones on the way back
+};
+
+/// Transects over `polygon_en` along `options.angle_deg`, spaced evenly and never more than
+/// `spacing_m` apart (the first and last half a spacing inside), each extended by the turnaround
+/// distance, in flight order with alternating direction. Throws std::invalid_argument on bad options.
+std::vector<Eigen::Vector2d> plan_transects(const std::vector<Eigen::Vector2d>& polygon_en, double spacing_m,
+                                            const TransectOptions& options);
+
+/// The transect angle plan_lawnmower uses (its longest edge), degrees clockwise from north in [0, 180).
+double lawnmower_angle_deg(const std::vector<Eigen::Vector2d>& polygon_en);
+
 /// Fraction of the polygon's area seen by a swath of `swath_width_m` along `path_en`, measured on a
 /// raster of `cell_m` cells.
 double coverage_fraction(const std::vector<Eigen::Vector2d>& polygon_en,
@@ -35,6 +52,8 @@ double coverage_fraction(const std::vector<Eigen::Vector2d>& polygon_en,
 
 /// Polygon area (shoelace), absolute, in square metres.
 double polygon_area_m2(const std::vector<Eigen::Vector2d>& polygon_en);
+/// Distance from p to the polygon's boundary (its nearest edge), metres.
+double distance_to_polygon_m(const std::vector<Eigen::Vector2d>& polygon_en, const Eigen::Vector2d& p);
 /// Whether point p is inside the polygon (even-odd rule).
 bool point_in_polygon(const std::vector<Eigen::Vector2d>& polygon_en, const Eigen::Vector2d& p);
 

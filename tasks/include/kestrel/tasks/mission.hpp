@@ -15,6 +15,7 @@
 
 #include "kestrel/gis/geodesy.hpp"
 #include "kestrel/kernel/clock.hpp"
+#include "kestrel/kernel/failsafe/geofence.hpp"
 #include "kestrel/kernel/monitor_rule.hpp"
 #include "kestrel/kernel/sim/vehicle_params.hpp"
 #include "kestrel/tasks/area.hpp"
@@ -36,6 +37,9 @@ namespace kestrel::tasks {
 /// They are `optional`: with a chart that has no state `scan` or `land`, the rule is left out.
 std::vector<kernel::MonitorRule> default_mission_monitors();
 
+/// The default take-off and landing point: 40 m south of the middle of the area's south edge.
+gis::LatLonAlt default_home(const Area& area);
+
 struct MissionConfig {
   Area area = default_area();
   std::optional<gis::LatLonAlt> home;  ///< default: 40 m south of the middle of the area's south edge
@@ -43,6 +47,13 @@ struct MissionConfig {
   double scan_speed_mps = 8.0;
   double transit_speed_mps = 10.0;
   CameraFootprint camera;
+  /// A path given whole (a plan's waypoints, survey transects or structure orbits: east, north, up
+  /// metres from home), flown instead of the lawnmower when not empty; `alt_m` is then the take-off
+  /// height. With an empty `area` (a waypoint plan) no coverage is computed.
+  std::vector<Eigen::Vector3d> path_enu_m;
+  std::string path_kind = "survey";    ///< "survey", "waypoints" or "structure", for reports
+  double swath_m = 0;                  ///< camera swath for coverage with a given path (0: from `camera`)
+  kernel::Geofence geofence;           ///< given to the flight node (disabled by default)
   std::filesystem::path chart;         ///< the mission chart (SCXML, native datamodel)
   kernel::sim::VehicleParams vehicle = kernel::sim::rmax_params();  ///< the simulated UAV that flies it
   double control_rate_hz = 100.0;
