@@ -21,7 +21,7 @@ BAD = {
     "unknown_item.plan": ["mission.items[3]", "unsupported command 177"],
     "out_of_range_coordinates.plan": ["mission.items[1].params[4..5]", "latitude in [-90, 90]"],
     "nan_coordinates.plan": [":47:21:", "invalid JSON"],
-    "bad_json.plan": [":14:9:", "invalid JSON"],
+    "bad_json.plan": [":14:15:", "invalid JSON"],
     "exclusion_crossed.plan": ["geoFence", "enters exclusion zone 0"],
 }
 KINDS = {

@@ -106,10 +106,11 @@ TEST(Plan, WaypointSampleIsFlownAsWaypoints) {
   EXPECT_EQ(f.kind, "waypoints");
   ASSERT_EQ(f.path_enu_m.size(), 3u);
   EXPECT_DOUBLE_EQ(f.takeoff_alt_m, 50);
-  // The first waypoint (47.39777106, 8.5466122) is 76 m east of home, 1.5 m north.
-  EXPECT_NEAR(f.path_enu_m[0].x(), 75.8, 0.5);
-  EXPECT_NEAR(f.path_enu_m[0].y(), 0.2, 0.5);
-  EXPECT_NEAR(f.path_enu_m[1].y(), 56.1, 0.5);
+  // The first waypoint (47.39777106, 8.5466122) is 75.8 m east of home and 2.3 m north; the second
+  // 58.2 m north (WGS84 radii of curvature at 47.4 degrees).
+  EXPECT_NEAR(f.path_enu_m[0].x(), 75.8, 0.3);
+  EXPECT_NEAR(f.path_enu_m[0].y(), 2.26, 0.3);
+  EXPECT_NEAR(f.path_enu_m[1].y(), 58.15, 0.3);
 }
 
 TEST(Plan, StructureScanOrbitsEachLayerAtTheFacadeDistance) {
@@ -120,12 +121,16 @@ TEST(Plan, StructureScanOrbitsEachLayerAtTheFacadeDistance) {
   EXPECT_EQ(f.kind, "structure");
   EXPECT_EQ(f.layer_alts_m, (std::vector<double>{87.5, 62.5}));  // StartFromTop
   int on_layer = 0;
-  for (const auto& q : f.path_enu_m) {
+  for (size_t i = 0; i < f.path_enu_m.size(); ++i) {
+    const auto& q = f.path_enu_m[i];
     if (q.z() == 50) continue;  // entrance
     ++on_layer;
     const double d = distance_to_polygon_m(f.structure_en, q.head<2>());
-    EXPECT_GE(d, 50 - 1e-6);
-    EXPECT_LE(d, 50 * 1.42);
+    EXPECT_GE(d, 50 - 1e-6);   // corners mitred: d / cos(half the turn) from the corner
+    EXPECT_LE(d, 2 * 50);
+    // Each orbit leg runs parallel to its facade, 50 m out: its middle is 50 m from the building.
+    if (i + 1 < f.path_enu_m.size() && f.path_enu_m[i + 1].z() == q.z())
+      EXPECT_NEAR(distance_to_polygon_m(f.structure_en, (q.head<2>() + f.path_enu_m[i + 1].head<2>()) / 2), 50, 0.01);
   }
   EXPECT_EQ(on_layer, 2 * 5);  // four corners and back to the first, per layer
 }
@@ -165,7 +170,7 @@ TEST(Plan, BadPlansNameTheFileTheItemAndWhatWasExpected) {
       {"unknown_item.plan", "mission.items[3]", "unsupported command 177"},
       {"out_of_range_coordinates.plan", "mission.items[1].params[4..5]", "latitude in [-90, 90]"},
       {"nan_coordinates.plan", ":47:21:", "invalid JSON"},
-      {"bad_json.plan", ":14:9:", "invalid JSON"},
+      {"bad_json.plan", ":14:15:", "invalid JSON"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.file);
