@@ -157,7 +157,7 @@ std::vector<Eigen::Vector2d> offset_polygon(const std::vector<Eigen::Vector2d>& 
   double signed_area = 0;
   for (size_t i = 0; i < n; ++i) signed_area += poly[i].x() * poly[(i + 1) % n].y() - poly[(i + 1) % n].x() * poly[i].y();
   const double side = signed_area > 0 ? 1.0 : -1.0;  // outward normal is to the right of a CCW edge
-  auto normal = [&](size_t i) {
+  auto normal = [&](size_t i) -> Eigen::Vector2d {
     const Eigen::Vector2d e = (poly[(i + 1) % n] - poly[i]).normalized();
     return Eigen::Vector2d(e.y(), -e.x()) * side;
   };
