@@ -41,9 +41,9 @@ void write_telemetry_csv(const MissionResult& r, const std::filesystem::path& fi
 void write_summary_json(const MissionResult& r, const MissionConfig& c, const std::filesystem::path& file) {
   nlohmann::ordered_json j;
   j["complete"] = true;  // written last, only by a run that finished (kestrel mission run)
+  j["path_kind"] = c.path_kind;  // before `area`: a new key in j would move the object `area` refers to
   auto& area = j["area"];
   area["source"] = c.area.source;
-  j["path_kind"] = c.path_kind;
   for (const auto& v : c.area.vertices) area["polygon"].push_back({v.lat_deg, v.lon_deg});
   area["area_m2"] = round_to(polygon_area_m2(r.area_en), 0.1);
   j["home"] = {r.home.lat_deg, r.home.lon_deg};

@@ -193,8 +193,8 @@ TEST(Plan, AreaPlanIsWrittenAsQgcSurveyAndFlownAsPlanned) {
   EXPECT_TRUE(back == p);
   const PlanFlight f = plan_flight(back, "area.plan");
   EXPECT_EQ(f.kind, "survey");
-  // 240 m east-west / 30 m = 8 north-south transects, each 160 m + 2 x 5 m.
-  ASSERT_EQ(f.path_enu_m.size(), 16u);
+  // 240.3 m east-west / 30 m -> 9 north-south transects, each 160 m + 2 x 5 m.
+  ASSERT_EQ(f.path_enu_m.size(), 18u);
   EXPECT_NEAR((f.path_enu_m[1] - f.path_enu_m[0]).norm(), 170, 0.5);
   EXPECT_DOUBLE_EQ(f.takeoff_alt_m, 40);
   EXPECT_DOUBLE_EQ(f.speed_mps, 8);
