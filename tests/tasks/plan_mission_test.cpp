@@ -27,7 +27,7 @@ Flown fly(const std::string& name) {
   const auto file = kPlans / ("mavsdk_qgroundcontrol_" + name + ".plan");
   Flown f{plan_flight(read_plan(file), file.string()), {}};
   MissionConfig c;
-  c.chart = std::string(KESTREL_SOURCE_DIR) + "/kernel/charts/push_button_mission.scxml";
+  c.chart = std::string(KESTREL_SOURCE_DIR) + "/tasks/charts/push_button_mission.scxml";
   c.home = kestrel::gis::LatLonAlt{f.plan.home.lat_deg, f.plan.home.lon_deg, 0};
   c.area = Area{};
   c.path_enu_m = f.plan.path_enu_m;
