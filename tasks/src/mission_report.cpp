@@ -41,6 +41,7 @@ void write_telemetry_csv(const MissionResult& r, const std::filesystem::path& fi
 void write_summary_json(const MissionResult& r, const MissionConfig& c, const std::filesystem::path& file) {
   nlohmann::ordered_json j;
   j["complete"] = true;  // written last, only by a run that finished (kestrel mission run)
+  j["path_kind"] = c.path_kind;  // before `area`: a new key in j would move the object `area` refers to
   auto& area = j["area"];
   area["source"] = c.area.source;
   for (const auto& v : c.area.vertices) area["polygon"].push_back({v.lat_deg, v.lon_deg});
@@ -97,7 +98,7 @@ void render_flight_png(const MissionResult& r, const std::filesystem::path& file
   // Area.
   std::vector<cv::Point> poly;
   for (const auto& p : r.area_en) poly.push_back(px(p));
-  cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(200, 235, 200), cv::LINE_AA);
+  if (!poly.empty()) cv::fillPoly(img, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(200, 235, 200), cv::LINE_AA);
 
   // Camera swath actually seen while scanning (translucent).
   cv::Mat swath = img.clone();
