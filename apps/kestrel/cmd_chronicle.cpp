@@ -9,7 +9,7 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "kestrel/reasoning/chronicle.hpp"
-#include "kestrel/reasoning/traffic.hpp"
+#include "kestrel/traffic/pipeline.hpp"
 
 namespace kestrel::cli {
 namespace {
@@ -21,6 +21,8 @@ constexpr const char* kUsage =
 
 int cmd_chronicle(const Words& words) {
   using namespace kestrel::reasoning;
+  using traffic::traffic_primitives;
+  using traffic::traffic_vocabulary;
   Args a(words, {}, {});
   const auto& pos = a.positionals();
   if (a.help() || pos.empty()) {
@@ -41,15 +43,12 @@ int cmd_chronicle(const Words& words) {
   SymbolTable sym;
   ChronicleSet set;
   std::vector<std::size_t> first_of_file;
-  try {
-    for (std::size_t i = 1; i < pos.size(); ++i) {
-      first_of_file.push_back(set.chronicles.size());
-      load_chronicle_file(pos[i], vocab, sym, set);
-    }
-    finalize_chronicles(set, vocab);
-  } catch (const ChronicleError& e) {
-    throw InputError(e.what());
+  // A ChronicleError is a core::InputError: the CLI's one catch reports it (file:line:col) with exit 2.
+  for (std::size_t i = 1; i < pos.size(); ++i) {
+    first_of_file.push_back(set.chronicles.size());
+    load_chronicle_file(pos[i], vocab, sym, set);
   }
+  finalize_chronicles(set, vocab);
   std::map<std::string, std::vector<std::string>> per_file;
   for (const auto& c : set.chronicles) per_file[c.file].push_back(c.name + (c.is_private ? " (private)" : ""));
   for (std::size_t i = 1; i < pos.size(); ++i) {

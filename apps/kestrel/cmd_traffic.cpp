@@ -1,77 +1,43 @@
 // kestrel traffic --roads R (--tracks TRACKS.csv | --matched MATCHED.csv) [--chronicles FILE...]
-//                 [--events OUT.jsonl] [--explain] [--strict]
-// Geolocated tracks + a road network -> recognised traffic events as JSON lines (docs/REASONING.md).
-#include <algorithm>
+//                 [--events OUT.jsonl] [--explain] [--skip-bad-rows]
+// Geolocated tracks + a road network -> recognised traffic events as JSON lines (docs/TRAFFIC.md), through
+// traffic::run. Events are written as they are recognised; with --events they go to OUT.jsonl.partial
+// (line by line) and the file is renamed to OUT.jsonl only when the run has finished, so a run that fails
+// or is killed never leaves a file that looks complete.
 #include <cstdio>
-#include <map>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
-#include <unordered_map>
-#include <vector>
+#include <system_error>
 
 #include "cli.hpp"
 #include "commands.hpp"
-#include "kestrel/gis/map_matching.hpp"
-#include "kestrel/gis/road_network.hpp"
-#include "kestrel/reasoning/chronicle.hpp"
-#include "kestrel/reasoning/csv_input.hpp"
-#include "kestrel/reasoning/event_json.hpp"
-#include "kestrel/reasoning/traffic.hpp"
-#include "kestrel/reasoning/traffic_gis.hpp"
+#include "kestrel/core/atomic_file.hpp"
+#include "kestrel/traffic/run.hpp"
 
 namespace kestrel::cli {
 namespace {
 
 constexpr const char* kUsage =
     "usage: kestrel traffic --roads R (--tracks TRACKS.csv | --matched MATCHED.csv)\n"
-    "                       [--chronicles FILE...] [--events OUT.jsonl] [--explain] [--strict]\n"
+    "                       [--chronicles FILE...] [--events OUT.jsonl] [--explain] [--skip-bad-rows]\n"
     "  R: .sqlite, .osm, .osm.pbf or .geojson road network\n"
-    "  TRACKS.csv: header with t,track_id,lat,lon (rows sorted by time within each track)\n"
+    "  TRACKS.csv: header with t,track_id,lat,lon (rows in time order within each track)\n"
     "  MATCHED.csv: output of `kestrel gis match` (optional columns crossing_id, lat, lon)\n"
     "  --chronicles: chronicle files (default: the standard traffic chronicles)\n"
-    "  --events: write events there instead of stdout; --explain: add \"because\" to each event\n"
-    "  --strict: a malformed CSV row is fatal (default: reported with its line number and skipped)\n"
+    "  --events: write events there instead of stdout (OUT.jsonl.partial until the run has finished);\n"
+    "            --explain: add \"because\" to each event\n"
+    "  a malformed CSV row stops the run (file:line:column on stderr, exit 2); --skip-bad-rows leaves\n"
+    "  such rows out instead, reports each with its line and counts them (\"skipped_rows\")\n"
     "exit status: 0 ok, 1 failed, 2 bad usage or input\n";
 
-void report_issues(const std::string& path, const std::vector<reasoning::CsvIssue>& issues) {
-  constexpr std::size_t kShown = 20;
-  for (std::size_t i = 0; i < issues.size() && i < kShown; ++i)
-    std::fprintf(stderr, "%s:%d: warning: %s (row skipped)\n", path.c_str(), issues[i].line, issues[i].what.c_str());
-  if (issues.size() > kShown)
-    std::fprintf(stderr, "%s: warning: %zu more malformed rows skipped\n", path.c_str(), issues.size() - kShown);
-}
-
-// The longest usual fix interval among the tracks (each track's mean step over the whole file, gaps
-// left out as in next_sample_interval; tracks with fewer than 5 steps ignored): the matcher holds a
-// result back for `lag` fixes.
-double slowest_fix_interval(const std::vector<reasoning::TrackRow>& rows) {
-  struct Steps {
-    double last_t = 0, sum = 0;
-    int n = -1;
-  };
-  std::unordered_map<std::string, Steps> per_track;
-  for (const auto& r : rows) {
-    Steps& s = per_track[r.track];
-    const double dt = r.t_s - s.last_t;
-    if (s.n >= 0 && dt > 0 && dt <= reasoning::kMaxSampleStepS) {
-      s.sum += dt;
-      ++s.n;
-    } else if (s.n < 0) {
-      s.n = 0;
-    }
-    s.last_t = r.t_s;
-  }
-  double slowest = 0;
-  for (const auto& [id, s] : per_track)
-    if (s.n >= 5) slowest = std::max(slowest, s.sum / s.n);
-  return slowest;
-}
+constexpr std::size_t kSkippedShown = 20;
 
 }  // namespace
 
 int cmd_traffic(const Words& words) {
-  using namespace kestrel::reasoning;
-  Args a(words, {"roads", "tracks", "matched", "chronicles", "events"}, {"explain", "strict"});
+  Args a(words, {"roads", "tracks", "matched", "chronicles", "events"}, {"explain", "skip-bad-rows", "strict"});
   if (a.help()) {
     std::fputs(kUsage, stdout);
     return kExitOk;
@@ -82,143 +48,68 @@ int cmd_traffic(const Words& words) {
   auto matched = a.get("matched");
   if (!roads) throw UsageError(std::string("--roads is required\n") + kUsage);
   if (!tracks == !matched) throw UsageError(std::string("give exactly one of --tracks and --matched\n") + kUsage);
-  const bool explain = a.flag("explain"), strict = a.flag("strict");
+  if (a.flag("strict") && a.flag("skip-bad-rows"))
+    throw UsageError(std::string("--strict (the default) and --skip-bad-rows exclude each other\n") + kUsage);
 
-  gis::RoadNetwork net;
-  try {
-    net = gis::load_road_network(*roads);
-  } catch (const gis::GisError& e) {
-    throw InputError(e.what());
+  traffic::TrafficRunOptions o;
+  o.roads = *roads;
+  o.tracks = tracks.value_or("");
+  o.matched = matched.value_or("");
+  o.chronicle_files = a.all("chronicles");
+  o.explain = a.flag("explain");
+  o.csv.skip_bad_rows = a.flag("skip-bad-rows");
+
+  const std::optional<std::string> events_path = a.get("events");
+  const std::string partial = events_path ? *events_path + ".partial" : std::string();
+  // OUT never holds the events of another run or of an unfinished one: it goes now, the events grow in
+  // OUT.partial once the inputs are read, and OUT.partial becomes OUT when the run has finished.
+  if (events_path) {
+    std::error_code ec;
+    std::filesystem::remove(*events_path, ec);
+    std::filesystem::remove(partial, ec);
   }
-  SymbolTable sym;
-  RoadContext ctx = make_road_context(net, sym);
-
-  ChronicleSet set;
-  const Vocabulary vocab = traffic_vocabulary();
-  try {
-    auto files = a.all("chronicles");
-    if (files.empty()) parse_chronicles(standard_traffic_chronicles(), "traffic.chron (built in)", vocab, sym, set);
-    for (const auto& f : files) load_chronicle_file(f, vocab, sym, set);
-    finalize_chronicles(set, vocab);
-  } catch (const ChronicleError& e) {
-    throw InputError(e.what());
-  }
-
-  std::FILE* out = stdout;
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> owned(nullptr, &std::fclose);
-  if (auto path = a.get("events")) {
-    owned.reset(std::fopen(path->c_str(), "w"));
-    if (!owned) throw InputError(*path + ": cannot open for writing");
-    out = owned.get();
-  }
-
-  CsvRead<TrackRow> track_rows;
-  if (tracks) {
-    try {
-      track_rows = parse_track_rows(read_text_file(*tracks), *tracks, strict);
-    } catch (const CsvError& e) {
-      throw InputError(e.what());
-    }
-  }
-  // The reorder bound must cover the delay of the GIS feed at the tracks' rate (the matcher's decision
-  // lag, its grouping of high-rate fixes, the flush of a silent track), or matched positions arrive
-  // "late".
-  TrafficConfig config;
-  if (tracks)
-    config.reorder.max_delay_s = std::max(config.reorder.max_delay_s,
-                                          gis_feed_delay_s(gis::MatcherConfig{}, slowest_fix_interval(track_rows.rows)));
-  TrafficPipeline pipe(ctx, sym, set, config);
-  EventWriter writer(set, sym, [&](Symbol c) -> const std::vector<Symbol>& { return pipe.tracks_of(c); });
-  std::uint64_t late_reported = 0;
-  pipe.on_late([&](const RoadPosition& p) {
-    if (++late_reported <= 10)
-      std::fprintf(stderr, "kestrel traffic: warning: late position of track %s at t=%.3f (beyond the reorder bound)\n",
-                   sym.text(p.track).c_str(), p.t_s);
-  });
-  std::map<std::string, std::uint64_t> counts;
-  std::vector<Event> events;
-  auto drain = [&] {
-    for (const auto& e : events) {
-      if (!writer.reportable(e)) continue;
-      ++counts[sym.text(e.name)];
-      std::string line = writer.to_json(e, explain);
-      line += '\n';
-      std::fwrite(line.data(), 1, line.size(), out);
-    }
-    events.clear();
-  };
-
-  std::size_t rows = 0, skipped = 0;
+  std::unique_ptr<core::LineLog> log;
+  std::size_t skipped = 0;
+  std::uint64_t late = 0;
   Progress progress("traffic");
-  try {
-    if (tracks) {
-      const auto& read = track_rows;
-      report_issues(*tracks, read.issues);
-      rows = read.rows.size();
-      skipped = read.issues.size();
-      GisMatchFeed feed(net, sym);
-      std::vector<RoadPosition> positions;
-      for (std::size_t i = 0; i < read.rows.size(); ++i) {
-        const auto& r = read.rows[i];
-        positions.clear();
-        feed.push(r.t_s, sym.intern(r.track), r.lat_deg, r.lon_deg, positions);
-        for (const auto& p : positions) pipe.push(p, events);
-        drain();
-        if ((i & 4095) == 0) progress.update(static_cast<double>(i) / static_cast<double>(read.rows.size()));
-      }
-      positions.clear();
-      feed.flush(positions);
-      for (const auto& p : positions) pipe.push(p, events);
-    } else {
-      auto read = parse_matched_rows(read_text_file(*matched), *matched, strict);
-      report_issues(*matched, read.issues);
-      rows = read.rows.size();
-      skipped = read.issues.size();
-      for (const auto& r : read.rows) {
-        RoadPosition p;
-        p.t_s = r.t_s;
-        p.track = sym.intern(r.track);
-        if (!r.road.empty()) {
-          p.road = sym.intern(r.road);
-          p.direction = r.forward ? TravelDirection::kForward : TravelDirection::kBackward;
-        }
-        p.s_m = r.s_m;
-        p.offset_m = r.offset_m;
-        p.lane = r.lane;
-        if (r.in_crossing) p.crossing = sym.intern(r.crossing);
-        p.p = r.p;
-        if (r.has_position) {
-          auto e = net.to_local({r.lat_deg, r.lon_deg, 0});
-          p.e_m = e.e_m;
-          p.n_m = e.n_m;
-        }
-        pipe.push(p, events);
-        drain();
-      }
+  traffic::TrafficSinks sinks;
+  sinks.skipped_row = [&](const core::InputError& e) {
+    if (++skipped <= kSkippedShown) std::fprintf(stderr, "kestrel traffic: warning: %s (row skipped)\n", e.what());
+  };
+  sinks.ready = [&] {
+    if (skipped > kSkippedShown)
+      std::fprintf(stderr, "kestrel traffic: warning: %zu more malformed rows skipped\n", skipped - kSkippedShown);
+    if (!events_path) return;
+    try {
+      log = std::make_unique<core::LineLog>(partial);
+    } catch (const std::runtime_error&) {
+      throw InputError(*events_path + ": cannot open for writing");
     }
-  } catch (const CsvError& e) {
-    throw InputError(e.what());
-  }
-  pipe.finish(events);
-  drain();
-  progress.finish();
-  if (std::fflush(out) != 0) throw std::runtime_error("writing the events failed");
+  };
+  sinks.event = [&](const std::string& json) {
+    if (log) {
+      log->line(json);
+    } else {
+      std::fwrite(json.data(), 1, json.size(), stdout);
+      std::fputc('\n', stdout);
+    }
+  };
+  sinks.late = [&](std::string_view track, double t_s) {
+    if (++late <= 10)
+      std::fprintf(stderr, "kestrel traffic: warning: late position of track %.*s at t=%.3f (beyond the reorder bound)\n",
+                   static_cast<int>(track.size()), track.data(), t_s);
+  };
+  sinks.progress = [&](double f) { progress.update(f); };
 
-  const auto& st = pipe.stats();
-  const auto& es = pipe.engine_stats();
-  std::string summary = "{\"positions\":" + std::to_string(rows) + ",\"skipped_rows\":" + std::to_string(skipped) +
-                        ",\"late\":" + std::to_string(st.late) + ",\"outliers\":" + std::to_string(st.outliers) +
-                        ",\"off_road\":" + std::to_string(st.off_road) + ",\"cars\":" + std::to_string(st.cars) +
-                        ",\"relinks\":" + std::to_string(st.relinks) + ",\"unlinks\":" + std::to_string(st.unlinks) +
-                        ",\"primitive_events\":" + std::to_string(st.primitive_events) +
-                        ",\"partial_instances_peak\":" + std::to_string(es.peak_live) + ",\"events\":{";
-  bool first = true;
-  for (const auto& [k, v] : counts) {
-    summary += (first ? "\"" : ",\"") + k + "\":" + std::to_string(v);
-    first = false;
+  const traffic::TrafficRunReport report = traffic::run(o, sinks);
+  progress.finish();
+  if (log) {
+    log.reset();
+    std::filesystem::rename(partial, *events_path);
+  } else if (std::fflush(stdout) != 0) {
+    throw std::runtime_error("writing the events failed");
   }
-  summary += "}}";
-  std::fprintf(stderr, "kestrel traffic: %s\n", summary.c_str());
+  std::fprintf(stderr, "kestrel traffic: %s\n", report.summary_json().c_str());
   return kExitOk;
 }
 

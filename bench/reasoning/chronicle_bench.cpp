@@ -5,9 +5,10 @@
 #include <random>
 
 #include "kestrel/reasoning/chronicle_engine.hpp"
-#include "kestrel/reasoning/traffic.hpp"
+#include "kestrel/traffic/pipeline.hpp"
 
 using namespace kestrel::reasoning;
+using namespace kestrel::traffic;
 
 namespace {
 

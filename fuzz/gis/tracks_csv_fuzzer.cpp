@@ -1,8 +1,10 @@
-// libFuzzer target: arbitrary bytes as a tracks CSV. GisError is the expected outcome for bad
-// input; rows that parse are formatted back as matched rows, and are map-matched on a small
-// network (a T-junction and a one-way loop): once as given (mostly far away, so off-road) and once
-// with lat/lon read as metres around the network, so that arbitrary time sequences (repeats, going
-// backwards, NaN, bursts at any rate) run through the matcher's grouping, lag, chains, outliers,
+// libFuzzer target: arbitrary bytes as a tracks CSV and as a matched CSV — the one reader of each that
+// `gis match` and `traffic` share. core::InputError is the expected outcome for bad input; each input is
+// also read with small line and column limits (64 bytes, 8 columns) so the fuzzer reaches the limits'
+// checks within its input size, and with skip_bad_rows. Rows that parse are formatted back as matched
+// rows, and are map-matched on a small network (a T-junction and a one-way loop): once as given (mostly
+// far away, so off-road) and once with lat/lon read as metres around the network, so that arbitrary
+// time sequences (gaps, bursts at any rate) run through the matcher's grouping, lag, chains, outliers,
 // smoothing and bias estimate.
 #include <cmath>
 #include <cstddef>
@@ -36,8 +38,31 @@ const kestrel::gis::RoadNetwork& network() {
 
 }  // namespace
 
+// The readers under both policies and small limits; returns nothing (only crashes and leaks matter).
+static void read_with_limits(std::string_view text) {
+  using namespace kestrel::gis;
+  for (bool skip : {false, true}) {
+    for (std::size_t line_bytes : {std::size_t{64}, std::size_t{1} << 16}) {
+      CsvReadOptions o;
+      o.skip_bad_rows = skip;
+      o.max_line_bytes = line_bytes;
+      o.max_columns = line_bytes == 64 ? 8 : 256;
+      try {
+        auto r = parse_track_rows(text, "fuzz.csv", o);
+        for (const auto& e : r.skipped) (void)e.what();
+      } catch (const kestrel::core::InputError&) {
+      }
+      try {
+        (void)parse_matched_rows(text, "fuzz.csv", o);
+      } catch (const kestrel::core::InputError&) {
+      }
+    }
+  }
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace kestrel::gis;
+  read_with_limits(std::string_view(reinterpret_cast<const char*>(data), size));
   try {
     auto obs = parse_tracks_csv(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.csv");
     for (const auto& o : obs) {
@@ -63,7 +88,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     as_given.flush(out);
     near.flush(out);
     for (const auto& r : out) (void)format_matched_row(r);
-  } catch (const GisError&) {
+  } catch (const kestrel::core::InputError&) {
   }
   return 0;
 }

@@ -4,9 +4,10 @@
 
 #include "kestrel/reasoning/chronicle.hpp"
 #include "kestrel/reasoning/chronicle_engine.hpp"
-#include "kestrel/reasoning/traffic.hpp"
+#include "kestrel/traffic/pipeline.hpp"
 
 using namespace kestrel::reasoning;
+using kestrel::traffic::traffic_vocabulary;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const Vocabulary vocab = traffic_vocabulary();

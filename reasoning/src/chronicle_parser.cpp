@@ -551,17 +551,24 @@ void finalize_chronicles(ChronicleSet& set, const Vocabulary& vocabulary) {
   // Topological order (used chronicles first); a cycle is an error at a use inside it.
   std::vector<int> state(cs.size(), 0);  // 0 new, 1 on stack, 2 done
   std::vector<std::size_t> order;
-  auto visit = [&](std::size_t i, auto& self) -> void {
+  // The chain of chronicles using chronicles is bounded (kMaxChronicleNesting): recognition, explanations
+  // and this search recurse along it.
+  auto visit = [&](std::size_t i, int depth, auto& self) -> void {
     if (state[i] == 2) return;
     if (state[i] == 1)
       throw ChronicleError(cs[i].file, cs[i].loc.line, cs[i].loc.col,
                            "chronicle " + cs[i].name + " is part of a cycle of chronicles using each other");
+    if (depth > kMaxChronicleNesting)
+      throw ChronicleError(cs[i].file, cs[i].loc.line, cs[i].loc.col,
+                           "chronicle " + cs[i].name + " ends a chain of more than " +
+                               std::to_string(kMaxChronicleNesting) + " chronicles using each other (at most " +
+                               std::to_string(kMaxChronicleNesting) + ")");
     state[i] = 1;
-    for (std::size_t d : deps[i]) self(d, self);
+    for (std::size_t d : deps[i]) self(d, depth + 1, self);
     state[i] = 2;
     order.push_back(i);
   };
-  for (std::size_t i = 0; i < cs.size(); ++i) visit(i, visit);
+  for (std::size_t i = 0; i < cs.size(); ++i) visit(i, 1, visit);
   std::vector<Chronicle> sorted;
   std::vector<int> new_index(cs.size());
   for (std::size_t k = 0; k < order.size(); ++k) new_index[order[k]] = static_cast<int>(k);

@@ -9,6 +9,7 @@
 #include <cctype>
 #include <limits>
 #include <optional>
+#include <unordered_map>
 
 namespace kestrel::reasoning {
 namespace mtl_detail {
@@ -49,7 +50,22 @@ struct F {
   int leaf = -1;          // past node index for kLeaf
   double a = 0, b = kInf;  // interval relative to the last progressed sample
   std::vector<FPtr> kids;  // kNot:1, kAnd/kOr:n, kAlways/kEventually:1 (the fresh sub-formula), kUntil:2
+  std::size_t hash = 0;    // structural (seal()): unequal hashes mean unequal obligations
 };
+
+// Sets f's structural hash from its fields and its children's hashes.
+void seal(F& f) {
+  std::size_t h = static_cast<std::size_t>(f.kind) * 0x9e3779b97f4a7c15ull ^ static_cast<std::size_t>(f.leaf + 1);
+  auto mix = [&](std::size_t v) { h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2); };
+  mix(std::hash<double>()(f.a));
+  mix(std::hash<double>()(f.b));
+  for (const auto& k : f.kids) mix(k->hash);
+  f.hash = h;
+}
+FPtr sealed(F f) {
+  seal(f);
+  return std::make_shared<const F>(std::move(f));
+}
 
 struct Compiled {
   std::string text;
@@ -58,11 +74,11 @@ struct Compiled {
 };
 
 const FPtr& f_true() {
-  static const FPtr t = std::make_shared<const F>(F{F::Kind::kTrue, -1, 0, kInf, {}});
+  static const FPtr t = sealed(F{F::Kind::kTrue, -1, 0, kInf, {}});
   return t;
 }
 const FPtr& f_false() {
-  static const FPtr f = std::make_shared<const F>(F{F::Kind::kFalse, -1, 0, kInf, {}});
+  static const FPtr f = sealed(F{F::Kind::kFalse, -1, 0, kInf, {}});
   return f;
 }
 
@@ -77,6 +93,8 @@ struct Ast {
   double a = 0, b = kInf;
   std::unique_ptr<Ast> x, y;
   int col = 1;
+  int depth = 1;         // of the tree below and including this node
+  int future_depth = 0;  // future operators (always, eventually, until) nested here, this one included
   bool has_future() const {
     if (kind == Kind::kAlways || kind == Kind::kEventually || kind == Kind::kUntil) return true;
     return (x && x->has_future()) || (y && y->has_future());
@@ -89,6 +107,10 @@ class Parser {
   Parser(std::string_view s, const std::vector<std::string>& signals) : s_(s), signals_(signals) {}
 
   AstPtr parse() {
+    if (s_.size() > kMaxFormulaBytes)
+      throw MtlParseError("col " + std::to_string(kMaxFormulaBytes + 1) + ": a formula of at most " +
+                              std::to_string(kMaxFormulaBytes) + " characters",
+                          static_cast<int>(kMaxFormulaBytes + 1));
     auto f = implication();
     skip();
     if (i_ < s_.size()) fail("unexpected '" + std::string(1, s_[i_]) + "' after the formula");
@@ -119,18 +141,49 @@ class Parser {
     a->col = static_cast<int>(i_ + 1);
     return a;
   }
+  // A node's depth from its children's; a tree deeper than kMaxFormulaDepth is refused where it
+  // grows past the limit (every later pass over the tree recurses to its depth).
+  // Future operators nested kMaxFutureNesting deep are refused too: each level multiplies the work of
+  // progressing the windows at every sample.
+  AstPtr sized(AstPtr n) {
+    n->depth = 1 + std::max(n->x ? n->x->depth : 0, n->y ? n->y->depth : 0);
+    const bool future = n->kind == Ast::Kind::kAlways || n->kind == Ast::Kind::kEventually || n->kind == Ast::Kind::kUntil;
+    n->future_depth = (future ? 1 : 0) + std::max(n->x ? n->x->future_depth : 0, n->y ? n->y->future_depth : 0);
+    if (n->depth > kMaxFormulaDepth) too_deep(static_cast<std::size_t>(n->col));
+    if (n->future_depth > kMaxFutureNesting)
+      fail_at(static_cast<std::size_t>(n->col), "at most " + std::to_string(kMaxFutureNesting) +
+                                                    " future operators (always, eventually, until) nested in one another");
+    return n;
+  }
+  [[noreturn]] void fail_at(std::size_t col, const std::string& msg) const {
+    throw MtlParseError("col " + std::to_string(col) + ": " + msg, static_cast<int>(col));
+  }
+  [[noreturn]] void too_deep(std::size_t col) const {
+    fail_at(col, "a formula nested at most " + std::to_string(kMaxFormulaDepth) + " levels deep");
+  }
+  // Guards the parser's own recursion, one level per unary operator, parenthesis or right-nested
+  // binary operator.
+  struct Nesting {
+    Parser& p;
+    explicit Nesting(Parser& parser) : p(parser) {
+      if (++p.nesting_ > kMaxFormulaDepth) p.too_deep(p.i_ + 1);
+    }
+    ~Nesting() { --p.nesting_; }
+  };
   AstPtr binary_node(Ast::Kind k, AstPtr l, AstPtr r) {
     auto n = node(k);
     n->x = std::move(l);
     n->y = std::move(r);
-    return n;
+    return sized(std::move(n));
   }
   AstPtr implication() {
     auto l = disjunction();
     if (eat("->")) {
+      Nesting guard(*this);
       auto r = implication();
       auto nl = node(Ast::Kind::kNot);
       nl->x = std::move(l);
+      nl = sized(std::move(nl));
       return binary_node(Ast::Kind::kOr, std::move(nl), std::move(r));
     }
     return l;
@@ -149,11 +202,12 @@ class Parser {
     auto l = unary();
     for (auto [word, kind] : {std::pair{"until", Ast::Kind::kUntil}, std::pair{"since", Ast::Kind::kSince}}) {
       if (eat(word)) {
+        Nesting guard(*this);
         auto n = node(kind);
         interval(*n);
         n->x = std::move(l);
         n->y = binary();
-        return n;
+        return sized(std::move(n));
       }
     }
     return l;
@@ -179,11 +233,12 @@ class Parser {
     return d;
   }
   AstPtr unary() {
+    Nesting guard(*this);
     skip();
     if (eat("!")) {
       auto n = node(Ast::Kind::kNot);
       n->x = unary();
-      return n;
+      return sized(std::move(n));
     }
     static constexpr std::pair<const char*, Ast::Kind> kOps[] = {{"always", Ast::Kind::kAlways},
                                                                  {"eventually", Ast::Kind::kEventually},
@@ -194,7 +249,12 @@ class Parser {
         auto n = node(kind);
         interval(*n);
         n->x = unary();
-        return n;
+        // always always X is always X, eventually eventually X is eventually X (both untimed: exact in
+        // the pointwise semantics). Nested, they would be progressed level by level at every sample.
+        if ((kind == Ast::Kind::kAlways || kind == Ast::Kind::kEventually) && n->x->kind == kind && n->a == 0 &&
+            n->b == kInf && n->x->a == 0 && n->x->b == kInf)
+          return std::move(n->x);
+        return sized(std::move(n));
       }
     }
     return primary();
@@ -270,6 +330,7 @@ class Parser {
   std::string_view s_;
   const std::vector<std::string>& signals_;
   std::size_t i_ = 0;
+  int nesting_ = 0;
 };
 
 // --------------------------------------------------------------------------------------------- compile
@@ -315,6 +376,7 @@ FPtr compile_future(const Ast& a, std::vector<PastNode>& past) {
     auto f = std::make_shared<F>();
     f->kind = F::Kind::kLeaf;
     f->leaf = compile_past(a, past);
+    seal(*f);
     return f;
   }
   auto f = std::make_shared<F>();
@@ -333,6 +395,7 @@ FPtr compile_future(const Ast& a, std::vector<PastNode>& past) {
                               "operator (always, eventually, until)",
                           a.col);
   }
+  seal(*f);
   return f;
 }
 
@@ -343,6 +406,7 @@ FPtr make(F::Kind k, double a, double b, std::vector<FPtr> kids) {
   f->a = a;
   f->b = b;
   f->kids = std::move(kids);
+  seal(*f);
   return f;
 }
 
@@ -358,6 +422,7 @@ FPtr negate(const FPtr& x) {
 // (e.g. !eventually !eventually p) grow without bound, one copy per sample (found by the fuzzer).
 bool same(const FPtr& x, const FPtr& y) {
   if (x == y) return true;
+  if (x->hash != y->hash) return false;
   if (x->kind != y->kind || x->leaf != y->leaf || x->a != y->a || x->b != y->b || x->kids.size() != y->kids.size())
     return false;
   for (std::size_t i = 0; i < x->kids.size(); ++i)
@@ -365,13 +430,52 @@ bool same(const FPtr& x, const FPtr& y) {
   return true;
 }
 
-// n-ary and/or with flattening and subsumption of same-operand windows (keeps obligations small).
+// n-ary and/or with flattening and subsumption of same-operand windows (keeps obligations small). Once
+// the result has kIndexFrom items, they are found by hash (a conjunction of many windows, as nested
+// windows progress to, would otherwise compare every item with every other).
 FPtr combine(F::Kind k, std::vector<FPtr> in) {
+  constexpr std::size_t kIndexFrom = 8;
   const bool is_and = k == F::Kind::kAnd;
   const F::Kind absorbing = is_and ? F::Kind::kFalse : F::Kind::kTrue;
   const F::Kind neutral = is_and ? F::Kind::kTrue : F::Kind::kFalse;
   std::vector<FPtr> out;
   out.reserve(in.size());
+  auto window_key = [](const F& x) {
+    return (static_cast<std::size_t>(x.kind) * 0x9e3779b97f4a7c15ull) ^ std::hash<double>()(x.a) ^ (x.kids[0]->hash << 1);
+  };
+  auto is_window = [](const F& x) { return x.kind == F::Kind::kAlways || x.kind == F::Kind::kEventually; };
+  std::unordered_multimap<std::size_t, std::size_t> by_window, by_hash;  // item index by key, once indexed
+  bool indexed = false;
+  auto index = [&](std::size_t i) {
+    by_hash.emplace(out[i]->hash, i);
+    if (is_window(*out[i])) by_window.emplace(window_key(*out[i]), i);
+  };
+  auto push = [&](const FPtr& x) {
+    out.push_back(x);
+    if (indexed) {
+      index(out.size() - 1);
+    } else if (out.size() >= kIndexFrom) {
+      indexed = true;
+      for (std::size_t i = 0; i < out.size(); ++i) index(i);
+    }
+  };
+  auto merge_window = [&](std::size_t i, const FPtr& x) {
+    // and: always -> wider window, eventually -> narrower; or: the opposite.
+    FPtr& o = out[i];
+    bool keep_wider = (x->kind == F::Kind::kAlways) == is_and;
+    double b = keep_wider ? std::max(o->b, x->b) : std::min(o->b, x->b);
+    if (b == o->b) return;
+    if (indexed) {
+      auto [lo, hi] = by_hash.equal_range(o->hash);
+      for (auto it = lo; it != hi; ++it)
+        if (it->second == i) {
+          by_hash.erase(it);
+          break;
+        }
+    }
+    o = make(o->kind, o->a, b, o->kids);
+    if (indexed) by_hash.emplace(o->hash, i);  // (the window key does not change with b)
+  };
   auto add = [&](const FPtr& x, auto& self) -> bool {
     if (x->kind == absorbing) return false;
     if (x->kind == neutral) return true;
@@ -380,20 +484,32 @@ FPtr combine(F::Kind k, std::vector<FPtr> in) {
         if (!self(c, self)) return false;
       return true;
     }
-    if (x->kind == F::Kind::kAlways || x->kind == F::Kind::kEventually) {
-      for (auto& o : out) {
-        if (o->kind == x->kind && o->a == x->a && same(o->kids[0], x->kids[0])) {
-          // and: always -> wider window, eventually -> narrower; or: the opposite.
-          bool keep_wider = (x->kind == F::Kind::kAlways) == is_and;
-          double b = keep_wider ? std::max(o->b, x->b) : std::min(o->b, x->b);
-          if (b != o->b) o = make(o->kind, o->a, b, o->kids);
-          return true;
-        }
+    if (is_window(*x)) {
+      auto matches = [&](const FPtr& o) { return o->kind == x->kind && o->a == x->a && same(o->kids[0], x->kids[0]); };
+      if (indexed) {
+        auto [lo, hi] = by_window.equal_range(window_key(*x));
+        for (auto it = lo; it != hi; ++it)
+          if (matches(out[it->second])) {
+            merge_window(it->second, x);
+            return true;
+          }
+      } else {
+        for (std::size_t i = 0; i < out.size(); ++i)
+          if (matches(out[i])) {
+            merge_window(i, x);
+            return true;
+          }
       }
     }
-    for (const auto& o : out)
-      if (same(o, x)) return true;
-    out.push_back(x);
+    if (indexed) {
+      auto [lo, hi] = by_hash.equal_range(x->hash);
+      for (auto it = lo; it != hi; ++it)
+        if (same(out[it->second], x)) return true;
+    } else {
+      for (const auto& o : out)
+        if (same(o, x)) return true;
+    }
+    push(x);
     return true;
   };
   for (const auto& x : in)
@@ -403,17 +519,43 @@ FPtr combine(F::Kind k, std::vector<FPtr> in) {
   return make(k, 0, kInf, std::move(out));
 }
 
-FPtr progress(const FPtr& f, double dt, const std::vector<std::uint8_t>& vals) {
+// One sample's progression of an obligation. Sub-obligations are shared (a window's fresh sub-formula
+// is the same object in every copy of the window), so each is progressed once per sample: `memo` maps
+// a node to its progressed form. Without it, nested windows (always[0,10] always[0,10] ... p) were
+// re-expanded level by level at every sample, and their cost grew with the fourth power of the depth.
+// (The key includes dt: a window's fresh sub-formula is progressed at dt 0, the obligation at the time
+// since the last sample.)
+struct MemoKey {
+  const F* f;
+  double dt;
+  bool operator==(const MemoKey&) const = default;
+};
+struct MemoHash {
+  std::size_t operator()(const MemoKey& k) const {
+    return std::hash<const F*>()(k.f) ^ (std::hash<double>()(k.dt) * 0x9e3779b97f4a7c15ull);
+  }
+};
+using Memo = std::unordered_map<MemoKey, FPtr, MemoHash>;
+FPtr progress_node(const FPtr& f, double dt, const std::vector<std::uint8_t>& vals, Memo& memo);
+
+FPtr progress(const FPtr& f, double dt, const std::vector<std::uint8_t>& vals, Memo& memo) {
+  if (f->kind == F::Kind::kTrue || f->kind == F::Kind::kFalse) return f;
+  auto [it, fresh] = memo.try_emplace(MemoKey{f.get(), dt});
+  if (fresh) it->second = progress_node(f, dt, vals, memo);
+  return it->second;
+}
+
+FPtr progress_node(const FPtr& f, double dt, const std::vector<std::uint8_t>& vals, Memo& memo) {
   switch (f->kind) {
     case F::Kind::kTrue:
     case F::Kind::kFalse: return f;
     case F::Kind::kLeaf: return vals[static_cast<std::size_t>(f->leaf)] ? f_true() : f_false();
-    case F::Kind::kNot: return negate(progress(f->kids[0], dt, vals));
+    case F::Kind::kNot: return negate(progress(f->kids[0], dt, vals, memo));
     case F::Kind::kAnd:
     case F::Kind::kOr: {
       std::vector<FPtr> kids;
       kids.reserve(f->kids.size());
-      for (const auto& c : f->kids) kids.push_back(progress(c, dt, vals));
+      for (const auto& c : f->kids) kids.push_back(progress(c, dt, vals, memo));
       return combine(f->kind, std::move(kids));
     }
     case F::Kind::kAlways:
@@ -421,16 +563,16 @@ FPtr progress(const FPtr& f, double dt, const std::vector<std::uint8_t>& vals) {
       const bool always = f->kind == F::Kind::kAlways;
       double a = f->a - dt, b = f->b - dt;
       if (b < 0) return always ? f_true() : f_false();
-      FPtr cur = a <= 0 ? progress(f->kids[0], 0, vals) : (always ? f_true() : f_false());
+      FPtr cur = a <= 0 ? progress(f->kids[0], 0, vals, memo) : (always ? f_true() : f_false());
       FPtr rest = make(f->kind, std::max(a, 0.0), b, f->kids);
       return combine(always ? F::Kind::kAnd : F::Kind::kOr, {cur, rest});
     }
     case F::Kind::kUntil: {
       double a = f->a - dt, b = f->b - dt;
       if (b < 0) return f_false();
-      FPtr r = a <= 0 ? progress(f->kids[1], 0, vals) : f_false();
+      FPtr r = a <= 0 ? progress(f->kids[1], 0, vals, memo) : f_false();
       if (r->kind == F::Kind::kTrue) return r;
-      FPtr l = progress(f->kids[0], 0, vals);
+      FPtr l = progress(f->kids[0], 0, vals, memo);
       FPtr rest = make(F::Kind::kUntil, std::max(a, 0.0), b, f->kids);
       return combine(F::Kind::kOr, {r, combine(F::Kind::kAnd, {l, rest})});
     }
@@ -545,7 +687,8 @@ Verdict MtlMonitor::step(double t_s, std::span<const double> values) {
   s.started = true;
   s.last_t = t_s;
   if (verdict_ != Verdict::kPending) return verdict_;
-  s.obligation = progress(s.obligation, dt, s.vals);
+  Memo memo;
+  s.obligation = progress(s.obligation, dt, s.vals, memo);
   if (s.obligation->kind == F::Kind::kTrue) verdict_ = Verdict::kSatisfied;
   if (s.obligation->kind == F::Kind::kFalse) verdict_ = Verdict::kViolated;
   if (verdict_ != Verdict::kPending) verdict_t_s_ = t_s;

@@ -46,7 +46,7 @@ if(TARGET kestrel)
   add_test(NAME gis_cli_bad_tracks
     COMMAND sh -c "$<TARGET_FILE:kestrel> gis match --roads ${CMAKE_CURRENT_SOURCE_DIR}/data/tjunction.geojson --tracks ${CMAKE_CURRENT_SOURCE_DIR}/data/tracks_bad.csv --out ${G}/bad.csv 2>&1; echo rc=$?")
   set_tests_properties(gis_cli_bad_tracks PROPERTIES LABELS cli
-    PASS_REGULAR_EXPRESSION "tracks_bad.csv:3: column lon: expected a finite number, got 'east'.*rc=2")
+    PASS_REGULAR_EXPRESSION "tracks_bad.csv:3:10: lon: expected a finite number, found 'east'.*rc=2")
   add_test(NAME gis_cli_bad_geojson
     COMMAND sh -c "$<TARGET_FILE:kestrel> gis import ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_coordinate.geojson --db ${G}/bad.sqlite 2>&1; echo rc=$?")
   set_tests_properties(gis_cli_bad_geojson PROPERTIES LABELS cli

@@ -112,3 +112,64 @@ TEST(Mtl, RuleSetReportsEachViolationEpisode) {
   EXPECT_EQ(v[0].t_s, 1);
   EXPECT_EQ(v[1].t_s, 4);
 }
+
+namespace {
+std::string column_error(const std::string& f) {
+  try {
+    MtlFormula::parse(f, kSignals);
+  } catch (const MtlParseError& e) {
+    return std::to_string(e.column) + " " + e.what();
+  }
+  return "parsed";
+}
+std::string repeat(const std::string& s, int n) {
+  std::string r;
+  for (int i = 0; i < n; ++i) r += s;
+  return r;
+}
+}  // namespace
+
+// 50,000 nested `!` or `(` overflowed the parser's stack (a segfault of `mission run` and `sim serve`):
+// nesting is refused past kMaxFormulaDepth, at the column where it passes the limit.
+TEST(Mtl, DeepNestingIsRefusedWithItsColumn) {
+  using kestrel::reasoning::kMaxFormulaDepth;
+  EXPECT_EQ(column_error(repeat("!", 50000) + "scanning"),
+            "129 col 129: a formula nested at most 128 levels deep");
+  EXPECT_EQ(column_error(repeat("(", 50000) + "scanning"), "129 col 129: a formula nested at most 128 levels deep");
+  EXPECT_NE(column_error(repeat("scanning until ", 50000) + "scanning").find("nested at most 128 levels deep"),
+            std::string::npos);
+  // A long flat conjunction deepens the tree too (compiling and progressing recurse along it).
+  EXPECT_NE(column_error(repeat("scanning && ", 5000) + "scanning").find("nested at most 128 levels deep"), std::string::npos);
+  EXPECT_EQ(column_error(std::string(70000, ' ') + "scanning"), "65537 col 65537: a formula of at most 65536 characters");
+  // Just inside the limits: parses and runs.
+  MtlMonitor m(MtlFormula::parse(repeat("!", kMaxFormulaDepth - 1) + "scanning", kSignals));
+  EXPECT_EQ(m.step(0, std::vector<double>{0, 1, 0}), Verdict::kPending);
+  EXPECT_EQ(run("(((" + repeat("!!", 20) + "alt_m > 10)))", {{0, {20, 0, 0}}}), Verdict::kPending);
+}
+
+// Rules with `always` nested 20 and 60 deep slowed a mission from 1.9 s to 27.7 s: every level was
+// progressed again at every sample, and the obligation held one window per level. `always always X` is
+// `always X` (untimed, exact), and each shared sub-obligation is progressed once per sample.
+TEST(Mtl, NestedAlwaysIsOneWindow) {
+  for (int depth : {20, 60}) {
+    MtlMonitor m(MtlFormula::parse(repeat("always ", depth) + "alt_m > 5", kSignals));
+    for (int i = 0; i < 200; ++i) ASSERT_EQ(m.step(i * 0.01, std::vector<double>{10, 0, 0}), Verdict::kPending);
+    EXPECT_LE(m.obligation_size(), 2u) << depth;
+    EXPECT_EQ(m.step(2.5, std::vector<double>{1, 0, 0}), Verdict::kViolated);
+  }
+  MtlMonitor e(MtlFormula::parse(repeat("eventually ", 60) + "alt_m > 5", kSignals));
+  EXPECT_EQ(e.step(0, std::vector<double>{1, 0, 0}), Verdict::kPending);
+  EXPECT_EQ(e.step(1, std::vector<double>{9, 0, 0}), Verdict::kSatisfied);
+}
+
+// Timed windows do not collapse; nesting more than kMaxFutureNesting future operators is refused, and up
+// to it the obligation keeps one window per level.
+TEST(Mtl, NestedTimedWindowsAreBounded) {
+  using kestrel::reasoning::kMaxFutureNesting;
+  EXPECT_EQ(column_error(repeat("always[0,10] ", kMaxFutureNesting + 1) + "alt_m > 5"),
+            "7 col 7: at most 16 future operators (always, eventually, until) nested in one another");
+  MtlMonitor m(MtlFormula::parse(repeat("always[0,10] ", kMaxFutureNesting) + "alt_m > 5", kSignals));
+  for (int i = 0; i < 500; ++i) ASSERT_EQ(m.step(i * 0.01, std::vector<double>{10, 0, 0}), Verdict::kPending);
+  EXPECT_LE(m.obligation_size(), static_cast<std::size_t>(kMaxFutureNesting) + 1);
+  EXPECT_EQ(m.step(5.01, std::vector<double>{1, 0, 0}), Verdict::kViolated);
+}

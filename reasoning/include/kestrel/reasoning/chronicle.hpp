@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "kestrel/core/input_error.hpp"
 #include "kestrel/reasoning/symbols.hpp"
 
 namespace kestrel::reasoning {
@@ -22,13 +23,14 @@ inline constexpr int kMaxVars = 16;    // variables of one chronicle
 inline constexpr int kMaxPoints = 16;  // time points of one chronicle
 inline constexpr int kMaxPatterns = 12;
 inline constexpr int kMaxWindows = 8;
+inline constexpr int kMaxChronicleNesting = 32;  // chronicles using chronicles, this deep at most
 
-/// A chronicle file that does not load: `file:line:col: message`.
-struct ChronicleError : std::runtime_error {
+/// A chronicle file that does not load: `file:line:col: message` (a core::InputError, so the CLI's one
+/// catch maps it to exit status 2).
+struct ChronicleError : core::InputError {
   ChronicleError(const std::string& file, int line, int col, const std::string& msg)
-      : std::runtime_error(file + ":" + std::to_string(line) + ":" + std::to_string(col) + ": " + msg),
-        line(line), col(col) {}
-  int line, col;
+      : core::InputError(file, line, col, msg), col(col) {}
+  int col;
 };
 
 struct SourceLoc {

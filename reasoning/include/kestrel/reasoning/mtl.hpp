@@ -32,6 +32,15 @@
 
 namespace kestrel::reasoning {
 
+/// Limits of a formula: its length, how deep its operators nest (`!`, temporal operators, parentheses,
+/// binary operators: parsing, compiling and progressing recurse that deep), and how many future
+/// operators nest in one another (each level multiplies the work of progressing the windows at every
+/// sample; `always always X` counts once, being `always X`). A formula beyond them is refused with the
+/// column where it passes the limit.
+inline constexpr std::size_t kMaxFormulaBytes = 65536;
+inline constexpr int kMaxFormulaDepth = 128;
+inline constexpr int kMaxFutureNesting = 16;
+
 /// A formula text that does not parse; `column` (1-based) is where the problem starts.
 struct MtlParseError : std::runtime_error {
   MtlParseError(const std::string& what, int column) : std::runtime_error(what), column(column) {}

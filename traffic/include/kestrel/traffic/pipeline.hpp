@@ -17,16 +17,24 @@
 //   over_limit_start/over_limit_end(car, road)
 #pragma once
 
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "kestrel/reasoning/chronicle.hpp"
 #include "kestrel/reasoning/chronicle_engine.hpp"
-#include "kestrel/reasoning/road_position.hpp"
 #include "kestrel/reasoning/stream.hpp"
+#include "kestrel/traffic/road_position.hpp"
 
-namespace kestrel::reasoning {
+namespace kestrel::traffic {
+
+using reasoning::ChronicleSet;
+using reasoning::EngineStats;
+using reasoning::Event;
+using reasoning::StreamPolicy;
+using reasoning::Vocabulary;
 
 /// Thresholds of the pipeline (metres, seconds, metres per second). Defaults are tuned on the SUMO
 /// scenarios of scripts/traffic with the geolocation noise of the original system.
@@ -122,7 +130,7 @@ struct PrimitiveSpec {
 const std::vector<PrimitiveSpec>& traffic_primitives();
 Vocabulary traffic_vocabulary();
 
-/// The standard chronicles (examples/chronicles/traffic.chron, compiled in).
+/// The standard traffic chronicles (examples/chronicles/traffic.chron, compiled in).
 const std::string& standard_traffic_chronicles();
 
 class TrafficPipeline {
@@ -152,4 +160,4 @@ class TrafficPipeline {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace kestrel::reasoning
+}  // namespace kestrel::traffic

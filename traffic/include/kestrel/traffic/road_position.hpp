@@ -1,6 +1,6 @@
 // The input of the traffic pipeline: one map-matched position of one track, and the static facts about
 // the road network the pipeline needs (lanes, speed limits, crossing positions, turn classes). These are
-// Kestrel-reasoning types on purpose: the adapter from kestrel::gis (traffic_gis.hpp) is the only place
+// traffic types on purpose: the adapter from kestrel::gis (gis_feed.hpp) is the only place
 // that knows the GIS types, so the pipeline can also run on matched positions from a file.
 #pragma once
 
@@ -11,7 +11,12 @@
 
 #include "kestrel/reasoning/symbols.hpp"
 
-namespace kestrel::reasoning {
+namespace kestrel::traffic {
+
+// The traffic module speaks the vocabulary of the reasoning core.
+using reasoning::kNoSymbol;
+using reasoning::Symbol;
+using reasoning::SymbolTable;
 
 enum class TravelDirection : std::uint8_t { kNone, kForward, kBackward };
 
@@ -84,4 +89,4 @@ inline double next_sample_interval(double interval_s, double step_s) {
   return interval_s > 0 ? interval_s + 0.1 * (step_s - interval_s) : step_s;
 }
 
-}  // namespace kestrel::reasoning
+}  // namespace kestrel::traffic

@@ -1,4 +1,4 @@
-# Golden test of `kestrel traffic`: a car overtakes a truck on a two-lane road and is restarted by the
+# Golden test of `kestrel traffic` (tests/traffic): a car overtakes a truck on a two-lane road and is restarted by the
 # tracker under a new id mid-way; the output must hold exactly one overtake with the right cars and the
 # car's two tracks, and the summary must report the relink.
 execute_process(COMMAND ${KESTREL} traffic --roads ${DATA}/road.geojson --tracks ${DATA}/overtake_tracks.csv

@@ -1,5 +1,5 @@
 // The GIS feed of the traffic pipeline (GisMatchFeed): raw positions through the online map matcher.
-#include "kestrel/reasoning/traffic_gis.hpp"
+#include "kestrel/traffic/gis_feed.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "kestrel/gis/import.hpp"
 
-namespace kestrel::reasoning {
+namespace kestrel::traffic {
 namespace {
 
 gis::RoadNetwork straight_road() {
@@ -62,4 +62,4 @@ TEST(GisMatchFeed, OneHertzTracksKeepTheMatchersLookAhead) {
 }
 
 }  // namespace
-}  // namespace kestrel::reasoning
+}  // namespace kestrel::traffic

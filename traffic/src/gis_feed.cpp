@@ -1,10 +1,10 @@
-// Adapter kestrel::gis -> reasoning (traffic_gis.hpp).
-#include "kestrel/reasoning/traffic_gis.hpp"
+// Adapter kestrel::gis -> the traffic pipeline (gis_feed.hpp).
+#include "kestrel/traffic/gis_feed.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace kestrel::reasoning {
+namespace kestrel::traffic {
 namespace {
 TravelDirection to_travel(gis::Direction d) {
   return d == gis::Direction::forward ? TravelDirection::kForward : TravelDirection::kBackward;
@@ -162,4 +162,4 @@ void GisMatchFeed::convert(std::vector<RoadPosition>& out) {
   }
 }
 
-}  // namespace kestrel::reasoning
+}  // namespace kestrel::traffic

@@ -1,6 +1,6 @@
-// Scenario tests of the traffic pipeline on synthetic matched positions: virtual time steps forward,
+// Scenario tests of the traffic pipeline (kestrel/traffic/pipeline.hpp) on synthetic matched positions:
 // outcomes are the recognised chronicle events.
-#include "kestrel/reasoning/traffic.hpp"
+#include "kestrel/traffic/pipeline.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,10 @@
 #include <optional>
 #include <random>
 
-#include "kestrel/reasoning/event_json.hpp"
+#include "kestrel/traffic/event_json.hpp"
 
 using namespace kestrel::reasoning;
+using namespace kestrel::traffic;
 
 namespace {
 std::vector<const Event*> named_events(const std::vector<Event>& out, const SymbolTable& sym, const std::string& name) {

@@ -2,6 +2,8 @@
 // {"type":NAME, <report fields>, <parameters>}; a parameter that is a car renders as
 // {"car":"ID","tracks":["track id",...]}; with `explain`, "because":[...] lists the matched events
 // (primitive ones as {"type":..,"t":..,<named args>}, chronicle ones rendered the same way, recursively).
+// Times are seconds rounded to the millisecond (null when not finite). Built with nlohmann-json; keys in
+// the order above.
 #pragma once
 
 #include <functional>
@@ -9,9 +11,9 @@
 #include <vector>
 
 #include "kestrel/reasoning/chronicle_engine.hpp"
-#include "kestrel/reasoning/traffic.hpp"
+#include "kestrel/traffic/pipeline.hpp"
 
-namespace kestrel::reasoning {
+namespace kestrel::traffic {
 
 class EventWriter {
  public:
@@ -23,8 +25,8 @@ class EventWriter {
   bool reportable(const Event& e) const;
 
  private:
-  void write(std::string& out, const Event& e, bool explain) const;
-  void value(std::string& out, Symbol v, bool car) const;
+  struct Json;
+  void write(Json& out, const Event& e, bool explain) const;
   const ChronicleSet& set_;
   const SymbolTable& sym_;
   TracksOf tracks_of_;
@@ -32,7 +34,4 @@ class EventWriter {
   std::vector<const PrimitiveSpec*> primitive_;  // per symbol (null when not a primitive)
 };
 
-/// Appends `s` as a JSON string literal (with quotes and escapes).
-void append_json_string(std::string& out, std::string_view s);
-
-}  // namespace kestrel::reasoning
+}  // namespace kestrel::traffic

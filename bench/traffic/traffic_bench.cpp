@@ -1,6 +1,7 @@
-// End-to-end `kestrel traffic` throughput (CSV text -> map matching -> anchoring -> relations ->
-// chronicles -> JSON lines), and memory over an hour-long stream. Synthetic traffic on a straight
-// 6 km two-way road, two lanes per direction, with a crossing every 1.5 km.
+// End-to-end `kestrel traffic` throughput (traffic::run, the CLI's one call: CSV text -> map matching ->
+// anchoring -> relations -> chronicles -> JSON lines), the pipeline alone on matched positions, and
+// memory over an hour-long stream. Synthetic traffic on a straight 6 km two-way road, two lanes per
+// direction, with a crossing every 1.5 km.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -10,12 +11,11 @@
 #include <random>
 
 #include "kestrel/gis/road_network.hpp"
-#include "kestrel/reasoning/csv_input.hpp"
-#include "kestrel/reasoning/event_json.hpp"
-#include "kestrel/reasoning/traffic.hpp"
-#include "kestrel/reasoning/traffic_gis.hpp"
+#include "kestrel/traffic/pipeline.hpp"
+#include "kestrel/traffic/run.hpp"
 
 using namespace kestrel::reasoning;
+using namespace kestrel::traffic;
 
 namespace {
 
@@ -24,7 +24,7 @@ constexpr double kLat0 = 58.4108, kLon0 = 15.6214;
 std::string network_path() {
   static const std::string path = [] {
     kestrel::gis::LocalFrame f({kLat0, kLon0, 0});
-    std::string p = (std::filesystem::temp_directory_path() / "kestrel_reasoning_bench.geojson").string();
+    std::string p = (std::filesystem::temp_directory_path() / "kestrel_traffic_bench.geojson").string();
     std::ofstream o(p);
     auto pt = [&](double e, double n) {
       auto g = f.to_geodetic(kestrel::gis::Enu{e, n, 0});
@@ -79,38 +79,25 @@ void BM_TrafficEndToEnd(benchmark::State& state) {
   static std::string csv;
   csv = tracks_csv(cars, 60, &rows);
   auto net = kestrel::gis::load_road_network(network_path());
+  TrafficRunOptions options;
+  options.network = &net;
+  options.tracks = "bench.csv";
+  options.input_text = csv;
   std::size_t events = 0;
   for (auto _ : state) {
-    SymbolTable sym;
-    RoadContext ctx = make_road_context(net, sym);
-    ChronicleSet set;
-    parse_chronicles(standard_traffic_chronicles(), "traffic.chron", traffic_vocabulary(), sym, set);
-    finalize_chronicles(set, traffic_vocabulary());
-    TrafficPipeline pipe(ctx, sym, set);
-    EventWriter writer(set, sym, [&](Symbol c) -> const std::vector<Symbol>& { return pipe.tracks_of(c); });
-    GisMatchFeed feed(net, sym);
-    auto read = parse_track_rows(csv, "bench.csv", false);
-    std::vector<RoadPosition> pos;
-    std::vector<Event> out;
     std::string json;
-    for (const auto& r : read.rows) {
-      pos.clear();
-      feed.push(r.t_s, sym.intern(r.track), r.lat_deg, r.lon_deg, pos);
-      for (const auto& p : pos) pipe.push(p, out);
-      for (const auto& e : out)
-        if (writer.reportable(e)) json += writer.to_json(e, false) + "\n";
-      events += out.size();
-      out.clear();
-    }
-    pos.clear();
-    feed.flush(pos);
-    for (const auto& p : pos) pipe.push(p, out);
-    pipe.finish(out);
+    TrafficSinks sinks;
+    sinks.event = [&](const std::string& e) {
+      json += e;
+      json += '\n';
+    };
+    const TrafficRunReport report = run(options, sinks);
+    for (const auto& [name, n] : report.events) events += n;
     benchmark::DoNotOptimize(json.data());
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * rows));
   state.counters["positions"] = static_cast<double>(rows);
-  state.counters["events_per_run"] = static_cast<double>(events) / static_cast<double>(state.iterations());
+  state.counters["reported_events_per_run"] = static_cast<double>(events) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_TrafficEndToEnd)->Arg(200)->Unit(benchmark::kMillisecond)->MinTime(3);
 

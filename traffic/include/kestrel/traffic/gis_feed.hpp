@@ -1,4 +1,4 @@
-// The adapter from kestrel::gis to the traffic pipeline — the one place where reasoning meets GIS types:
+// The adapter from kestrel::gis to the traffic pipeline — the one place where the pipeline meets GIS types:
 // network facts (lanes, limits, crossings, turn classes from the topology) and online map matching of
 // raw track positions into RoadPositions.
 #pragma once
@@ -10,9 +10,9 @@
 
 #include "kestrel/gis/map_matching.hpp"
 #include "kestrel/gis/road_network.hpp"
-#include "kestrel/reasoning/road_position.hpp"
+#include "kestrel/traffic/road_position.hpp"
 
-namespace kestrel::reasoning {
+namespace kestrel::traffic {
 
 /// Static facts of a loaded network, with road and crossing ids interned in `symbols`.
 RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols);
@@ -57,4 +57,4 @@ class GisMatchFeed {
   std::unordered_map<std::string, Symbol> crossing_symbols_;
 };
 
-}  // namespace kestrel::reasoning
+}  // namespace kestrel::traffic

@@ -1,0 +1,106 @@
+// JSON rendering of recognised events (event_json.hpp) with nlohmann-json; parameter types (car or not)
+// inferred from the chronicles' patterns.
+#include "kestrel/traffic/event_json.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace kestrel::traffic {
+
+struct EventWriter::Json {
+  nlohmann::ordered_json value = nlohmann::ordered_json::object();
+};
+
+namespace {
+
+nlohmann::ordered_json time_json(double t) {
+  if (!std::isfinite(t)) return nullptr;
+  return std::round(t * 1000.0) / 1000.0;
+}
+
+}  // namespace
+
+EventWriter::EventWriter(const ChronicleSet& set, const SymbolTable& symbols, TracksOf tracks_of)
+    : set_(set), sym_(symbols), tracks_of_(std::move(tracks_of)) {
+  for (const auto& spec : traffic_primitives()) {
+    Symbol s = symbols.find(spec.name);
+    if (s == kNoSymbol) continue;
+    if (s >= primitive_.size()) primitive_.resize(s + 1, nullptr);
+    primitive_[s] = &spec;
+  }
+  car_params_.resize(set.chronicles.size());
+  std::vector<std::vector<bool>> by_name_sym;  // indexed by chronicle name symbol
+  for (std::size_t c = 0; c < set.chronicles.size(); ++c) {
+    const reasoning::Chronicle& ch = set.chronicles[c];
+    std::vector<bool> var_car(ch.var_names.size(), false);
+    for (const auto& p : ch.patterns) {
+      const std::vector<bool>* types = nullptr;
+      if (p.name < primitive_.size() && primitive_[p.name]) types = &primitive_[p.name]->is_car;
+      else if (p.name < by_name_sym.size() && !by_name_sym[p.name].empty()) types = &by_name_sym[p.name];
+      if (!types) continue;
+      for (int i = 0; i < p.arity && static_cast<std::size_t>(i) < types->size(); ++i)
+        if (p.args[static_cast<std::size_t>(i)].is_var && (*types)[static_cast<std::size_t>(i)])
+          var_car[p.args[static_cast<std::size_t>(i)].var] = true;
+    }
+    auto& cp = car_params_[c];
+    for (auto v : ch.params) cp.push_back(var_car[v]);
+    if (ch.name_symbol >= by_name_sym.size()) by_name_sym.resize(ch.name_symbol + 1);
+    auto& named = by_name_sym[ch.name_symbol];
+    if (named.empty()) named = cp;
+    else
+      for (std::size_t i = 0; i < named.size() && i < cp.size(); ++i) named[i] = named[i] || cp[i];
+  }
+}
+
+bool EventWriter::reportable(const Event& e) const {
+  return e.because && !set_.chronicles[static_cast<std::size_t>(e.because->chronicle)].is_private;
+}
+
+void EventWriter::write(Json& out, const Event& e, bool explain) const {
+  auto& j = out.value;
+  auto text = [&](Symbol s) { return s < sym_.size() ? sym_.text(s) : std::string(); };
+  auto value = [&](Symbol v, bool car) -> nlohmann::ordered_json {
+    if (!car) return text(v);
+    nlohmann::ordered_json c = nlohmann::ordered_json::object();
+    c["car"] = text(v);
+    c["tracks"] = nlohmann::ordered_json::array();
+    for (Symbol t : tracks_of_(v)) c["tracks"].push_back(sym_.text(t));
+    return c;
+  };
+  j["type"] = e.name < sym_.size() ? sym_.text(e.name) : std::string("?");
+  if (!e.because) {
+    j["t"] = time_json(e.t_end);
+    const PrimitiveSpec* spec = e.name < primitive_.size() ? primitive_[e.name] : nullptr;
+    for (int i = 0; i < e.arity; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const std::string key = spec && k < spec->args.size() ? spec->args[k] : "arg" + std::to_string(i);
+      j[key] = value(e.args[k], spec && spec->is_car[k]);
+    }
+    return;
+  }
+  const reasoning::Explanation& ex = *e.because;
+  const reasoning::Chronicle& ch = set_.chronicles[static_cast<std::size_t>(ex.chronicle)];
+  for (const auto& f : ch.report) {
+    if (f.point >= 0) j[f.name] = time_json(ex.times[static_cast<std::size_t>(f.point)]);
+    else j[f.name] = f.text;
+  }
+  const auto& cp = car_params_[static_cast<std::size_t>(ex.chronicle)];
+  for (std::size_t i = 0; i < ch.params.size(); ++i) j[ch.var_names[ch.params[i]]] = value(e.args[i], cp[i]);
+  if (explain) {
+    auto because = nlohmann::ordered_json::array();
+    for (const auto& sub : ex.events) {
+      Json s;
+      write(s, sub, explain);
+      because.push_back(std::move(s.value));
+    }
+    j["because"] = std::move(because);
+  }
+}
+
+std::string EventWriter::to_json(const Event& e, bool explain) const {
+  Json j;
+  write(j, e, explain);
+  return j.value.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
+}  // namespace kestrel::traffic
