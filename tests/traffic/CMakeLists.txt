@@ -1,7 +1,8 @@
 # traffic tests: the pipeline on synthetic matched positions, the GIS feed, traffic::run, CLI golden tests
 # on small fixtures, the tracks CSV policy shared with `gis match`, and small SUMO scenarios scored
 # against SUMO's own ground truth.
-kestrel_test(NAME traffic_test SRCS pipeline_test.cpp gis_feed_test.cpp run_test.cpp DEPS kestrel::traffic)
+kestrel_test(NAME traffic_test SRCS pipeline_test.cpp gis_feed_test.cpp run_test.cpp
+  DEPS kestrel::traffic nlohmann_json::nlohmann_json)
 
 set(D ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set(B ${CMAKE_CURRENT_BINARY_DIR})

@@ -3,6 +3,8 @@
 #include "kestrel/traffic/event_json.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 
 namespace kestrel::traffic {
@@ -13,9 +15,13 @@ struct EventWriter::Json {
 
 namespace {
 
+// Seconds to the millisecond, rounded as printf's %.3f rounds (the decimal nearest the binary value):
+// the number is the double nearest that decimal, which nlohmann-json writes back as those digits.
 nlohmann::ordered_json time_json(double t) {
   if (!std::isfinite(t)) return nullptr;
-  return std::round(t * 1000.0) / 1000.0;
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.3f", t);
+  return std::strtod(buf, nullptr);
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // The CSV formats of tracks and matched positions — the one reader of each, used by `kestrel gis match`
 // and `kestrel traffic` alike, so the same file gets the same answer (and the same error) whichever
-// command reads it (docs/GIS.md "Tracks CSV").
+// command reads it (the policy: docs/TRAFFIC.md, "Bad input").
 //
 // Tracks: a header row with at least t,track_id,lat,lon (aliases t_s, id, lat_deg/latitude,
 // lon_deg/longitude; any order, any case; extra columns ignored), RFC 4180 quoting (quoted fields may
