@@ -68,7 +68,7 @@ class Records {
   void split(std::vector<Field>& out) {
     out.clear();
     std::string cur;
-    bool quoted = false, was_quoted = false;
+    bool quoted = false, was_quoted = false, newline = false;
     int quote_line = line_;
     std::size_t quote_col = 1;
     auto column = [&] { return static_cast<int>(pos_ - line_start_ + 1); };
@@ -114,14 +114,17 @@ class Records {
       }
       if (c == '\r') continue;
       if (c == '\n') {
-        ++line_;
-        line_start_ = pos_;
+        newline = true;
         break;
       }
       cur.push_back(c);
     }
     if (quoted) fail(quote_line, quote_col, "unterminated quoted field: expected a closing '\"'");
     end_field();
+    if (newline) {  // (after the record's last field, whose errors name this line)
+      ++line_;
+      line_start_ = pos_;
+    }
   }
 
   std::string_view text_;

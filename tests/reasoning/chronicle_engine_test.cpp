@@ -2,9 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include "kestrel/reasoning/traffic.hpp"
+#include "kestrel/traffic/pipeline.hpp"
 
 using namespace kestrel::reasoning;
+using namespace kestrel::traffic;
 
 namespace {
 struct Fixture {

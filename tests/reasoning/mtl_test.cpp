@@ -136,15 +136,19 @@ TEST(Mtl, DeepNestingIsRefusedWithItsColumn) {
   EXPECT_EQ(column_error(repeat("!", 50000) + "scanning"),
             "129 col 129: a formula nested at most 128 levels deep");
   EXPECT_EQ(column_error(repeat("(", 50000) + "scanning"), "129 col 129: a formula nested at most 128 levels deep");
-  EXPECT_NE(column_error(repeat("scanning until ", 50000) + "scanning").find("nested at most 128 levels deep"),
+  EXPECT_NE(column_error(repeat("scanning since ", 1000) + "scanning").find("nested at most 128 levels deep"),
+            std::string::npos);
+  EXPECT_NE(column_error(repeat("scanning until ", 1000) + "scanning").find("nested at most 128 levels deep"),
+            std::string::npos);
+  EXPECT_NE(column_error(repeat("scanning until ", 20) + "scanning").find("at most 16 future operators"),
             std::string::npos);
   // A long flat conjunction deepens the tree too (compiling and progressing recurse along it).
   EXPECT_NE(column_error(repeat("scanning && ", 5000) + "scanning").find("nested at most 128 levels deep"), std::string::npos);
   EXPECT_EQ(column_error(std::string(70000, ' ') + "scanning"), "65537 col 65537: a formula of at most 65536 characters");
-  // Just inside the limits: parses and runs.
+  // Just inside the limits: parses and runs (127 negations of a true signal: false at once).
   MtlMonitor m(MtlFormula::parse(repeat("!", kMaxFormulaDepth - 1) + "scanning", kSignals));
-  EXPECT_EQ(m.step(0, std::vector<double>{0, 1, 0}), Verdict::kPending);
-  EXPECT_EQ(run("(((" + repeat("!!", 20) + "alt_m > 10)))", {{0, {20, 0, 0}}}), Verdict::kPending);
+  EXPECT_EQ(m.step(0, std::vector<double>{0, 1, 0}), Verdict::kViolated);
+  EXPECT_EQ(run("(((" + repeat("!!", 20) + "alt_m > 10)))", {{0, {20, 0, 0}}}), Verdict::kSatisfied);
 }
 
 // Rules with `always` nested 20 and 60 deep slowed a mission from 1.9 s to 27.7 s: every level was
