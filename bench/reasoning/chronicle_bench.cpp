@@ -98,3 +98,4 @@ void BM_ChronicleEngine1000Cars(benchmark::State& state) {
 BENCHMARK(BM_ChronicleEngine1000Cars)->Unit(benchmark::kMillisecond)->MinTime(2);
 
 }  // namespace
+BENCHMARK_MAIN();
