@@ -569,6 +569,17 @@ void finalize_chronicles(ChronicleSet& set, const Vocabulary& vocabulary) {
     order.push_back(i);
   };
   for (std::size_t i = 0; i < cs.size(); ++i) visit(i, 1, visit);
+  // (The search above goes deep only when a chain is defined top first; the longest chain, whatever
+  // the order of definition:)
+  std::vector<int> chain(cs.size(), 1);
+  for (std::size_t i : order) {
+    for (std::size_t d : deps[i]) chain[i] = std::max(chain[i], chain[d] + 1);
+    if (chain[i] > kMaxChronicleNesting)
+      throw ChronicleError(cs[i].file, cs[i].loc.line, cs[i].loc.col,
+                           "chronicle " + cs[i].name + " ends a chain of more than " +
+                               std::to_string(kMaxChronicleNesting) + " chronicles using each other (at most " +
+                               std::to_string(kMaxChronicleNesting) + ")");
+  }
   std::vector<Chronicle> sorted;
   std::vector<int> new_index(cs.size());
   for (std::size_t k = 0; k < order.size(); ++k) new_index[order[k]] = static_cast<int>(k);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "kestrel/traffic/pipeline.hpp"
 
 using namespace kestrel::reasoning;
@@ -34,6 +36,26 @@ TEST(ChronicleParser, StandardChroniclesLoad) {
     if (set.chronicles[i].name == "reckless_overtake" && reckless < 0) reckless = static_cast<int>(i);
   }
   EXPECT_LT(overtake, reckless);
+}
+
+// Chronicles using chronicles form chains at most kMaxChronicleNesting long, whichever order they are
+// defined in (recognition, explanations and the loader's ordering recurse along the chain).
+TEST(ChronicleParser, ChainsOfChroniclesAreBounded) {
+  auto chain = [](int n, bool top_first) {
+    std::vector<std::string> defs;
+    defs.push_back("chronicle c0(?a) { event stopped_start(?a) at t1 }\n");
+    for (int i = 1; i < n; ++i)
+      defs.push_back("chronicle c" + std::to_string(i) + "(?a) { event c" + std::to_string(i - 1) + "(?a) at t1 }\n");
+    if (top_first) std::reverse(defs.begin(), defs.end());
+    std::string text;
+    for (const auto& d : defs) text += d;
+    return text;
+  };
+  EXPECT_EQ(error_of(chain(kMaxChronicleNesting, false)), "");
+  EXPECT_EQ(error_of(chain(kMaxChronicleNesting, true)), "");
+  EXPECT_EQ(error_of(chain(kMaxChronicleNesting + 2, false)),
+            "f.chron:33:1: chronicle c32 ends a chain of more than 32 chronicles using each other (at most 32)");
+  EXPECT_NE(error_of(chain(5000, true)).find("ends a chain of more than 32 chronicles"), std::string::npos);
 }
 
 TEST(ChronicleParser, StnIsClosed) {
