@@ -5,9 +5,10 @@
 #include <random>
 
 #include "kestrel/reasoning/chronicle_engine.hpp"
-#include "kestrel/reasoning/traffic.hpp"
+#include "kestrel/traffic/pipeline.hpp"
 
 using namespace kestrel::reasoning;
+using namespace kestrel::traffic;
 
 namespace {
 
@@ -97,3 +98,4 @@ void BM_ChronicleEngine1000Cars(benchmark::State& state) {
 BENCHMARK(BM_ChronicleEngine1000Cars)->Unit(benchmark::kMillisecond)->MinTime(2);
 
 }  // namespace
+BENCHMARK_MAIN();
