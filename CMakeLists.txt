@@ -1,7 +1,9 @@
 # Kestrel — an autonomy stack for unmanned aircraft.
 # Top level: options, dependencies, then one subdirectory per module. The module graph is a DAG:
-#   hcsm, gis  <-  reasoning (gis)  <-  kernel (hcsm, gis, reasoning)  <-  tasks (kernel, gis, reasoning)
-# and the `kestrel` CLI in apps/ links them all. Check it with `cmake --graphviz=deps.dot build`.
+#   core <- hcsm, gis, reasoning;  gis <- flight <- sim;  reasoning, gis <- traffic;  gis <- vision;
+#   flight, sim, hcsm, gis, reasoning <- kernel <- tasks
+# (the kernel never links traffic or vision), and the `kestrel` CLI in apps/ links them all.
+# docs/ARCHITECTURE.md draws it; check it with `cmake --graphviz=deps.dot build`.
 # `cmake --install build --prefix P` installs the CLI, libraries, headers, charts and the
 # find_package(Kestrel) / pkg-config files (cmake/KestrelInstall.cmake, docs/INSTALL.md).
 cmake_minimum_required(VERSION 3.25)
