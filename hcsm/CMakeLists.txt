@@ -7,7 +7,8 @@ else()
   set(KESTREL_PUGIXML pugixml)
 endif()
 kestrel_module(NAME hcsm
-  SRCS src/value.cpp src/loader.cpp src/chart.cpp src/session.cpp src/interpreter.cpp src/trace.cpp
+  SRCS src/value.cpp src/loader.cpp src/loader_content.cpp src/loader_resolve.cpp src/chart.cpp
+       src/session.cpp src/session_microstep.cpp src/session_content.cpp src/interpreter.cpp src/trace.cpp
        src/native/compiler.cpp src/native/eval.cpp src/native_datamodel.cpp src/ecma_datamodel.cpp src/script.cpp src/golden.cpp
        src/dot.cpp src/http.cpp src/ecma_budget.cpp src/file_access.cpp src/declared_bindings.cpp
   DEPS kestrel::core
