@@ -6,6 +6,7 @@
 #   lib/pkgconfig/kestrel.pc                      pkg-config (static libraries: use --static)
 #   share/kestrel/charts/                         the shipped charts and their bindings files
 #   share/kestrel/examples/                       vehicle parameters, kernel configurations, chronicles
+#   share/kestrel/models/                         the learned detector's model (vision/CMakeLists.txt)
 # The CLI finds share/kestrel from its own location (apps/kestrel/cli.hpp: share_dir()), so an
 # installed tree can be moved as a whole. Modules declared with kestrel_module() are installed and
 # exported by it; this file only adds what is common to all of them. Included after every module.

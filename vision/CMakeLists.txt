@@ -25,5 +25,8 @@ kestrel_module(NAME vision
   DEPS kestrel::gis kestrel::core opencv_core opencv_imgproc opencv_calib3d
   PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_aruco opencv_dnn opencv_objdetect)
 target_include_directories(kestrel_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(kestrel_vision PRIVATE
-  KESTREL_VISION_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models" KESTREL_HAAR_DIR="${KESTREL_HAAR_DIR}")
+target_compile_definitions(kestrel_vision PRIVATE KESTREL_HAAR_DIR="${KESTREL_HAAR_DIR}")
+# The learned detector's model (models/*.onnx + *.json) is data, found at run time by the caller
+# (LearnedDetectorConfig::model_dir): installed to share/kestrel/models beside the charts.
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/kestrel/models
+  FILES_MATCHING PATTERN "*.onnx" PATTERN "*.json")

@@ -5,10 +5,7 @@ file(GLOB KESTREL_CLI_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(kestrel ${KESTREL_CLI_SRCS})
 target_link_libraries(kestrel PRIVATE kestrel::core kestrel::hcsm kestrel::gis kestrel::reasoning kestrel::traffic kestrel::kernel
   kestrel::tasks kestrel::vision nlohmann_json::nlohmann_json opencv_imgcodecs kestrel_warnings)
-# KESTREL_CHART_DIR: the commands not yet moved to cli::chart_path() read the kernel's chart folder
-# through this macro; it now names the run-time lookup, not a path compiled in.
 target_compile_definitions(kestrel PRIVATE
   KESTREL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  KESTREL_VERSION="${PROJECT_VERSION}"
-  "KESTREL_CHART_DIR=::kestrel::cli::kernel_chart_dir_text()")
+  KESTREL_VERSION="${PROJECT_VERSION}")
 install(TARGETS kestrel RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

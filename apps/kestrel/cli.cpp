@@ -56,9 +56,9 @@ std::filesystem::path chart_path(std::string_view name) {
   return d.dir / "kernel/charts" / name;
 }
 
-const char* kernel_chart_dir_text() {
-  static const std::string text = chart_path("flight_modes.scxml").parent_path().string();
-  return text.c_str();
+std::filesystem::path model_dir() {
+  const auto& d = find_share_dir();
+  return d.installed ? d.dir / "models" : d.dir / "vision/models";
 }
 
 const char* version() { return KESTREL_VERSION; }

@@ -55,7 +55,7 @@ class Args {
   std::vector<std::string> positionals_;
 };
 
-/// Kestrel's shared files (charts, examples): `<prefix>/share/kestrel` of an installed tree, found
+/// Kestrel's shared files (charts, examples, models): `<prefix>/share/kestrel` of an installed tree, found
 /// from the running binary (/proc/self/exe's folder `../share/kestrel`); in a build tree, where that
 /// folder does not exist, the source tree (KESTREL_SOURCE_DIR) is the fallback.
 std::filesystem::path share_dir();
@@ -64,9 +64,9 @@ bool installed();
 /// A shipped chart by file name: `<share>/charts/NAME` installed; kernel/charts/NAME or
 /// tasks/charts/NAME in the source tree.
 std::filesystem::path chart_path(std::string_view name);
-/// The folder of the control kernel's charts (flight_modes.scxml, the node charts), as text: what
-/// KESTREL_CHART_DIR expands to in the commands that still use that macro.
-const char* kernel_chart_dir_text();
+/// The folder of the vision models (the learned detector's STEM.onnx + STEM.json):
+/// `<share>/models` installed; vision/models in the source tree.
+std::filesystem::path model_dir();
 /// Kestrel's version (the project version of the top-level CMakeLists.txt).
 const char* version();
 

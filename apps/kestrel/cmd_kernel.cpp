@@ -22,10 +22,6 @@
 
 extern char** environ;
 
-#ifndef KESTREL_CHART_DIR
-#define KESTREL_CHART_DIR "kernel/charts"
-#endif
-
 namespace kestrel::cli {
 
 namespace {
@@ -63,7 +59,7 @@ kernel::KernelConfig load(const Args& args) {
   auto f = args.get("config");
   if (!f) throw UsageError("--config FILE is required");
   try {
-    return kernel::load_kernel_config(*f, KESTREL_CHART_DIR);
+    return kernel::load_kernel_config(*f, chart_path("flight_modes.scxml").parent_path());
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }

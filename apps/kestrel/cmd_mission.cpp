@@ -22,10 +22,6 @@
 #include "kestrel/tasks/plan.hpp"
 #include "kestrel/tasks/plan_flight.hpp"
 
-#ifndef KESTREL_CHART_DIR
-#define KESTREL_CHART_DIR "kernel/charts"
-#endif
-
 namespace kestrel::cli {
 
 int mission_plan(const Words& words);  // cmd_mission_plan.cpp

@@ -18,10 +18,6 @@
 #include "kestrel/kernel/flight_node.hpp"
 #include "kestrel/kernel/sim_server.hpp"
 
-#ifndef KESTREL_CHART_DIR
-#define KESTREL_CHART_DIR "kernel/charts"
-#endif
-
 namespace kestrel::cli {
 
 namespace {
@@ -112,7 +108,7 @@ int sim_serve(const Words& words) {
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }
-  o.chart = args.get_or("chart", std::string(KESTREL_CHART_DIR) + "/flight_modes.scxml");
+  o.chart = args.get_or("chart", chart_path("flight_modes.scxml").string());
   add_monitor_rules(args, o.monitors);
 
   std::unique_ptr<LineLogTraceSink> trace;

@@ -109,7 +109,8 @@ int cmd_detect(const Words& words) {
   }
   std::unique_ptr<vision::Detector> det;
   if (method == "learned")
-    det = vision::make_learned_detector(a.get("model") ? fs::path(*a.get("model")) : vision::default_model_stem());
+    det = a.get("model") ? vision::make_learned_detector(fs::path(*a.get("model")))
+                         : vision::make_learned_detector(vision::LearnedDetectorConfig{cli::model_dir()});
   else
     det = vision::make_thesis_detector(thesis_config(a));
   const auto colour_dir = a.get("colour");

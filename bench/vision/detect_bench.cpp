@@ -47,7 +47,7 @@ void run(benchmark::State& state, kv::Detector& det, bool with_meta) {
 }
 
 void BM_LearnedDetect640x512(benchmark::State& state) {
-  auto det = kv::make_learned_detector();
+  auto det = kv::make_learned_detector(kv::LearnedDetectorConfig{std::string(KESTREL_SOURCE_DIR) + "/vision/models"});
   run(state, *det, false);
 }
 BENCHMARK(BM_LearnedDetect640x512)->Unit(benchmark::kMillisecond)->MinTime(3.0);

@@ -6,7 +6,8 @@ add_test(NAME cli.usage
 set_tests_properties(cli.mission_run PROPERTIES LABELS "cli;scenario")
 set_tests_properties(cli.usage PROPERTIES LABELS "cli;unit")
 add_test(NAME cli.install
-  COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install/run_install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+  COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install/run_install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
+          ${KESTREL_SHARED_DATA})
 set_tests_properties(cli.install PROPERTIES LABELS "cli;install" TIMEOUT 900)
 add_test(NAME cli.version COMMAND $<TARGET_FILE:kestrel> --version)
 set_tests_properties(cli.version PROPERTIES LABELS "cli;unit" PASS_REGULAR_EXPRESSION "^kestrel [0-9]+\\.[0-9]+\\.[0-9]+ ")

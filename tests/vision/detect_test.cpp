@@ -90,7 +90,7 @@ TEST(Meta, ErrorsNameFileLineAndColumn) {
 }
 
 TEST(Learned, FindsThePeopleOfAHeldOutFrameWithCalibratedScores) {
-  auto det = kv::make_learned_detector();
+  auto det = kv::make_learned_detector(kv::LearnedDetectorConfig{std::string(KESTREL_SOURCE_DIR) + "/vision/models"});
   kv::ThermalFrame f;
   f.grey8 = kv::read_image8(kHit + "JPEGImages/1_100_60_0_06307.jpg", true);
   const auto dets = det->detect(f, std::nullopt, cv::Mat());

@@ -12,15 +12,7 @@
 #include "kestrel/core/input_error.hpp"
 #include "kestrel/vision/detect_learned.hpp"
 
-#ifndef KESTREL_VISION_MODEL_DIR
-#define KESTREL_VISION_MODEL_DIR "vision/models"
-#endif
-
 namespace kestrel::vision {
-
-std::filesystem::path default_model_stem() {
-  return std::filesystem::path(KESTREL_VISION_MODEL_DIR) / "hituav_centernet";
-}
 
 namespace {
 
@@ -132,6 +124,10 @@ class LearnedDetector final : public Detector {
 };
 
 }  // namespace
+
+std::unique_ptr<Detector> make_learned_detector(const LearnedDetectorConfig& config) {
+  return std::make_unique<LearnedDetector>(config.stem(), config.threshold_scale);
+}
 
 std::unique_ptr<Detector> make_learned_detector(const std::filesystem::path& stem, double threshold_scale) {
   return std::make_unique<LearnedDetector>(stem, threshold_scale);

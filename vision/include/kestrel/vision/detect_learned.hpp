@@ -3,22 +3,37 @@
 // OpenCV's dnn module on one thread. The net gives per-class centre logits and box regressions at
 // stride 4; peaks (3x3 local maxima) become detections whose scores are calibrated probabilities
 // (per-class Platt scaling fitted on val) kept at the per-class operating threshold chosen on val.
-// Model and calibration live side by side: STEM.onnx and STEM.json (vision/models/).
+// Model and calibration live side by side: STEM.onnx and STEM.json. The library compiles in no
+// location: the caller names the model folder (the CLI: <prefix>/share/kestrel/models installed,
+// vision/models in the source tree).
 #pragma once
 
 #include <filesystem>
 #include <memory>
+#include <string>
 
 #include "kestrel/vision/detection.hpp"
 
 namespace kestrel::vision {
 
-/// The committed model's stem (vision/models/hituav_centernet), for the CLI's default.
-std::filesystem::path default_model_stem();
+/// Where the learned detector's files are and how strict it is.
+struct LearnedDetectorConfig {
+  /// The folder holding MODEL.onnx and MODEL.json (the committed one: vision/models, installed to
+  /// share/kestrel/models).
+  std::filesystem::path model_dir;
+  /// The model's file stem inside model_dir.
+  std::string model = "hituav_centernet";
+  /// Multiplies every class's operating threshold (1 = as chosen on val).
+  double threshold_scale = 1.0;
+  /// model_dir / model: the path without .onnx/.json.
+  std::filesystem::path stem() const { return model_dir / model; }
+};
 
-/// Loads STEM.onnx and STEM.json. Throws core::InputError naming the file when either is missing
-/// or malformed. `threshold_scale` multiplies every class's operating threshold (1 = as chosen).
-std::unique_ptr<Detector> make_learned_detector(const std::filesystem::path& stem = default_model_stem(),
-                                                double threshold_scale = 1.0);
+/// Loads config.stem() + ".onnx" and ".json". Throws core::InputError naming the file when either
+/// is missing or malformed.
+std::unique_ptr<Detector> make_learned_detector(const LearnedDetectorConfig& config);
+
+/// The same for the files STEM.onnx and STEM.json.
+std::unique_ptr<Detector> make_learned_detector(const std::filesystem::path& stem, double threshold_scale = 1.0);
 
 }  // namespace kestrel::vision
