@@ -1,7 +1,7 @@
 # gis: geodesy (GeographicLib), road network model and builder, OSM (libosmium) and GeoJSON import,
 # SQLite store (WAL, R*Tree), in-memory spatial index and queries, HMM map matching, elevation
 # (flat / ESRI ASCII grid / GeoTIFF) with ray-terrain intersection, PNG rendering (OpenCV).
-# Depends on no other Kestrel module. libosmium is header-only and ships no CMake config in Debian:
+# Depends on core only. libosmium is header-only and ships no CMake config in Debian:
 # found here with find_path, with its codecs (zlib, bzip2, expat) and protozero.
 find_path(OSMIUM_INCLUDE_DIR osmium/version.hpp)
 find_path(PROTOZERO_INCLUDE_DIR protozero/version.hpp)
