@@ -75,6 +75,8 @@ ElevationGrid ElevationGrid::parse_esri_ascii(const std::string& text, const std
     if (!std::isalpha(static_cast<unsigned char>(k[0]))) { in.clear(); in.seekg(data_start); --lineno; break; }
     double v = 0;
     if (!(ls >> v) || !std::isfinite(v)) fail("header " + key + ": expected a number");
+    const bool count = k == "ncols" || k == "nrows";
+    if (count && !(v >= 2 && v <= 1e8 && v == std::floor(v))) fail("header " + key + ": expected a whole number from 2 to 1e8");
     if (k == "ncols") { g.ncols_ = static_cast<int>(v); have_cols = true; }
     else if (k == "nrows") { g.nrows_ = static_cast<int>(v); have_rows = true; }
     else if (k == "xllcorner" || k == "xllcenter") { xll = v; centre_x = k == "xllcenter"; have_x = true; }
@@ -89,6 +91,13 @@ ElevationGrid ElevationGrid::parse_esri_ascii(const std::string& text, const std
   if (g.ncols_ < 2 || g.nrows_ < 2 || static_cast<double>(g.ncols_) * g.nrows_ > 1e8)
     fail("grid size must be at least 2x2 and at most 1e8 cells");
   if (!(g.cell_ > 0)) fail("cellsize must be positive");
+  // Every value takes at least two characters (a digit and a separator): a header that claims more
+  // cells than the text can hold is refused before anything is allocated for them.
+  const auto here = in.tellg();
+  const double left = here < 0 ? 0.0 : static_cast<double>(text.size()) - static_cast<double>(here);
+  if (static_cast<double>(g.ncols_) * g.nrows_ * 2 > left + 1)
+    fail("header claims " + std::to_string(g.ncols_) + " x " + std::to_string(g.nrows_) + " values, the file holds at most " +
+         std::to_string(static_cast<long long>((left + 1) / 2)) + " (two characters a value)");
   g.x0_ = centre_x ? xll : xll + g.cell_ / 2;
   g.y0_ = centre_y ? yll : yll + g.cell_ / 2;
   g.z_.assign(static_cast<size_t>(g.ncols_) * g.nrows_, 0.f);
@@ -99,6 +108,10 @@ ElevationGrid ElevationGrid::parse_esri_ascii(const std::string& text, const std
       if (!(in >> v)) {
         lineno += r + 1;
         fail("expected " + std::to_string(g.ncols_ * g.nrows_) + " values, data ended at row " + std::to_string(r + 1));
+      }
+      if (!(g.has_nodata_ && v == g.nodata_) && (!std::isfinite(v) || std::abs(v) > 1e6)) {
+        lineno += r + 1;
+        fail("value " + std::to_string(v) + " at row " + std::to_string(r + 1) + ": expected a finite height in metres");
       }
       g.z_[static_cast<size_t>(row) * g.ncols_ + c] = static_cast<float>(v);
     }
@@ -137,7 +150,8 @@ std::optional<double> ElevationGrid::height_m(double lat, double lon) const {
   const double tx = fx - ix, ty = fy - iy;
   auto z = [&](int c, int r) { return static_cast<double>(z_[static_cast<size_t>(r) * ncols_ + c]); };
   const double z00 = z(ix, iy), z10 = z(ix + 1, iy), z01 = z(ix, iy + 1), z11 = z(ix + 1, iy + 1);
-  if (has_nodata_ && (z00 == nodata_ || z10 == nodata_ || z01 == nodata_ || z11 == nodata_)) return std::nullopt;
+  const double nd = static_cast<float>(nodata_);  // the cells hold floats: compare like with like
+  if (has_nodata_ && (z00 == nd || z10 == nd || z01 == nd || z11 == nd)) return std::nullopt;
   return (z00 * (1 - tx) + z10 * tx) * (1 - ty) + (z01 * (1 - tx) + z11 * tx) * ty;
 }
 

@@ -66,7 +66,19 @@ TEST(ElevationGrid, BadFilesNameTheLine) {
     return std::string();
   };
   EXPECT_NE(err("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\n1 2\n3 4\n").find("header needs"), std::string::npos);
-  EXPECT_NE(err("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3\n").find("data ended"), std::string::npos);
+  EXPECT_NE(err("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3 x\n").find("data ended"), std::string::npos);
+  // A header claiming far more cells than the file holds is refused before allocating them (a
+  // 100,000 x 100,000 grid would be 40 GB of floats).
+  EXPECT_NE(err("ncols 10000\nnrows 10000\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3 4\n").find("header claims 10000 x 10000 values"),
+            std::string::npos);
+  EXPECT_NE(err("ncols 1e10\n").find("g.asc:1: header ncols: expected a whole number"), std::string::npos);
+  EXPECT_NE(err("ncols 2.5\n").find("expected a whole number"), std::string::npos);
+  EXPECT_NE(err("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n3 1e300\n").find("expected a finite height"),
+            std::string::npos);
+  // The no-data value is not a height, whatever its size.
+  EXPECT_EQ(err("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\nNODATA_value -1e30\n1 2\n3 -1e30\n"), "");
+  const auto odd = ElevationGrid::parse_esri_ascii("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\nNODATA_value -1.1e30\n1 2\n3 -1.1e30\n", "g.asc");
+  EXPECT_FALSE(odd.height_m(1.0, 1.0)) << "a no-data value a float cannot hold exactly is still no data";
   EXPECT_NE(err("ncols x\n").find("g.asc:1: header ncols: expected a number"), std::string::npos);
   EXPECT_NE(err("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize -1\n1 2\n3 4\n").find("cellsize must be positive"), std::string::npos);
   EXPECT_THROW(ElevationGrid::load_esri_ascii("/nonexistent.asc"), GisError);

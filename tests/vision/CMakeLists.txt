@@ -1,9 +1,6 @@
 # vision tests (GoogleTest, label unit): camera models and files, geolocation, saliency, renderer,
 # calibration; CLI tests of the vision verbs.
-# Labelled scenario, so the sanitizer (Debug) run leaves it out: there the elevation-grid test draws
-# other points (its random angles are function arguments, evaluated in another order) and one
-# geometry geolocates 13 m off — a bug to find, noted for the next session; the optimised run passes.
-kestrel_test(NAME vision_geolocation_test SRCS geolocation_test.cpp DEPS kestrel::vision LABELS "unit;scenario")
+kestrel_test(NAME vision_geolocation_test SRCS geolocation_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_camera_test SRCS camera_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_saliency_test SRCS saliency_test.cpp DEPS kestrel::vision nlohmann_json::nlohmann_json)
 kestrel_test(NAME vision_render_test SRCS render_test.cpp DEPS kestrel::vision opencv_aruco)

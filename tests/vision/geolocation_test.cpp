@@ -92,7 +92,9 @@ TEST(Geolocation, FlatGroundWithinFiveCentimetresAtFiftyMetres) {
   double worst = 0;
   int seen = 0;
   for (int i = 0; i < 400; ++i) {
-    const VehiclePose v = vehicle_at(50, ang(rng), ang(rng), yaw(rng));
+    // One draw per statement (a call's arguments are evaluated in an unspecified order).
+    const double roll = ang(rng), pitch = ang(rng), heading = yaw(rng);
+    const VehiclePose v = vehicle_at(50, roll, pitch, heading);
     const PtuAngles ptu{pan(rng), tilt(rng)};
     const CameraPose pose = camera_pose(cam, v, ptu);
     gis::LatLonAlt truth = home.to_geodetic(gis::Enu{off(rng), off(rng), 0});
@@ -114,16 +116,22 @@ TEST(Geolocation, ElevationGridWithinTwentyCentimetres) {
   const gis::LocalFrame home(kHome);
   const double cell_deg_lat = 2.0 / 111320.0, cell_deg_lon = 2.0 / (111320.0 * std::cos(kHome.lat_deg * M_PI / 180));
   const int n = 101;
+  // ESRI ASCII grids have square cells in degrees: cellsize is in latitude degrees, so a cell is
+  // 2 m north-south and 2 m x cos(lat) (1.05 m) east-west, and the grid's west edge is 50 of those
+  // cells west of home (it covers +-52 m east-west, +-100 m north-south: the whole footprint).
+  auto num = [](double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.12g", v);  // std::to_string's 6 decimals would round the cell size by 0.2 %
+    return std::string(b);
+  };
   std::string text = "ncols " + std::to_string(n) + "\nnrows " + std::to_string(n) + "\nxllcenter " +
-                     std::to_string(kHome.lon_deg - 50 * cell_deg_lon) + "\nyllcenter " +
-                     std::to_string(kHome.lat_deg - 50 * cell_deg_lat) + "\ncellsize " + std::to_string(cell_deg_lat) + "\n";
-  // ESRI ASCII grids have square cells in degrees: keep cellsize in latitude degrees (the grid is
-  // then narrower east-west, still covering the footprint).
+                     num(kHome.lon_deg - 50 * cell_deg_lat) + "\nyllcenter " + num(kHome.lat_deg - 50 * cell_deg_lat) +
+                     "\ncellsize " + num(cell_deg_lat) + "\n";
   for (int r = n - 1; r >= 0; --r) {
     for (int c = 0; c < n; ++c) {
       const double e = (c - 50) * 2.0 * cell_deg_lat / cell_deg_lon, nn = (r - 50) * 2.0;
       const double z = kHome.alt_m + 0.25 * e + 3.0 * std::exp(-(e * e + nn * nn) / 200.0);
-      text += std::to_string(z) + (c + 1 < n ? " " : "\n");
+      text += num(z) + (c + 1 < n ? " " : "\n");
     }
   }
   const auto grid = gis::ElevationGrid::parse_esri_ascii(text, "hill.asc");
@@ -133,10 +141,15 @@ TEST(Geolocation, ElevationGridWithinTwentyCentimetres) {
   double worst = 0;
   int seen = 0;
   for (int i = 0; i < 150; ++i) {
-    const VehiclePose v = vehicle_at(60, ang(rng), ang(rng), yaw(rng));
+    // One draw per statement: the order of a call's arguments is unspecified, and compilers differ.
+    const double roll = ang(rng), pitch = ang(rng), heading = yaw(rng);
+    const double east = off(rng), north = off(rng);
+    const VehiclePose v = vehicle_at(60, roll, pitch, heading);
     const CameraPose pose = camera_pose(cam, v, {0, 90});
-    gis::LatLonAlt truth = home.to_geodetic(gis::Enu{off(rng), off(rng), 0});
-    truth.alt_m = *grid.height_m(truth.lat_deg, truth.lon_deg);
+    gis::LatLonAlt truth = home.to_geodetic(gis::Enu{east, north, 0});
+    const auto ground_h = grid.height_m(truth.lat_deg, truth.lon_deg);
+    ASSERT_TRUE(ground_h) << "the test's grid must cover every point drawn (east " << east << ", north " << north << ")";
+    truth.alt_m = *ground_h;
     auto px = world_to_pixel(cam, pose, truth);
     if (!px || !cam.inside(*px)) continue;
     auto back = geolocate(cam, pose, *px, grid);
@@ -147,8 +160,8 @@ TEST(Geolocation, ElevationGridWithinTwentyCentimetres) {
   EXPECT_GT(seen, 50);
   std::printf("elevation grid: worst error %.2e m over %d points\n", worst, seen);
   EXPECT_LE(worst, 0.2) << "worst elevation-grid error " << worst << " m";
-  // Flat ground at the home altitude would be far off on this hillside.
-  const CameraPose pose = camera_pose(cam, vehicle_at(60, 0, 0, 0), {0, 60});
+  // Flat ground at the home altitude would be far off on this hillside, looking east (uphill).
+  const CameraPose pose = camera_pose(cam, vehicle_at(60, 0, 0, 90), {0, 60});
   auto flat = geolocate(cam, pose, {320, 256}, gis::FlatGround(kHome.alt_m));
   auto hill = geolocate(cam, pose, {320, 256}, grid);
   ASSERT_TRUE(flat && hill);
@@ -195,7 +208,8 @@ TEST(Geolocation, PropagatedEllipseHoldsNinetyFivePercentMonteCarlo) {
   int inside = 0, total = 0;
   double sum_err2 = 0;
   for (int i = 0; i < 2000; ++i) {
-    const VehiclePose truth_v = vehicle_at(50, 3 * g(rng), 3 * g(rng), yaw(rng));
+    const double roll = 3 * g(rng), pitch = 3 * g(rng), heading = yaw(rng);  // in this order
+    const VehiclePose truth_v = vehicle_at(50, roll, pitch, heading);
     const PtuAngles truth_ptu{0, tilt(rng)};
     const CameraPose truth_pose = camera_pose(cam, truth_v, truth_ptu);
     gis::LatLonAlt truth = home.to_geodetic(gis::Enu{off(rng), off(rng), 0});
