@@ -87,6 +87,19 @@ TEST(CameraYaml, BadFilesNameTheField) {
                                                "camera_to_ptu: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [2,0,0,0,1,0,0,0,1]\n")
                 .find("rotation matrix"),
             std::string::npos);
+  // A matrix claiming a billion elements (found by vision_camera_fuzzer: OpenCV allocated them before
+  // reading the data) is refused before anything is allocated, as is data shorter than rows x cols.
+  EXPECT_NE(expect_input_error("huge.yaml", "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n  rows: 40000\n  cols: 40000\n  dt: d\n  data: [1]\n")
+                .find("at most 16 values whose data holds rows x cols of them, got 40000x40000 with 1 values"),
+            std::string::npos);
+  EXPECT_NE(expect_input_error("short.yaml", "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n  data: [1, 2]\n")
+                .find("got 3x3 with 2 values"),
+            std::string::npos);
+  // Inputs on which OpenCV's YAML parser throws standard exceptions (std::length_error), found by
+  // vision_camera_fuzzer: bad input like any other, not a crash.
+  EXPECT_FALSE(expect_input_error("odd.yaml", "%YAML:1.0\n---\nimage_width: 640\nimage_height: 512\ncamera_matrix: !!opencv-matrix\n"
+                                               "   rows:\xdf 2\n   cols: 3\n   dt: d\n   data: [ 690., 0., 319.5, 0., 690., 255.5 ]\n")
+                   .empty());
   EXPECT_NE(expect_input_error("garbage.yaml", "%YAML:1.0\n: [ {\n").find("YAML"), std::string::npos);
   EXPECT_THROW(read_camera_yaml("/nonexistent/none.yaml"), core::InputError);
 }

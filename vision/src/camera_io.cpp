@@ -19,6 +19,16 @@ using core::InputError;
 
 cv::Mat read_matrix(const cv::FileNode& node, const std::string& source, const std::string& field) {
   if (node.empty()) throw InputError(source, "missing field '" + field + "' (an !!opencv-matrix)");
+  // OpenCV allocates rows x cols before it reads the data: a matrix claiming more elements than its
+  // data holds (or than any camera field needs: at most 3x3, distortion at most 14 values) is refused
+  // first, so a few bytes cannot ask for gigabytes.
+  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+  if (!node.isMap() || !rows.isInt() || !cols.isInt() || !data.isSeq())
+    throw InputError(source, "field '" + field + "' is not an !!opencv-matrix (rows, cols, dt, data)");
+  const long long r = static_cast<int>(rows), c = static_cast<int>(cols);
+  if (r < 1 || c < 1 || r * c > 16 || static_cast<long long>(data.size()) != r * c)
+    throw InputError(source, "field '" + field + "': expected an !!opencv-matrix of at most 16 values whose data holds rows x cols of them, got " +
+                                 std::to_string(r) + "x" + std::to_string(c) + " with " + std::to_string(data.size()) + " values");
   cv::Mat m;
   try {
     node >> m;
@@ -116,11 +126,19 @@ CameraModel parse_camera_yaml(const std::string& text, const std::string& source
       throw InputError(source, "not an OpenCV FileStorage YAML file");
   } catch (const cv::Exception& e) {
     throw InputError(source, "not an OpenCV FileStorage YAML file (" + e.msg + ")");
+  } catch (const std::exception& e) {
+    // OpenCV's YAML parser lets standard exceptions out too (std::length_error on some malformed
+    // scalars, found by vision_camera_fuzzer).
+    throw InputError(source, std::string("not an OpenCV FileStorage YAML file (") + e.what() + ")");
   }
   try {
     return from_storage(fs, source);
+  } catch (const InputError&) {
+    throw;
   } catch (const cv::Exception& e) {
     throw InputError(source, "malformed camera file (" + e.msg + ")");
+  } catch (const std::exception& e) {
+    throw InputError(source, std::string("malformed camera file (") + e.what() + ")");
   }
 }
 
