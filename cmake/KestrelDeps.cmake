@@ -34,14 +34,30 @@ kestrel_require(nlohmann_json_FOUND "nlohmann-json" "nlohmann-json3-dev")
 find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
 kestrel_require(OpenCV_FOUND "OpenCV (core, imgproc, imgcodecs)" "libopencv-dev")
 
-find_path(DUKTAPE_INCLUDE_DIR duktape.h)
-find_library(DUKTAPE_LIBRARY NAMES duktape)
-if(DUKTAPE_INCLUDE_DIR AND DUKTAPE_LIBRARY)
+# Duktape 2.7 is compiled here from the amalgamated source Debian's duktape-dev ships beside its
+# shared library (/usr/share/duktape: duktape.c, duktape.h, duk_config.h), with Debian's configuration
+# plus one hook (cmake/duktape/duk_config.h.in) that lets the ECMAScript operation budget stop native
+# built-ins such as a backtracking regular expression. The objects go into kestrel_hcsm itself (the
+# hook is defined there): nothing else links Duktape, and nothing of it is installed apart.
+find_file(DUKTAPE_SOURCE duktape.c PATHS /usr/share/duktape NO_DEFAULT_PATH)
+find_file(DUKTAPE_HEADER duktape.h PATHS /usr/share/duktape NO_DEFAULT_PATH)
+find_file(DUKTAPE_CONFIG duk_config.h PATHS /usr/share/duktape NO_DEFAULT_PATH)
+if(DUKTAPE_SOURCE AND DUKTAPE_HEADER AND DUKTAPE_CONFIG)
+  file(STRINGS ${DUKTAPE_SOURCE} _kestrel_duk_hook REGEX "^DUK_INTERNAL void duk_native_stack_check\\(duk_hthread \\*thr\\) {$")
+  if(NOT _kestrel_duk_hook)
+    message(FATAL_ERROR "${DUKTAPE_SOURCE}: duk_native_stack_check(duk_hthread *thr) not found; "
+                        "cmake/duktape/duk_config.h.in's budget hook is written for Duktape 2.7")
+  endif()
   set(DUKTAPE_FOUND TRUE)
-  add_library(kestrel_duktape INTERFACE)
-  target_include_directories(kestrel_duktape SYSTEM INTERFACE ${DUKTAPE_INCLUDE_DIR})
-  target_link_libraries(kestrel_duktape INTERFACE ${DUKTAPE_LIBRARY} m)
-  add_library(Duktape::duktape ALIAS kestrel_duktape)
+  set(KESTREL_DUKTAPE_DIR ${CMAKE_BINARY_DIR}/duktape)
+  configure_file(${DUKTAPE_SOURCE} ${KESTREL_DUKTAPE_DIR}/duktape.c COPYONLY)
+  configure_file(${DUKTAPE_HEADER} ${KESTREL_DUKTAPE_DIR}/duktape.h COPYONLY)
+  configure_file(${CMAKE_CURRENT_LIST_DIR}/duktape/duk_config.h.in ${KESTREL_DUKTAPE_DIR}/duk_config.h @ONLY)
+  add_library(kestrel_duktape OBJECT ${KESTREL_DUKTAPE_DIR}/duktape.c)
+  set_target_properties(kestrel_duktape PROPERTIES POSITION_INDEPENDENT_CODE ON C_STANDARD 99)
+  # Third-party code as Debian builds it: optimised in every build type, no warnings, and not
+  # instrumented by the sanitizer build (it was an uninstrumented shared library before).
+  target_compile_options(kestrel_duktape PRIVATE -O2 -w -fno-sanitize=all)
 endif()
 kestrel_require(DUKTAPE_FOUND "Duktape 2.7" "duktape-dev")
 

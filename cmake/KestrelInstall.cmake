@@ -15,8 +15,7 @@ include(CMakePackageConfigHelpers)
 set(KESTREL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/Kestrel)
 get_property(KESTREL_MODULES GLOBAL PROPERTY KESTREL_MODULES)
 
-# Duktape has no CMake package in Debian: its interface target travels in Kestrel's export set.
-install(TARGETS kestrel_duktape EXPORT KestrelTargets)
+# Duktape needs nothing here: its objects are inside libkestrel_hcsm.a (cmake/KestrelDeps.cmake).
 install(EXPORT KestrelTargets NAMESPACE Kestrel:: DESTINATION ${KESTREL_CMAKE_DIR})
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/KestrelConfig.cmake.in
   ${CMAKE_BINARY_DIR}/KestrelConfig.cmake INSTALL_DESTINATION ${KESTREL_CMAKE_DIR}

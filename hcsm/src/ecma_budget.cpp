@@ -319,3 +319,16 @@ void ScriptMeter::free(void* udata, void* ptr) {
 }
 
 }  // namespace kestrel::hcsm::detail
+
+// Duktape's native recursion hook (cmake/duktape/duk_config.h.in): one operation of the budget per
+// native call, compiler recursion and regular-expression backtracking step; non-zero once spent.
+extern "C" int kestrel_duk_budget_check(void* udata) {
+  auto* m = static_cast<kestrel::hcsm::detail::ScriptMeter*>(udata);
+  if (!m || !m->armed) return 0;
+  if (m->ticks_left == 0) {
+    m->spent = true;
+    return 1;
+  }
+  --m->ticks_left;
+  return 0;
+}

@@ -1,11 +1,14 @@
-// An operation budget for ECMAScript on a Duktape built without an interrupt counter (Debian's
-// libduktape has DUK_USE_EXEC_TIMEOUT_CHECK and DUK_USE_INTERRUPT_COUNTER off, and no debugger
-// support, so nothing can stop a running script from outside). Instead the source is rewritten before
-// it is compiled so that every loop iteration and every function call first calls a native tick
-// function; it counts down a per-evaluation budget and, once it is spent, throws on every call — so
-// no loop condition can pass and no function can be entered again, and the evaluation unwinds as a
-// RangeError the interpreter reports as error.execution. The count is of operations, not time:
-// deterministic on any machine.
+// An operation budget for ECMAScript. Duktape is compiled with Debian's configuration, which has
+// DUK_USE_EXEC_TIMEOUT_CHECK and DUK_USE_INTERRUPT_COUNTER off and no debugger support, so nothing
+// stops a running script from outside. Instead the source is rewritten before it is compiled so
+// that every loop iteration and every function call first calls a native tick function; it counts
+// down a per-evaluation budget and, once it is spent, throws on every call — so no loop condition can
+// pass and no function can be entered again, and the evaluation unwinds as a RangeError the
+// interpreter reports as error.execution. Native built-ins are metered from inside Duktape: every
+// allocation (ScriptMeter::alloc) and every native recursion — a call, a compiler recursion, a
+// backtracking step of the regular expression matcher — through the one hook Kestrel adds to
+// Duktape's configuration (DUK_USE_NATIVE_STACK_CHECK, cmake/duktape/duk_config.h.in, calling
+// kestrel_duk_budget_check). The count is of operations, not time: deterministic on any machine.
 #pragma once
 
 #include <cstddef>
@@ -25,10 +28,11 @@ inline constexpr const char* kTickFunction = "__kestrel_tick__";
 /// as it is (finite). Code that does not lex is returned as it is (Duktape reports the error).
 std::string instrument_ecmascript(std::string_view src);
 
-/// What the tick function and Duktape's allocator share for one heap (the heap's udata). While
-/// `armed` (inside a protected call: an evaluation), every allocation costs one operation of the
-/// budget as a tick does — so a native built-in that allocates as it works, like a backtracking
-/// regular expression with groups, cannot outrun the budget — and an allocation that would take the
+/// What the tick function, Duktape's allocator and its native recursion hook share for one heap (the
+/// heap's udata). While `armed` (inside a protected call: an evaluation), every allocation and every
+/// native recursion costs one operation of the budget as a tick does — so a native built-in that
+/// allocates or recurses as it works, like a backtracking regular expression, cannot outrun the
+/// budget (Debian's Duktape alone stops a regexp only after 1e9 steps) — and an allocation that would take the
 /// heap over `heap_limit` bytes fails; Duktape turns either failure into a RangeError inside the
 /// evaluation. Outside an evaluation nothing fails (Duktape would abort on an unprotected failure).
 struct ScriptMeter {

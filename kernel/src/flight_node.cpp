@@ -51,6 +51,7 @@ struct FlightNode::Impl {
   std::deque<PendingCommand> inbox;
   std::optional<PendingCommand> pending, active, ptu_pending;
   std::vector<std::string> events;
+  std::string host_failure;  ///< why a host function threw while a command was pending (this delivery)
 
   hcsm::HostBindings bindings;
   std::shared_ptr<const hcsm::Chart> chart;
@@ -175,6 +176,38 @@ struct FlightNode::Impl {
       return make_goto(Eigen::Vector3d(0, 0, est().pos_ned_m.z()), cmd_speed(p), g);
     });
     signals.bind(bindings);
+    guard_host_functions();
+  }
+
+  /// A result for every command whatever the chart does: a host function that throws while a
+  /// command is in progress ends that command "failed" with the function and its reason, and the
+  /// chart gets mode.failed (its fallback, hover in flight_modes.scxml) besides the error.execution
+  /// the interpreter raises; a command still pending is rejected with that reason after the step.
+  /// Without an active command nothing is queued, so a fallback that throws as well cannot loop.
+  void guard_host_functions() {
+    auto fns = bindings.functions();
+    for (auto& [name, fn] : fns)
+      bindings.function(name, [this, name = name, fn = std::move(fn)](Args a) -> Value {
+        try {
+          return fn(a);
+        } catch (const std::exception& e) {
+          const std::string why = name + "(): " + e.what();
+          if (active) {
+            reply(*active, "failed", why);
+            active.reset();
+            interp->enqueue({"mode.failed", Value(name)});
+          }
+          if (pending && host_failure.empty()) host_failure = why;
+          throw;
+        }
+      });
+  }
+
+  /// After a step: a chart that has ended answers nothing any more, so its command ends here.
+  void end_if_finished() {
+    if (!interp->finished()) return;
+    if (active) reply(*active, "failed", "the flight-mode chart has ended");
+    active.reset();
   }
 
   void run_monitors(Time now) {
@@ -193,11 +226,15 @@ struct FlightNode::Impl {
       inbox.pop_front();
       std::string name = pending->cmd.name;
       interp->enqueue({"cmd." + name, Value(static_cast<int64_t>(pending->cmd.id))});
+      host_failure.clear();
       interp->step(now);
       if (pending) {
-        reply(*pending, "rejected", "not accepted in mode '" + mode_text() + "'");
+        reply(*pending, "rejected", !host_failure.empty() ? host_failure : interp->finished()
+                                        ? "the flight-mode chart has ended"
+                                        : "not accepted in mode '" + mode_text() + "'");
         pending.reset();
       }
+      end_if_finished();
     }
   }
 
@@ -250,6 +287,7 @@ void FlightNode::tick(Time now, double dt_s) {
   m.run_failsafes(now, status);
   m.run_monitors(now);
   m.interp->step(now);
+  m.end_if_finished();
   m.deliver_commands(now);
   if (m.ptu_pending && status.gimbal && m.vehicle.status().gimbal->at_target) {
     Impl::reply(*m.ptu_pending, "done");

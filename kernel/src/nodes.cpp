@@ -151,13 +151,20 @@ void run_flight_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_
     void on_event(const link::EventMsg& e) override {
       if (e.name != "cmd.request") return;
       json j = json::parse(e.data_json, nullptr, false);
-      if (!j.is_object() || !j.contains("client") || !j.contains("line")) return;
+      if (!j.is_object() || !j.contains("client") || !j["client"].is_number_unsigned() || !j.contains("line") ||
+          !j["line"].is_string())
+        return;  // nobody to answer: not a request the deliberative node sends
       uint64_t client = j["client"].get<uint64_t>();
-      auto p = server::parse_line(j["line"].get<std::string>());
-      if (p.kind != server::ParsedLine::Kind::kCommand) return;
-      node->submit(p.command, [this, client](const std::string& line) {
+      auto reply = [this, client](const std::string& line) {
         dl->send_event("cmd.reply", json{{"client", client}, {"line", line}}.dump());
-      });
+      };
+      auto p = server::parse_line(j["line"].get<std::string>());
+      if (p.kind != server::ParsedLine::Kind::kCommand) {
+        // Every command gets an answer: one the flight node cannot read is rejected with the reason.
+        if (p.id) reply(server::reply_status(*p.id, "rejected", p.error.empty() ? "not a command" : p.error));
+        return;
+      }
+      node->submit(p.command, reply);
     }
     void on_sample(const link::SampleMsg& s) override {
       if (s.name == "ground.clients" && !s.values.empty()) node->set_ground_link(s.values[0] > 0);
@@ -253,7 +260,8 @@ void run_deliberative_node(const KernelConfig& c, std::unique_ptr<link::Transpor
         if (j.is_object() && j.contains("client") && j.contains("line"))
           if (j["client"].is_number_unsigned() && j["line"].is_string()) {
             const auto client = j["client"].get<uint64_t>();
-            srv->reply(client, ids->translate(j["line"].get<std::string>(), client));
+            const auto& line = j["line"].get_ref<const std::string&>();
+            if (ids->issued(line)) srv->reply(client, ids->translate(line, client));
           }
       } else if (e.name == "mode") {
         json j = json::parse(e.data_json, nullptr, false);
@@ -266,6 +274,11 @@ void run_deliberative_node(const KernelConfig& c, std::unique_ptr<link::Transpor
     void on_state(link::LinkState st) override {
       bool up = st == link::LinkState::kUp;
       interp->enqueue({up ? "link.flight_up" : "link.flight_lost", hcsm::Value()});
+      // Commands relayed and not finished will get no answer from a node that is gone: fail them
+      // (its own failsafes fly the vehicle now); a late reply for one of them is dropped.
+      if (!up)
+        for (auto& [client, line] : ids->fail_all("flight node link lost: the command's outcome is unknown"))
+          srv->reply(client, line);
       (*log)("{\"node\":\"deliberative\",\"t\":" + std::to_string(to_seconds(*now)) + ",\"event\":\"link.flight_" +
              (up ? "up" : "lost") + "\"}");
     }

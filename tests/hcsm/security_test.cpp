@@ -5,6 +5,7 @@
 // a flat chart of 200,000 states is not quadratic (it took minutes; ctest's TIMEOUT bounds it).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -143,6 +144,66 @@ TEST(EcmaLimits, BacktrackingRegexIsStoppedByTheBudget) {
   EXPECT_EQ(it->done_state().value_or(""), "stopped") << trace.str();
   EXPECT_NE(trace.str().find("execution budget of 1000000 operations"), std::string::npos) << trace.str();
 }
+
+/// Runs `script` in an ECMAScript chart with `budget`; the final state ("ok" or "stopped") and, when
+/// stopped, the error's reason.
+std::pair<std::string, std::string> run_regex(const std::string& script, uint64_t budget) {
+  auto chart = load_chart_text(R"(<scxml xmlns="http://www.w3.org/2005/07/scxml" version="1.0" datamodel="ecmascript" initial="a">
+    <datamodel><data id="r" expr="null"/><data id="why" expr="''"/></datamodel>
+    <state id="a">
+      <onentry><script><![CDATA[)" + script + R"(]]></script></onentry>
+      <transition event="error.execution" target="stopped"><assign location="why" expr="_event.data.reason"/></transition>
+      <transition cond="r !== null" target="ok"/>
+    </state>
+    <final id="ok"/><final id="stopped"/></scxml>)", "regex.scxml");
+  InterpreterOptions o;
+  o.script_budget = budget;
+  Interpreter it(chart, o);
+  it.start(Time{0});
+  return {it.done_state().value_or(""), it.variable("why") ? std::string(it.variable("why")->as_string()) : ""};
+}
+
+TEST(EcmaLimits, RegexBacktrackingStepsAreOperationsOfTheBudget) {
+  // 16 characters: 2^16 paths, a few ms. Without groups the matcher allocates nothing, so before
+  // the backtracking steps counted it was one operation and finished (false) within any budget.
+  // Each step counts now, so 20,000 operations stop it deterministically.
+  for (const char* re : {"/^(?:a+)+$/", "/(?:a|aa)+$/", "/^(a+)+$/"}) {
+    auto [state, why] = run_regex(std::string("r = ") + re + ".test('aaaaaaaaaaaaaaaa!');", 20000);
+    EXPECT_EQ(state, "stopped") << re << ": " << why;
+    EXPECT_NE(why.find("execution budget of 20000 operations"), std::string::npos) << why;
+  }
+  // The same expression on input it matches at once runs within that budget, and gives its answer.
+  auto [ok, none] = run_regex("r = /^(a+)+$/.test('aaaaaaaaaaaaaaaa') && !/^(a+)+$/.test('b');", 20000);
+  EXPECT_EQ(ok, "ok") << none;
+  // So do ordinary expressions over a longer text: split, replace with groups, global match.
+  auto [ok2, none2] = run_regex(
+      "var s = new Array(200).join('lat=58.39,lon=15.57;'); "
+      "r = s.split(';').length === 200 && s.replace(/lat=([0-9.]+)/g, '$1').indexOf('lat') < 0 && "
+      "s.match(/lon=[0-9.]+/g).length === 199;", 20000);
+  EXPECT_EQ(ok2, "ok") << none2;
+}
+
+class CatastrophicRegex : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(CatastrophicRegex, IsStoppedByTheDefaultBudgetAtOnce) {
+  // The probe of issue 19 and its relatives on 40 characters: 2^40 paths. Before, those without a
+  // group ran until Duktape's own limit of 1e9 steps, 14-19 s ("RangeError: regexp step limit",
+  // measured on the project machine); those with groups were stopped by the allocation count. The
+  // default budget of 1e6 operations ends all of them in milliseconds. The wall bound is generous
+  // (a loaded 2-core machine): the error's reason is what is asserted.
+  const std::string re = GetParam();
+  const char c = re.find('x') != std::string::npos ? 'x' : 'a';
+  const auto t0 = std::chrono::steady_clock::now();
+  auto [state, why] = run_regex("r = " + re + ".test('" + std::string(40, c) + "!');", 1'000'000);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(state, "stopped") << why;
+  EXPECT_NE(why.find("execution budget of 1000000 operations"), std::string::npos) << why;
+  EXPECT_LT(s, 5.0) << re;
+}
+
+INSTANTIATE_TEST_SUITE_P(Issue19, CatastrophicRegex,
+                         ::testing::Values("/^(a+)+$/", "/^(?:a+)+$/", "/(a|aa)+$/", "/(?:a|aa)+$/", "/(x+x+)+y/",
+                                           "/(?:x+x+)+y/"));
 
 TEST(EcmaLimits, AGibibyteStringHitsTheHeapLimit) {
   std::ostringstream trace;

@@ -1,6 +1,8 @@
 // Command-id translation between clients and the flight node (see command_ids.hpp).
 #include "kestrel/kernel/server/command_ids.hpp"
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 namespace kestrel::kernel::server {
@@ -30,6 +32,21 @@ std::string CommandIds::translate(const std::string& line, ClientId to) {
   }
   std::string out = reply_status(it->second.id, status, error);
   if (status != "accepted") live_.erase(it);
+  return out;
+}
+
+bool CommandIds::issued(const std::string& line) const {
+  auto j = nlohmann::json::parse(line, nullptr, false);
+  return j.is_object() && j.contains("id") && j["id"].is_number_integer() && live_.count(j["id"].get<int64_t>());
+}
+
+std::vector<std::pair<ClientId, std::string>> CommandIds::fail_all(std::string_view reason) {
+  std::vector<std::pair<int64_t, Origin>> all(live_.begin(), live_.end());
+  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::pair<ClientId, std::string>> out;
+  out.reserve(all.size());
+  for (const auto& [n, o] : all) out.emplace_back(o.client, reply_status(o.id, "failed", reason));
+  live_.clear();
   return out;
 }
 

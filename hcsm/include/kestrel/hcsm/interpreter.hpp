@@ -33,9 +33,10 @@ struct InterpreterOptions {
   int macrostep_limit = 100000;
   /// ECMAScript datamodel: loop iterations plus function calls one evaluation (an expression, a
   /// <script>, an <assign>) may run; beyond it the evaluation is stopped and error.execution raised
-  /// (a counted budget, not a time limit: deterministic). Heap allocations count too, one each, so
-  /// a built-in that works long while it allocates (a backtracking regular expression with groups) is
-  /// stopped as well. 0 means no limit.
+  /// (a counted budget, not a time limit: deterministic). Heap allocations and Duktape's native
+  /// recursions (calls, compiler recursion, every backtracking step of a regular expression) count
+  /// too, one each, so a built-in that works long (a backtracking regular expression) is stopped as
+  /// well. 0 means no limit.
   uint64_t script_budget = 1'000'000;
   /// ECMAScript datamodel: bytes one session's heap may hold; an allocation beyond it fails inside
   /// the evaluation, which becomes error.execution ("heap limit ... reached"). 0 means no limit.

@@ -8,7 +8,10 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "kestrel/kernel/server/command_server.hpp"
 
@@ -24,6 +27,11 @@ class CommandIds {
   std::string translate(const std::string& line, ClientId to);
   /// Commands issued and not finished.
   std::size_t live() const { return live_.size(); }
+  /// Whether `line` is a status of a command issued and not finished (a reply to pass on).
+  bool issued(const std::string& line) const;
+  /// Ends every command issued and not finished: a "failed" line with `reason` for each (to its
+  /// client, with the client's own id), in issue order; they are forgotten.
+  std::vector<std::pair<ClientId, std::string>> fail_all(std::string_view reason);
 
  private:
   struct Origin {
