@@ -8,7 +8,8 @@
 // allocation (ScriptMeter::alloc) and every native recursion — a call, a compiler recursion, a
 // backtracking step of the regular expression matcher — through the one hook Kestrel adds to
 // Duktape's configuration (DUK_USE_NATIVE_STACK_CHECK, cmake/duktape/duk_config.h.in, calling
-// kestrel_duk_budget_check). The count is of operations, not time: deterministic on any machine.
+// kestrel_duk_budget_check). A loop iteration costs two operations (the tick, and the hook's count
+// of the native call to it). The count is of operations, not time: deterministic on any machine.
 #pragma once
 
 #include <cstddef>

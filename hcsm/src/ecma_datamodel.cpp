@@ -343,13 +343,16 @@ class EcmaDataModel final : public DataModel {
 
   [[noreturn]] void throw_top(const std::string& what) {
     std::string msg = duk_safe_to_string(ctx_, -1);
+    // Once a limit is hit, Duktape's own error could not be built (its allocation fails too): it
+    // says "DoubleError: error in error handling", which is noise beside the limit.
+    const std::string duk = msg.rfind("DoubleError", 0) == 0 ? "" : " (" + msg + ")";
     if (meter_.heap_full)
       msg = "ECMAScript heap limit of " + std::to_string(view_.script_memory_bytes) +
-            " bytes reached: a string or array that grows without bound? (" + msg + ")";
+            " bytes reached: a string or array that grows without bound?" + duk;
     else if (meter_.spent)
       msg = "execution budget of " + std::to_string(view_.script_budget) +
-            " operations (loop iterations, calls and allocations) spent: a loop, recursion or backtracking "
-            "regular expression that does not end? (" + msg + ")";
+            " operations (loop iterations, calls, allocations, regular-expression steps) spent: a loop, "
+            "recursion or backtracking regular expression that does not end?" + duk;
     duk_pop(ctx_);
     throw ExecError(what + ": " + msg);
   }

@@ -100,12 +100,13 @@ TEST(EcmaBudget, OrdinaryCodeRunsUnchanged) {
 }
 
 TEST(EcmaBudget, TheBudgetIsPerEvaluationAndCounted) {
-  // 3000 iterations: over a budget of 2000, inside one of 4000; the same verdict on every run.
+  // 3000 iterations, two operations each (the tick and Duktape's check of the native call to it):
+  // over a budget of 5000, inside one of 7000; the same verdict on every run.
   const char* script = "for (var i = 0; i < 3000; i++) { out = i; }";
-  EXPECT_EQ(run_script(script, 2000)->done_state().value_or(""), "stopped");
-  EXPECT_EQ(run_script(script, 4000)->done_state().value_or(""), "ok");
+  EXPECT_EQ(run_script(script, 5000)->done_state().value_or(""), "stopped");
+  EXPECT_EQ(run_script(script, 7000)->done_state().value_or(""), "ok");
   EXPECT_EQ(run_script(script, 0)->done_state().value_or(""), "ok");  // 0: no limit
-  // the counter starts afresh for each evaluation: two scripts of 1500 under a budget of 2000
-  auto it = run_script("for (var i = 0; i < 1500; i++) {}", 2000, "(function () { for (var j = 0; j < 1500; j++) {} return true; })()");
+  // the counter starts afresh for each evaluation: two scripts of 1500 iterations under 4000
+  auto it = run_script("for (var i = 0; i < 1500; i++) {}", 4000, "(function () { for (var j = 0; j < 1500; j++) {} return true; })()");
   EXPECT_EQ(it->done_state().value_or(""), "ok");
 }

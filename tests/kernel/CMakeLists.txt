@@ -13,6 +13,10 @@ add_test(NAME cli.sim_serve COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_serv
 add_test(NAME cli.kernel_run COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/kernel_run_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
 add_test(NAME cli.kernel_run_udp COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/kernel_run_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR} udp)
 set_tests_properties(cli.sim_serve cli.kernel_run cli.kernel_run_udp PROPERTIES LABELS "cli" TIMEOUT 180)
+# issue 19: a relayed command in flight when the flight node's process is killed gets "failed".
+add_test(NAME cli.kernel_run_hardening
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/kernel_run_hardening_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.kernel_run_hardening PROPERTIES LABELS "cli;hardening" TIMEOUT 120)
 # Two simulated UAVs with their own flight nodes and charts on one lockstep executive.
 kestrel_test(NAME kernel_multi_vehicle_test SRCS multi_vehicle_test.cpp DEPS kestrel::kernel kestrel::hcsm LABELS "unit;scenario")
 # The flight stack includes no simulator header: the check on the tree, and on a copy of the flight

@@ -24,12 +24,13 @@ namespace {
 
 class Served {
  public:
-  explicit Served(bool lockstep, double speed = 1) {
+  explicit Served(bool lockstep, double speed = 1,
+                  const std::string& chart = std::string(KESTREL_SOURCE_DIR) + "/kernel/charts/flight_modes.scxml") {
     SimServerOptions o;
     o.token = "tok";
     o.lockstep = lockstep;
     o.speed = speed;
-    o.chart = std::string(KESTREL_SOURCE_DIR) + "/kernel/charts/flight_modes.scxml";
+    o.chart = chart;
     o.ground_link_failsafe = false;
     server_ = std::make_unique<SimServer>(o);
     thread_ = std::thread([this] { server_->run(stop_); });
@@ -77,6 +78,25 @@ TEST(SimServerHardening, SupersededNamesTheCommandAndItsClient) {
   EXPECT_EQ(until(*b, R"("id":8)"), R"({"id":8,"status":"accepted"})");
   b->send(R"({"id":9,"cmd":"step","seconds":20})");
   EXPECT_EQ(until(*b, R"("id":8,"status":"done")"), R"({"id":8,"status":"done"})");
+}
+
+TEST(SimServerHardening, EveryCommandGetsAFinalResultWhenAHostFunctionThrowsOrTheChartEnds) {
+  // Before: the take-off stayed "accepted" for ever (the chart's mode call threw after
+  // begin_command()), and so did a command accepted by a chart that then ended.
+  Served s(/*lockstep=*/true, 1, std::string(KESTREL_SOURCE_DIR) + "/tests/kernel/data/host_failures.scxml");
+  auto c = s.login();
+  c->send(R"({"id":1,"cmd":"takeoff","alt_m":10})");
+  EXPECT_EQ(until(*c, R"("id":1)"), R"({"id":1,"status":"accepted"})");
+  EXPECT_EQ(until(*c, R"("id":1)", 2000),
+            R"x({"id":1,"status":"failed","error":"goto_path_start(): no path named 'no_such_path'"})x");
+  c->send(R"({"id":2,"cmd":"abort"})");  // reject_command(42) throws: rejected with why
+  EXPECT_EQ(until(*c, R"("id":2)", 2000),
+            R"x({"id":2,"status":"rejected","error":"reject_command(): reject_command: argument 1 must be a string"})x");
+  c->send(R"({"id":3,"cmd":"abort"})");  // accepted, then the chart reaches its <final>
+  EXPECT_EQ(until(*c, R"("id":3)"), R"({"id":3,"status":"accepted"})");
+  EXPECT_EQ(until(*c, R"("id":3)", 2000), R"({"id":3,"status":"failed","error":"the flight-mode chart has ended"})");
+  c->send(R"({"id":4,"cmd":"abort"})");  // nobody is listening any more: rejected, not silence
+  EXPECT_EQ(until(*c, R"("id":4)", 2000), R"({"id":4,"status":"rejected","error":"the flight-mode chart has ended"})");
 }
 
 TEST(SimServerHardening, APathOverTheLimitsIsRejectedWithTheReason) {
