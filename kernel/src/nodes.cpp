@@ -290,7 +290,7 @@ void run_deliberative_node(const KernelConfig& c, std::unique_ptr<link::Transpor
                    now_s = now;
                    fl.poll(now, h);
                    interp.step(now);
-                   for (auto& [client, cmd] : inbox.take(kCommandsPerTick)) {
+                   for (auto& [client, cmd] : inbox.try_take(kCommandsPerTick)) {
                      if (!relay) {
                        srv.reply(client, server::reply_status(cmd.id, "rejected", "flight node unreachable"));
                        continue;

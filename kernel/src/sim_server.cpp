@@ -36,7 +36,8 @@ struct SimServer::Impl {
   server::CommandIds ids;
 
   void handle_commands(Time now, VirtualClock* lockstep_clock, const std::atomic<bool>& stop) {
-    for (auto& [client, cmd] : inbox.take(kCommandsPerTick)) {
+    // In real time the control loop never waits for the I/O thread's lock (Inbox::try_take).
+    for (auto& [client, cmd] : lockstep_clock ? inbox.take(kCommandsPerTick) : inbox.try_take(kCommandsPerTick)) {
       auto reply = [this, c = client](const std::string& line) { server->reply(c, ids.translate(line, c)); };
       if (cmd.name == "step" && lockstep_clock) {
         // Commands sent before the step take effect at the current instant, however the lines were

@@ -12,6 +12,8 @@
 #include <string>
 #include <thread>
 
+#include "kestrel/kernel/server/command_ids.hpp"
+#include "kestrel/kernel/server/inbox.hpp"
 #include "kestrel/kernel/server/protocol.hpp"
 
 #include "server_attack.hpp"
@@ -97,6 +99,39 @@ TEST(SimServerHardening, EveryCommandGetsAFinalResultWhenAHostFunctionThrowsOrTh
   EXPECT_EQ(until(*c, R"("id":3)", 2000), R"({"id":3,"status":"failed","error":"the flight-mode chart has ended"})");
   c->send(R"({"id":4,"cmd":"abort"})");  // nobody is listening any more: rejected, not silence
   EXPECT_EQ(until(*c, R"("id":4)", 2000), R"({"id":4,"status":"rejected","error":"the flight-mode chart has ended"})");
+}
+
+TEST(CommandIds, ALostFlightLinkFailsEveryOpenCommandAndLateRepliesAreDropped) {
+  // The deliberative node of `kernel run` (nodes.cpp) relays commands with server-wide ids; when the
+  // flight link is lost it fails every one still open (cli.kernel_run_hardening does it for real).
+  server::CommandIds ids;
+  const int64_t a = ids.issue(1, 7), b = ids.issue(2, 7), c = ids.issue(1, 8);
+  EXPECT_EQ(ids.translate(server::reply_status(c, "done"), 1), R"({"id":8,"status":"done"})");
+  EXPECT_TRUE(ids.issued(server::reply_status(a, "accepted")));
+  EXPECT_FALSE(ids.issued(server::reply_status(c, "done")));  // finished: forgotten
+  auto failed = ids.fail_all("flight node link lost");
+  ASSERT_EQ(failed.size(), 2u);
+  EXPECT_EQ(failed[0].first, 1u);
+  EXPECT_EQ(failed[0].second, R"({"id":7,"status":"failed","error":"flight node link lost"})");
+  EXPECT_EQ(failed[1].first, 2u);
+  EXPECT_EQ(ids.live(), 0u);
+  EXPECT_FALSE(ids.issued(server::reply_status(b, "done")));  // a late reply is not passed on
+}
+
+TEST(Inbox, TryTakeHandsOutWhatTakeWouldWhenTheLockIsFree) {
+  server::Inbox in(4);
+  server::Command cmd;
+  cmd.name = "hover";
+  for (int64_t i = 1; i <= 3; ++i) {
+    cmd.id = i;
+    ASSERT_TRUE(in.submit(i % 2 + 1, cmd));
+  }
+  auto got = in.try_take(2);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].first, 1u);  // round-robin: client 1, then client 2
+  EXPECT_EQ(got[1].first, 2u);
+  EXPECT_EQ(in.try_take().size(), 1u);
+  EXPECT_TRUE(in.try_take().empty());
 }
 
 TEST(SimServerHardening, APathOverTheLimitsIsRejectedWithTheReason) {

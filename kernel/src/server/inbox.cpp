@@ -15,6 +15,16 @@ bool Inbox::submit(ClientId client, Command command) {
 
 std::deque<std::pair<ClientId, Command>> Inbox::take(std::size_t max) {
   std::lock_guard lk(mu_);
+  return take_locked(max);
+}
+
+std::deque<std::pair<ClientId, Command>> Inbox::try_take(std::size_t max) {
+  std::unique_lock lk(mu_, std::try_to_lock);
+  if (!lk.owns_lock()) return {};
+  return take_locked(max);
+}
+
+std::deque<std::pair<ClientId, Command>> Inbox::take_locked(std::size_t max) {
   std::deque<std::pair<ClientId, Command>> out;
   while (out.size() < max && size_ > 0) {
     auto it = queues_.lower_bound(next_);

@@ -28,12 +28,18 @@ class Inbox final : public CommandSink {
   bool submit(ClientId client, Command command) override;
   /// Up to `max` commands, round-robin over the clients (lowest client id first in each round).
   std::deque<std::pair<ClientId, Command>> take(std::size_t max = std::numeric_limits<std::size_t>::max());
+  /// As take(), but never waits for the lock: while the I/O thread holds it, nothing (the commands
+  /// wait for the next call). For a real-time control loop, which must not wait on a thread that
+  /// may be preempted while holding it (a priority inversion: issue 19's jitter tail).
+  std::deque<std::pair<ClientId, Command>> try_take(std::size_t max = std::numeric_limits<std::size_t>::max());
   /// Waits up to `timeout` for a command to arrive (returns at once if one is waiting).
   void wait(std::chrono::milliseconds timeout);
   std::size_t size() const;
   std::size_t per_client() const { return per_client_; }
 
  private:
+  std::deque<std::pair<ClientId, Command>> take_locked(std::size_t max);
+
   std::size_t per_client_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
