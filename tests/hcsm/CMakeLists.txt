@@ -76,6 +76,11 @@ if(TARGET kestrel)
   hcsm_cli(check_data_outside 2 STDERR_REGEX "bad_data_passwd.scxml:5:[0-9]+: .*outside the folders a chart may read"
            ARGS check security/bad_data_passwd.scxml)
   hcsm_cli(run_data_allowed_root 0 ARGS run security/bad_data_passwd.scxml --allow-root /etc)
+  # issue 19 item 7: a backtracking regex without groups under `hcsm run --max-time 1`: 18.8 s before
+  # (Duktape's own 1e9-step limit), 0.23 s now; the TIMEOUT (generous) fails the regression.
+  hcsm_cli(run_regex_nogroup 0 GOLDEN run_regex_nogroup.out
+           ARGS run security/regex_backtracking_nogroup.scxml --max-time 1)
+  set_tests_properties(hcsm_cli_run_regex_nogroup PROPERTIES TIMEOUT 10)
   hcsm_cli(run_bad_arity 2 STDERR_REGEX "takeoff\\(\\) takes 1 argument, not 2"
            ARGS run cli/bad_arity.scxml --bindings ${CMAKE_SOURCE_DIR}/kernel/charts/flight_modes.bindings.json)
   hcsm_cli(run_undeclared_event 2 STDERR_REGEX "sends 'ufo.sighted', which the host does not declare"
