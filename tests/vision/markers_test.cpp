@@ -284,6 +284,13 @@ TEST(Markers, ChoiceOfMarkerLargestOrBestConditioned) {
               obs[1].alternative.reprojection_px / obs[1].best.reprojection_px);
   EXPECT_EQ(choose_marker(obs, MarkerChoice::BestConditioned)->id, 2);
   EXPECT_EQ(choose_marker({}, MarkerChoice::Largest), nullptr);
+  // Options::ids keeps only the listed markers.
+  MarkerDetector::Options only2;
+  only2.ids = {2};
+  const MarkerDetector det2(MarkerDictionary::by_name("DICT_6X6_250"), 0.12, only2);
+  const auto obs2 = seen(det2, {MapMarker{1, 0.12, rot(2, 0, 0), {-0.12, 0, 1.4}}, MapMarker{2, 0.12, rot(45, 0, 0), {0.2, 0, 1.6}}}, truth);
+  ASSERT_EQ(obs2.size(), 1u);
+  EXPECT_EQ(obs2[0].id, 2);
 }
 
 TEST(Markers, GridBoardPoseFromAllItsMarkers) {
