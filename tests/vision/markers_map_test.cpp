@@ -199,6 +199,7 @@ TEST(MarkerMap, BadFilesNameTheItemAndWhatWasExpected) {
   const std::string head = R"({"format": "kestrel-marker-map", "version": 1, "dictionary": "DICT_6X6_250", "size_m": 0.2, )";
   expect_error("{", "not valid JSON");
   expect_error("[1, 2]", "a JSON object");
+  expect_error(R"({"size_m": 44e444})", "not valid JSON");  // a number overflow (nlohmann's out_of_range)
   expect_error(R"({"format": "other"})", "field 'format'");
   expect_error(head + R"("origin_id": 1, "markers": []})", "non-empty array");
   expect_error(head + R"("origin_id": 1, "markers": [{"id": 1, "size_m": 0.2, "rvec": [0, 0], "tvec": [0, 0, 0]}]})",

@@ -65,7 +65,7 @@ MarkerMap MarkerMap::parse_json(const std::string& text, const std::string& sour
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e999 (found by fuzzing)
     throw InputError(source, 0, 0, std::string("a marker map in JSON; not valid JSON (") + e.what() + ")");
   }
   if (!j.is_object()) throw InputError(source, "a JSON object {\"format\": \"kestrel-marker-map\", ...}");
