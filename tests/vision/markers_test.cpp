@@ -336,6 +336,9 @@ TEST(Markers, CustomDictionaryFileErrors) {
     EXPECT_NE(e.expected.find("marker_1"), std::string::npos) << e.what();
   }
   EXPECT_THROW(MarkerDictionary::from_file((dir / "missing.yml").string()), core::InputError);
+  const auto garbage = (dir / "garbage.yml").string();
+  std::ofstream(garbage) << "%YAML:1.0\nnmarkers: [1, {\n";
+  EXPECT_THROW(MarkerDictionary::from_file(garbage), core::InputError);
 }
 
 }  // namespace

@@ -83,13 +83,10 @@ MarkerDictionary MarkerDictionary::by_name(std::string_view name) {
   throw core::InputError("--dict", "a marker dictionary named as OpenCV's (" + known + "), got '" + std::string(name) + "'");
 }
 
-MarkerDictionary MarkerDictionary::from_file(const std::string& path) {
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-    throw core::InputError(path, "an OpenCV YAML dictionary (nmarkers, markersize, marker_<i>), not readable as YAML");
-  }
+namespace {
+
+MarkerDictionary read_dictionary(const std::string& path) {
+  cv::FileStorage fs(path, cv::FileStorage::READ);
   if (!fs.isOpened()) throw core::InputError(path, "a readable OpenCV YAML dictionary file");
   const cv::FileNode root = fs.root();
   const int n = root["nmarkers"].isInt() ? static_cast<int>(root["nmarkers"]) : -1;
@@ -115,6 +112,18 @@ MarkerDictionary MarkerDictionary::from_file(const std::string& path) {
   d.size = n;
   d.impl = std::move(impl);
   return d;
+}
+
+}  // namespace
+
+MarkerDictionary MarkerDictionary::from_file(const std::string& path) {
+  try {
+    return read_dictionary(path);
+  } catch (const core::InputError&) {
+    throw;
+  } catch (const std::exception&) {  // cv::Exception and the standard exceptions of OpenCV's YAML parser
+    throw core::InputError(path, "an OpenCV YAML dictionary (nmarkers, markersize, marker_<i>), not readable as YAML");
+  }
 }
 
 cv::Mat MarkerDictionary::draw(int id, int side_px, int quiet_cells) const {
