@@ -150,6 +150,8 @@ Area load_area_file(const std::filesystem::path& file) {
   } catch (const json::parse_error& e) {
     throw AreaError(file.string() + ":" + line_col(text, e.byte == 0 ? 0 : e.byte - 1) +
                     ": invalid JSON: " + e.what());
+  } catch (const json::exception& e) {  // a number beyond double's range (406), say
+    throw AreaError(file.string() + ": invalid JSON: " + e.what());
   }
   Area a;
   a.source = file.string();

@@ -263,6 +263,8 @@ Plan parse_plan(const std::string& text, const std::string& source) {
     std::string what = e.what();
     if (auto p = what.find("syntax error"); p != std::string::npos) what = what.substr(p);
     throw PlanError(source, line, col, "invalid JSON: " + what);
+  } catch (const json::exception& e) {  // a number beyond double's range (406), say
+    throw PlanError(source, 0, 0, std::string("invalid JSON: ") + e.what());
   }
   Reader r(source);
   if (!d.is_object()) r.fail("(top level)", "expected a JSON object");

@@ -146,6 +146,7 @@ TEST(VehicleParams, PresetsFilesAndErrors) {
   EXPECT_NE(parse_err("{\"airframe\": {\"mas_kg\": 3}}").find("unknown key 'mas_kg'"), std::string::npos);
   EXPECT_NE(parse_err("{\n\"base\": \"rmax\",\n\"wind\": [1,2]\n}").find("v.json:3:"), std::string::npos);
   EXPECT_NE(parse_err("{\"a\": }").find("v.json:1: invalid JSON"), std::string::npos);
+  EXPECT_NE(parse_err(R"({"airframe": {"mass_kg": 1e999}})").find("v.json: invalid JSON"), std::string::npos);
   EXPECT_NE(parse_err(R"({"airframe":{"mass_kg":100,"max_thrust_N":1000}})").find("1.2 times the weight"), std::string::npos);
   EXPECT_THROW(load_vehicle_params("/nonexistent.json"), ConfigError);
 }

@@ -172,6 +172,12 @@ TEST(Plan, BadPlansNameTheFileTheItemAndWhatWasExpected) {
       {"nan_coordinates.plan", ":47:21:", "invalid JSON"},
       {"bad_json.plan", ":14:15:", "invalid JSON"},
   };
+  try {  // a number beyond double's range: nlohmann's out_of_range, an input error like the others
+    (void)parse_plan(R"({"fileType": "Plan", "version": 1e999})", "huge.plan");
+    ADD_FAILURE() << "1e999 accepted";
+  } catch (const PlanError& e) {
+    EXPECT_NE(std::string(e.what()).find("huge.plan"), std::string::npos) << e.what();
+  }
   for (const auto& c : cases) {
     SCOPED_TRACE(c.file);
     const std::string why = refusal(kData / c.file);

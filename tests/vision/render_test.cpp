@@ -171,6 +171,8 @@ TEST(Render, SceneFileErrorsNameTheField) {
   EXPECT_NE(message(R"({"origin": [58, 15, 0], "objects": [{"kind": "landing_pad", "marker_id": 99}]})").find("marker_id"), std::string::npos);
   EXPECT_NE(message(R"({"origin": [58, 15, 0], "half_extent_m": 1e6})").find("8000"), std::string::npos);
   EXPECT_NE(message("{\"origin\": [58, 15").find("JSON"), std::string::npos);
+  // A number beyond double's range is nlohmann's out_of_range, not a parse_error: an input error too.
+  EXPECT_NE(message(R"({"origin": [58, 15, 1e999]})").find("not valid JSON"), std::string::npos);
 }
 
 }  // namespace

@@ -51,6 +51,8 @@ Scene parse_scene_json(const std::string& text, const std::string& source) {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(source, 0, 0, std::string("not valid JSON (") + e.what() + ")");
+  } catch (const json::exception& e) {  // a number beyond double's range (406), say
+    throw InputError(source, 0, 0, std::string("not valid JSON (") + e.what() + ")");
   }
   if (!j.is_object()) throw InputError(source, "a JSON object with origin, objects, roads");
   Scene s;

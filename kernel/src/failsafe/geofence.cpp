@@ -41,6 +41,8 @@ Geofence Geofence::load(const std::filesystem::path& file, const gis::LocalFrame
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     return fail(std::string("invalid JSON: ") + e.what(), e.byte);
+  } catch (const nlohmann::json::exception& e) {  // a number beyond double's range (406), say
+    return fail(std::string("invalid JSON: ") + e.what(), 0);
   }
   auto line_of = [&](const char* key) { return text.find(std::string("\"") + key + "\""); };
   if (!j.is_object() || !j.contains("polygon"))

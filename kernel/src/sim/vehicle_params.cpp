@@ -128,6 +128,8 @@ VehicleParams parse_vehicle_params(std::string_view text, const std::string& sou
     auto p = msg.find("parse error");
     throw ConfigError(source + ":" + std::to_string(line) + ": invalid JSON: " +
                       (p == std::string::npos ? msg : msg.substr(p)));
+  } catch (const json::exception& e) {  // a number beyond double's range (406), say
+    throw ConfigError(source + ": invalid JSON: " + e.what());
   }
   Reader r(text, source);
   if (!j.is_object()) r.fail("", "a vehicle file is a JSON object");
