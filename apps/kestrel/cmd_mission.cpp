@@ -9,6 +9,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "mission_cli.hpp"
 #include "monitor_rules.hpp"
 #include "kestrel/core/atomic_file.hpp"
 #include "kestrel/core/latlon.hpp"
@@ -29,18 +30,32 @@ int mission_plan(const Words& words);  // cmd_mission_plan.cpp
 namespace {
 
 constexpr const char* kHelp = R"(usage: kestrel mission run [options]
+       kestrel mission run [--scene SCENE.json] [--uavs N] [--plan FILE.plan | --area SPEC|FILE] [options]
        kestrel mission plan (--area SPEC|FILE | --plan FILE.plan) [options] --out FILE.plan
 
-run: plans a lawnmower scan of an area (or takes the path of a QGroundControl plan) and flies it in
-the built-in simulator, driven by the mission chart: take-off, transit, scan, return, land. Writes trace.jsonl, telemetry.csv, summary.json and
+run without --plan, --area, --home or --realtime, or with --scene or --uavs: the search-and-rescue
+mission for several UAVs (docs/MISSIONS.md): without a scene, the built-in two-UAV scene (11 bodies,
+distractors, two pads). The area (the plan's survey polygon, --area, or the rectangle around the
+scene's bodies) is split among the UAVs by sweep rate; UAV i takes off from and lands on the scene's
+pad i and scans its part at its own height (--alt, + 12 m per UAV); thermal frames feed detection,
+geolocation and one saliency map. Writes summary.json, saliency.geojson/.kml, paths.geojson/.kml,
+report.png, and per UAV trace_uavI.jsonl and telemetry_uavI.csv (streamed while flying).
+  --scene SCENE.json  bodies, distractors, pads, ground, wind, noise (format in docs/MISSIONS.md)
+  --uavs N            how many UAVs fly (default 2; the scene needs a pad for each)
+  --detector NAME     thesis (default: threshold, ellipse filter by eq. 2.1-2.2) or learned
+  --utc-start ISO     UTC of the run's start for the telemetry's utc column (default 2026-01-01T00:00:00Z)
+
+run with --plan, --area, --home or --realtime: plans a lawnmower scan of an area (or takes the path
+of a QGroundControl plan) and flies it with one UAV in the built-in simulator, driven by the mission
+chart: take-off, transit, scan, return, land. Writes trace.jsonl, telemetry.csv, summary.json and
 flight.png into the output folder and prints a short summary.
 
 The folder says whether the run finished: while it flies, a file INCOMPLETE stands there and the
 trace grows a line at a time; telemetry.csv and flight.png are written whole at the end, then
 summary.json (with "complete": true), then INCOMPLETE is removed. A run that is killed leaves
-INCOMPLETE and no summary.json. Reusing a folder clears it: the previous run's summary.json,
-flight.png, telemetry.csv and trace.jsonl are deleted when the flight starts (other files are left
-alone; a run refused for bad input, exit status 2, changes nothing).
+INCOMPLETE and no summary.json. Reusing a folder clears it: the previous run's outputs (the files named
+above) are deleted when the flight starts (other files are left alone; a run refused for bad input,
+exit status 2, changes nothing).
 
 options:
   --plan FILE.plan   fly a QGroundControl plan as it says (docs/MISSIONS.md): its planned home,
@@ -68,6 +83,8 @@ options:
                      leave out the standard rules (scan_height, ceiling, speed_envelope, landing_done)
 )";
 
+}  // namespace
+
 std::filesystem::path default_out_dir() {
   // The CLI is where wall time enters: it only names the folder.
   std::time_t now = std::time(nullptr);
@@ -79,18 +96,30 @@ std::filesystem::path default_out_dir() {
   return p;
 }
 
+namespace {
+
 gis::LatLonAlt parse_home(const std::string& s) {
   const auto h = core::parse_latlon(s);
   if (!h) throw UsageError("--home expects LAT,LON in degrees, got '" + s + "'");
   return {h->lat_deg, h->lon_deg, 0};
 }
 
-// The files one run writes into its folder, and the marker that stands there while it runs.
-constexpr const char* kOutputs[] = {"summary.json", "flight.png", "telemetry.csv", "trace.jsonl"};
-constexpr const char* kMarker = "INCOMPLETE";
+}  // namespace
 
-/// Clears what a previous run left in `out` (its outputs and marker; nothing else) and puts the
-/// marker there: the folder holds no finished run until the marker is gone and summary.json is back.
+bool is_run_output(const std::string& name) {
+  auto numbered = [&](const std::string& stem, const std::string& ext) {
+    if (name.size() <= stem.size() + ext.size() || name.compare(0, stem.size(), stem) != 0 ||
+        name.compare(name.size() - ext.size(), ext.size(), ext) != 0)
+      return false;
+    const std::string mid = name.substr(stem.size(), name.size() - stem.size() - ext.size());
+    return mid.find_first_not_of("0123456789") == std::string::npos;
+  };
+  for (const char* f : {"summary.json", "flight.png", "telemetry.csv", "trace.jsonl", "report.png", "saliency.geojson",
+                        "saliency.kml", "paths.geojson", "paths.kml", "events.jsonl"})
+    if (name == f) return true;
+  return numbered("trace_uav", ".jsonl") || numbered("telemetry_uav", ".csv");
+}
+
 void prepare_out_dir(const std::filesystem::path& out) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
@@ -99,11 +128,16 @@ void prepare_out_dir(const std::filesystem::path& out) {
   core::write_file_atomic(out / kMarker,
                           "kestrel mission run is writing this folder, or was stopped before it finished: the "
                           "files here are not a complete run\n");
-  for (const char* name : kOutputs) {
+  std::vector<std::string> previous;
+  for (const auto& entry : std::filesystem::directory_iterator(out, ec))
+    if (is_run_output(entry.path().filename().string())) previous.push_back(entry.path().filename().string());
+  for (const auto& name : previous) {
     std::filesystem::remove(out / name, ec);
     if (ec) throw std::runtime_error((out / name).string() + ": cannot remove the previous run's file: " + ec.message());
   }
 }
+
+namespace {
 
 /// Streams the chart trace a line at a time (a kill loses at most the record being written). The
 /// folder is prepared at the first record — the chart's initial macrostep, once the chart and the rules
@@ -124,7 +158,8 @@ class LineTraceSink final : public hcsm::TraceSink {
   std::optional<core::LineLog> log_;
 };
 
-/// The lawnmower's options (--home, --alt, --speed, --fov, --overlap) into `cfg`.
+}  // namespace
+
 void configure_lawnmower(const Args& args, tasks::MissionConfig& cfg) {
   if (auto h = args.get("home")) cfg.home = parse_home(*h);
   cfg.alt_m = args.number("alt", cfg.alt_m);
@@ -136,14 +171,16 @@ void configure_lawnmower(const Args& args, tasks::MissionConfig& cfg) {
   if (cfg.camera.fov_across_deg < 5 || cfg.camera.fov_across_deg > 150) throw UsageError("--fov must be in 5..150 degrees");
   cfg.camera.overlap = args.number("overlap", cfg.camera.overlap);
   if (cfg.camera.overlap < 0 || cfg.camera.overlap > 0.9) throw UsageError("--overlap must be in 0..0.9");
-
 }
 
-/// Fills `cfg` from a plan: its path, home, speeds, survey area, swath and geofence.
-void config_from_plan(tasks::MissionConfig& cfg, const std::string& file, std::optional<double> alt,
-                      std::optional<double> speed) {
+namespace {
+
+}  // namespace
+
+tasks::PlanFlight config_from_plan(tasks::MissionConfig& cfg, const std::string& file, std::optional<double> alt,
+                                   std::optional<double> speed) {
   const tasks::Plan plan = tasks::read_plan(file);
-  const tasks::PlanFlight f = tasks::plan_flight(plan, file, alt, speed);
+  tasks::PlanFlight f = tasks::plan_flight(plan, file, alt, speed);
   cfg.home = gis::LatLonAlt{f.home.lat_deg, f.home.lon_deg, 0};
   cfg.path_enu_m = f.path_enu_m;
   cfg.path_kind = f.kind;
@@ -169,16 +206,25 @@ void config_from_plan(tasks::MissionConfig& cfg, const std::string& file, std::o
       cfg.geofence = kernel::Geofence::circle(z.radius_m, 1e9);
     }
   }
+  return f;
 }
 
+namespace {
+
 int mission_run(const Words& words) {
-  Args args(words, {"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors"},
+  Args args(words, {"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors",
+                    "scene", "uavs", "detector", "utc-start"},
             {"realtime", "no-default-monitors"});
   if (args.help()) {
     std::fputs(kHelp, stdout);
     return kExitOk;
   }
   if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals().front() + "'");
+  if (args.get("scene") || args.get("uavs") ||
+      !(args.get("plan") || args.get("area") || args.get("home") || args.flag("realtime")))
+    return mission_sar(args);
+  for (const char* o : {"detector", "utc-start"})
+    if (args.get(o)) throw UsageError(std::string("--") + o + " is an option of the search-and-rescue mission (--scene)");
 
   tasks::MissionConfig cfg;
   cfg.chart = args.get_or("chart", chart_path("push_button_mission.scxml").string());

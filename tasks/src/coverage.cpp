@@ -161,32 +161,52 @@ std::vector<Eigen::Vector2d> plan_transects(const std::vector<Eigen::Vector2d>& 
 
 double coverage_fraction(const std::vector<Eigen::Vector2d>& poly, const std::vector<Eigen::Vector2d>& path,
                          double swath_width_m, double cell_m) {
+  return coverage_fraction(poly, std::vector<SwathPath>{{path, swath_width_m}}, cell_m);
+}
+
+double coverage_fraction(const std::vector<Eigen::Vector2d>& poly, const std::vector<SwathPath>& paths,
+                         double cell_m) {
   if (poly.size() < 3 || !(cell_m > 0)) return 0;
   Eigen::Vector2d lo = poly.front(), hi = poly.front();
   for (const auto& p : poly) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell_m));
-  int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / cell_m));
+  const int nx = static_cast<int>(std::ceil((hi.x() - lo.x()) / cell_m));
+  const int ny = static_cast<int>(std::ceil((hi.y() - lo.y()) / cell_m));
   if (nx <= 0 || ny <= 0 || static_cast<double>(nx) * ny > 4e8) return 0;
-  double half = swath_width_m / 2;
-  long inside = 0, seen = 0;
-  for (int iy = 0; iy < ny; ++iy) {
-    for (int ix = 0; ix < nx; ++ix) {
-      Eigen::Vector2d c = lo + Eigen::Vector2d((ix + 0.5) * cell_m, (iy + 0.5) * cell_m);
-      if (!point_in_polygon(poly, c)) continue;
-      ++inside;
-      // Seen when within half a swath of some segment of the flown path.
-      for (size_t i = 0; i + 1 < path.size(); ++i) {
-        Eigen::Vector2d a = path[i], ab = path[i + 1] - a;
-        double l2 = ab.squaredNorm();
-        double t = l2 > 0 ? std::clamp((c - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-        if ((a + ab * t - c).norm() <= half) {
-          ++seen;
-          break;
+  auto centre = [&](int ix, int iy) { return Eigen::Vector2d(lo + Eigen::Vector2d((ix + 0.5) * cell_m, (iy + 0.5) * cell_m)); };
+  // A cell counts when its centre is inside the polygon and within half a swath of some segment of a
+  // path. Each segment marks the cells of its bounding box grown by half its swath (cost: the
+  // segments' swept cells, not cells x segments).
+  std::vector<unsigned char> seen(static_cast<size_t>(nx) * ny, 0);
+  for (const auto& sp : paths) {
+    const double half = sp.swath_width_m / 2;
+    if (!(half > 0)) continue;
+    for (size_t i = 0; i + 1 < sp.path_en.size(); ++i) {
+      const Eigen::Vector2d a = sp.path_en[i], ab = sp.path_en[i + 1] - a;
+      const double l2 = ab.squaredNorm();
+      const Eigen::Vector2d bl = a.cwiseMin(a + ab) - Eigen::Vector2d(half, half) - lo;
+      const Eigen::Vector2d tr = a.cwiseMax(a + ab) + Eigen::Vector2d(half, half) - lo;
+      const int x0 = std::max(0, static_cast<int>(std::floor(bl.x() / cell_m - 0.5)));
+      const int x1 = std::min(nx - 1, static_cast<int>(std::ceil(tr.x() / cell_m)));
+      const int y0 = std::max(0, static_cast<int>(std::floor(bl.y() / cell_m - 0.5)));
+      const int y1 = std::min(ny - 1, static_cast<int>(std::ceil(tr.y() / cell_m)));
+      for (int iy = y0; iy <= y1; ++iy)
+        for (int ix = x0; ix <= x1; ++ix) {
+          unsigned char& s = seen[static_cast<size_t>(iy) * nx + ix];
+          if (s) continue;
+          const Eigen::Vector2d c = centre(ix, iy);
+          const double t = l2 > 0 ? std::clamp((c - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+          if ((a + ab * t - c).norm() <= half) s = 1;
         }
-      }
     }
   }
-  return inside ? static_cast<double>(seen) / inside : 0;
+  long inside = 0, covered = 0;
+  for (int iy = 0; iy < ny; ++iy)
+    for (int ix = 0; ix < nx; ++ix) {
+      if (!point_in_polygon(poly, centre(ix, iy))) continue;
+      ++inside;
+      covered += seen[static_cast<size_t>(iy) * nx + ix];
+    }
+  return inside ? static_cast<double>(covered) / inside : 0;
 }
 
 }  // namespace kestrel::tasks

@@ -10,3 +10,8 @@ kestrel_test(NAME tasks_plan_test SRCS plan_test.cpp DEPS kestrel::tasks)
 add_test(NAME cli.mission_plan COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plan_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli.mission_plan PROPERTIES LABELS "cli;scenario" TIMEOUT 600)
 kestrel_test(NAME tasks_plan_mission_test SRCS plan_mission_test.cpp DEPS kestrel::tasks LABELS "unit;scenario")
+# Search and rescue: the scene file, the checks before flying, the partition (fast); the mission flown
+# with two UAVs on a report seed (scenario).
+kestrel_test(NAME tasks_sar_scene_test SRCS sar_scene_test.cpp DEPS kestrel::tasks)
+kestrel_test(NAME tasks_sar_mission_test SRCS sar_mission_test.cpp DEPS kestrel::tasks kestrel::hcsm
+             LABELS "unit;scenario")

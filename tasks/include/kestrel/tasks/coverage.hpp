@@ -50,6 +50,15 @@ double coverage_fraction(const std::vector<Eigen::Vector2d>& polygon_en,
                          const std::vector<Eigen::Vector2d>& path_en, double swath_width_m,
                          double cell_m = 1.0);
 
+/// A flown path and the swath its camera sees along it.
+struct SwathPath {
+  std::vector<Eigen::Vector2d> path_en;
+  double swath_width_m = 0;
+};
+/// The same over several paths (several UAVs, each its swath): the fraction of the polygon seen by any.
+double coverage_fraction(const std::vector<Eigen::Vector2d>& polygon_en, const std::vector<SwathPath>& paths,
+                         double cell_m = 1.0);
+
 /// Polygon area (shoelace), absolute, in square metres.
 double polygon_area_m2(const std::vector<Eigen::Vector2d>& polygon_en);
 /// Distance from p to the polygon's boundary (its nearest edge), metres.
