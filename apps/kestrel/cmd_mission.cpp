@@ -39,8 +39,9 @@ distractors, two pads). The area (the plan's survey polygon, --area, or the rect
 scene's bodies) is split among the UAVs by sweep rate; UAV i takes off from and lands on the scene's
 pad i and scans its part at its own height (--alt, + 12 m per UAV); thermal frames feed detection,
 geolocation and one saliency map. Writes summary.json, saliency.geojson/.kml, paths.geojson/.kml,
-report.png, and per UAV trace_uavI.jsonl and telemetry_uavI.csv (streamed while flying).
-  --scene SCENE.json  bodies, distractors, pads, ground, wind, noise (format in docs/MISSIONS.md)
+report.png, scene.json (the scene flown), events.jsonl (bodies confirmed), and per UAV trace_uavI.jsonl and telemetry_uavI.csv (streamed while flying).
+  --scene SCENE.json  bodies, distractors, pads, ground, wind, noise (format in docs/MISSIONS.md);
+                      random:SEED for a seeded random scene (11 bodies, 3-6 distractors, two pads)
   --uavs N            how many UAVs fly (default 2; the scene needs a pad for each)
   --detector NAME     thesis (default: threshold, ellipse filter by eq. 2.1-2.2) or learned
   --utc-start ISO     UTC of the run's start for the telemetry's utc column (default 2026-01-01T00:00:00Z)
@@ -115,7 +116,7 @@ bool is_run_output(const std::string& name) {
     return mid.find_first_not_of("0123456789") == std::string::npos;
   };
   for (const char* f : {"summary.json", "flight.png", "telemetry.csv", "trace.jsonl", "report.png", "saliency.geojson",
-                        "saliency.kml", "paths.geojson", "paths.kml", "events.jsonl"})
+                        "saliency.kml", "paths.geojson", "paths.kml", "events.jsonl", "scene.json"})
     if (name == f) return true;
   return numbered("trace_uav", ".jsonl") || numbered("telemetry_uav", ".csv");
 }

@@ -99,6 +99,15 @@ double parse_utc(const std::string& s) {
   return static_cast<double>(timegm(&tm)) + frac;
 }
 
+/// --scene FILE, or random:SEED for a seeded random scene (the figures' scenes).
+tasks::SarScene scene_of(const std::string& spec) {
+  if (spec.rfind("random:", 0) != 0) return tasks::read_sar_scene(spec);
+  const std::string n = spec.substr(7);
+  if (n.empty() || n.size() > 9 || n.find_first_not_of("0123456789") != std::string::npos)
+    throw UsageError("--scene random:SEED expects a whole number of up to 9 digits, got '" + n + "'");
+  return tasks::random_sar_scene(std::stoull(n));
+}
+
 }  // namespace
 
 int mission_sar(const Args& args) {
@@ -113,7 +122,7 @@ int mission_sar(const Args& args) {
   if (cfg.detector != "thesis" && cfg.detector != "learned") throw UsageError("--detector must be thesis or learned");
   if (auto u = args.get("utc-start")) cfg.utc_start_s = parse_utc(*u);
   try {
-    cfg.scene = args.get("scene") ? tasks::read_sar_scene(*args.get("scene")) : tasks::default_sar_scene();
+    cfg.scene = args.get("scene") ? scene_of(*args.get("scene")) : tasks::default_sar_scene();
     if (auto p = args.get("plan")) {
       if (args.get("area")) throw UsageError("--area cannot be combined with --plan (the plan's survey is the area)");
       std::optional<double> alt, speed;
@@ -177,6 +186,7 @@ int mission_sar(const Args& args) {
   }
   bar.finish();
   out.ensure();
+  core::write_file_atomic(out.dir() / "scene.json", tasks::sar_scene_json(cfg.scene));
   tasks::write_path_files(r, cfg, out.dir());
   tasks::write_saliency_files(r, cfg, out.dir());
   tasks::render_sar_report_png(r, cfg, out.dir() / "report.png");

@@ -17,7 +17,7 @@ namespace kestrel::cli {
 inline constexpr const char* kMarker = "INCOMPLETE";
 /// The files a run writes (a previous run's are deleted when the next starts): summary.json,
 /// flight.png, telemetry.csv, trace.jsonl, report.png, saliency.geojson/.kml, paths.geojson/.kml,
-/// events.jsonl, trace_uavN.jsonl, telemetry_uavN.csv.
+/// events.jsonl, scene.json, trace_uavN.jsonl, telemetry_uavN.csv.
 bool is_run_output(const std::string& name);
 /// A new folder runs/mission-YYYYmmdd-HHMMSS[-N] (the CLI is where wall time enters).
 std::filesystem::path default_out_dir();

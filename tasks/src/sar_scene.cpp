@@ -300,7 +300,7 @@ SarScene random_sar_scene(std::uint64_t seed, const RandomSceneOptions& o) {
     if (d.car) {
       d.length_m = 4.2 + u01(rng), d.width_m = 1.8, d.temperature_c = 50 + 30 * u01(rng);
     } else {
-      d.length_m = d.width_m = 1.0 + 1.5 * u01(rng), d.temperature_c = 30 + 5 * u01(rng);
+      d.length_m = d.width_m = 1.2 + 1.3 * u01(rng), d.temperature_c = 30 + 5 * u01(rng);
     }
     s.distractors.push_back(d);
   }

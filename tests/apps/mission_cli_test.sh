@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# `kestrel mission run` end to end: default mission, then a QGroundControl survey area.
+# `kestrel mission run` end to end: the one-UAV lawnmower over the built-in area, then a
+# QGroundControl survey area (the no-argument search-and-rescue run: tests/tasks/sar_cli_test.py).
 set -euo pipefail
 kestrel="$1"; data="$2"
 out="$(mktemp -d)"; trap 'rm -rf "$out"' EXIT
+area=58.40000,15.52000,58.40144,15.52412  # tasks::default_area()
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-"$kestrel" mission run --out "$out/default" > "$out/stdout.txt" || fail "default mission exited $?"
+"$kestrel" mission run --area "$area" --out "$out/default" > "$out/stdout.txt" || fail "default mission exited $?"
 grep -q "mission complete" "$out/stdout.txt" || fail "no completion line: $(cat "$out/stdout.txt")"
 for f in trace.jsonl telemetry.csv summary.json flight.png; do
   [ -s "$out/default/$f" ] || fail "missing $f"
@@ -40,18 +42,18 @@ python3 -c "import json,sys; s=json.load(open('$out/plan/summary.json')); assert
 # error naming file:line:col, and nothing is flown.
 grep -q "monitor    4 rules, no violation" "$out/stdout.txt" || fail "standard monitors: $(grep monitor "$out/stdout.txt")"
 printf '# mission rules\n\nbelow_25: always state.alt_m < 25\n' > "$out/rules.txt"
-"$kestrel" mission run --no-default-monitors --monitors "$out/rules.txt" --out "$out/mon" > "$out/mon.txt" || fail "monitored mission exited $?"
+"$kestrel" mission run --area "$area" --no-default-monitors --monitors "$out/rules.txt" --out "$out/mon" > "$out/mon.txt" || fail "monitored mission exited $?"
 grep -q "monitor    1 violation: below_25 at" "$out/mon.txt" || fail "violation line: $(grep monitor "$out/mon.txt")"
 python3 -c "import json; s=json.load(open('$out/mon/summary.json')); v=s['monitor_violations']; assert len(v)==1 and v[0]['rule']=='below_25' and 10<v[0]['t_s']<40, v; assert [m['rule'] for m in s['monitors']]==['below_25'], s['monitors']"
 printf 'ok: always true\nbroken: always (state.alt_m > )\n' > "$out/bad.txt"
 set +e
-"$kestrel" mission run --monitors "$out/bad.txt" --out "$out/bad" > /dev/null 2> "$out/bad_err.txt"; rc=$?
+"$kestrel" mission run --area "$area" --monitors "$out/bad.txt" --out "$out/bad" > /dev/null 2> "$out/bad_err.txt"; rc=$?
 set -e
 [ "$rc" = 2 ] || fail "bad rule: exit $rc"
 grep -q "bad.txt:2:31: monitor rule 'broken': expected a signal name or a number" "$out/bad_err.txt" || fail "bad rule message: $(cat "$out/bad_err.txt")"
 [ ! -e "$out/bad/summary.json" ] || fail "a mission with a broken rule was flown"
 
 # Quiet when stdout is not a terminal: no progress escape codes on stderr.
-"$kestrel" mission run --out "$out/quiet" > /dev/null 2> "$out/stderr.txt" || fail "quiet run"
+"$kestrel" mission run --area "$area" --out "$out/quiet" > /dev/null 2> "$out/stderr.txt" || fail "quiet run"
 [ ! -s "$out/stderr.txt" ] || fail "stderr not empty when not on a terminal: $(cat "$out/stderr.txt")"
 echo "1 passed, 0 failed"

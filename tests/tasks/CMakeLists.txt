@@ -15,3 +15,7 @@ kestrel_test(NAME tasks_plan_mission_test SRCS plan_mission_test.cpp DEPS kestre
 kestrel_test(NAME tasks_sar_scene_test SRCS sar_scene_test.cpp DEPS kestrel::tasks)
 kestrel_test(NAME tasks_sar_mission_test SRCS sar_mission_test.cpp DEPS kestrel::tasks kestrel::hcsm
              LABELS "unit;scenario")
+# `kestrel mission run` as search and rescue: the built-in two-UAV run, the contract (--plan --scene
+# --uavs --out) on a shared survey sample, bad scenes refused with exit 2 and nothing flown.
+add_test(NAME cli.mission_sar COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sar_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.mission_sar PROPERTIES LABELS "cli" TIMEOUT 300)

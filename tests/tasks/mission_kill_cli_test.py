@@ -26,7 +26,8 @@ def main():
     kestrel = sys.argv[1]
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "run")
-        done = subprocess.run([kestrel, "mission", "run", "--out", out], capture_output=True, text=True, timeout=300)
+        area = "58.40000,15.52000,58.40144,15.52412"  # the built-in area, flown by one UAV
+        done = subprocess.run([kestrel, "mission", "run", "--area", area, "--out", out], capture_output=True, text=True, timeout=300)
         if done.returncode != 0:
             fail("the first run failed: %s %s" % (done.stdout, done.stderr))
         with open(os.path.join(out, "summary.json")) as f:
@@ -44,7 +45,8 @@ def main():
         with open(rules, "w") as f:
             f.write("broken: always (state.alt_m > )\n")
         before = {n: os.path.getmtime(os.path.join(out, n)) for n in os.listdir(out)}
-        refused = subprocess.run([kestrel, "mission", "run", "--monitors", rules, "--out", out], capture_output=True)
+        refused = subprocess.run([kestrel, "mission", "run", "--area", area, "--monitors", rules, "--out", out],
+                                 capture_output=True)
         if refused.returncode != 2:
             fail("a broken rule gave exit status %d, not 2" % refused.returncode)
         after = {n: os.path.getmtime(os.path.join(out, n)) for n in os.listdir(out)}
