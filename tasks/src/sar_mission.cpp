@@ -77,7 +77,7 @@ SarResult run_sar_mission(const SarConfig& c, kernel::VirtualClock& clock, const
     if (u.flight.scan_path_en.empty())
       throw core::InputError(c.mission.area.source, "area: UAV " + std::to_string(u.id) +
                                                         "'s part is too small for a scan line (expected a larger area)");
-    missions.push_back(uav_mission(c, u, 1 + u.id));
+    missions.push_back(uav_mission(c, u, c.scene.ground_seed * 16 + 1 + u.id));  // gusts and sensor noise differ by scene
   }
   std::vector<std::unique_ptr<detail::VehicleFlight>> flights;
   std::vector<Eigen::Vector2d> pad_en;

@@ -311,6 +311,8 @@ SarScene random_sar_scene(std::uint64_t seed, const RandomSceneOptions& o) {
     p.lat_deg = g.lat_deg, p.lon_deg = g.lon_deg;
     s.pads.push_back(p);
   }
+  s.wind_speed_mps = std::round(40 * u01(rng)) / 10;  // 0-4 m/s from anywhere
+  s.wind_dir_deg = std::floor(360 * u01(rng));
   return s;
 }
 

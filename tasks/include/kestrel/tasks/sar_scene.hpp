@@ -77,7 +77,8 @@ struct RandomSceneOptions {
   double standing_fraction = 0.2;
   bool thesis_noise = true;
 };
-/// A seeded scene: bodies and distractors at least 8 m apart, 6 m inside the area, near Linköping.
+/// A seeded scene: bodies and distractors at least 8 m apart, 6 m inside the area, near Linköping;
+/// wind 0-4 m/s from any direction.
 SarScene random_sar_scene(std::uint64_t seed, const RandomSceneOptions& options = {});
 
 }  // namespace kestrel::tasks
