@@ -70,6 +70,18 @@ double sar_usable_swath_m(const SarConfig& c, double alt_m) {
   return std::min(footprint, resolvable);
 }
 
+double sar_max_height_m(const SarConfig& c) {
+  // Eq. 2.2 for the height: FOV = S_w w / S_min, eq. 2.1: h = FOV / (2 tan(alpha / 2)).
+  const double fov = c.min_object_m * c.image_width_px / c.min_object_px;
+  return fov / (2 * std::tan(c.mission.camera.fov_across_deg * std::numbers::pi / 360));
+}
+
+double sar_layer_alt_m(const SarConfig& c, int uav) {
+  double base = c.mission.alt_m;
+  if (c.fit_layers) base = std::max(10.0, std::min(base, sar_max_height_m(c) - (c.uavs - 1) * c.layer_step_m));
+  return base + uav * c.layer_step_m;
+}
+
 Area scene_area(const SarScene& s, double margin_m) {
   const gis::LocalFrame frame(s.origin);
   double e0 = INFINITY, e1 = -INFINITY, n0 = INFINITY, n1 = -INFINITY;
@@ -150,7 +162,7 @@ std::vector<SarUav> plan_sar(const SarConfig& c) {
   for (int i = 0; i < c.uavs; ++i) {
     SarUav& u = uavs[i];
     u.id = i;
-    u.scan_alt_m = c.mission.alt_m + i * c.layer_step_m;
+    u.scan_alt_m = sar_layer_alt_m(c, i);
     u.speed_mps = c.mission.scan_speed_mps;
     u.swath_m = sar_usable_swath_m(c, u.scan_alt_m);
     u.line_spacing_m = u.swath_m * (1 - c.mission.camera.overlap);

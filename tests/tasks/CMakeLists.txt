@@ -19,3 +19,7 @@ kestrel_test(NAME tasks_sar_mission_test SRCS sar_mission_test.cpp DEPS kestrel:
 # --uavs --out) on a shared survey sample, bad scenes refused with exit 2 and nothing flown.
 add_test(NAME cli.mission_sar COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sar_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli.mission_sar PROPERTIES LABELS "cli" TIMEOUT 300)
+# The figures' script on two report seeds (docs/MISSIONS.md has all ten): every target met.
+add_test(NAME scenario.sar_figures COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/sar_figures.py
+         --kestrel $<TARGET_FILE:kestrel> --seeds 201-202 --check)
+set_tests_properties(scenario.sar_figures PROPERTIES LABELS "scenario" TIMEOUT 300)

@@ -27,7 +27,7 @@ SarConfig config(std::uint64_t seed) {
 }  // namespace
 
 TEST(SarMission, TwoUavsFindTheBodiesAndLandOnTheirPads) {
-  const SarConfig c = config(101);  // a report seed (docs/MISSIONS.md), not one tuned on
+  const SarConfig c = config(201);  // a report seed (docs/MISSIONS.md), not one tuned on
   std::ostringstream traces[2];
   hcsm::JsonlTraceSink sinks[2] = {hcsm::JsonlTraceSink(traces[0]), hcsm::JsonlTraceSink(traces[1])};
   SarObserver obs;

@@ -128,12 +128,22 @@ TEST(SarPlan, PartsByRateCoverTheAreaFromEachPad) {
   SarConfig c = config(s, 2);
   const auto uavs = plan_sar(c);
   ASSERT_EQ(uavs.size(), 2u);
-  // Layers 12 m apart; the higher camera sees a wider strip: wider spacing, a larger part.
+  // Eq. 2.1-2.2: a 0.5 m object on >= 5 of 320 pixels allows a 32 m footprint, at 50 degrees from
+  // at most 34.3 m: the layers, 12 m apart, move down from 30/42 m to end there.
+  const double h_max = 32 / (2 * std::tan(25 * M_PI / 180));
+  EXPECT_NEAR(sar_max_height_m(c), h_max, 1e-9);
+  EXPECT_NEAR(uavs[1].scan_alt_m, h_max, 1e-9);
   EXPECT_DOUBLE_EQ(uavs[1].scan_alt_m - uavs[0].scan_alt_m, 12);
+  for (const auto& u : uavs) EXPECT_NEAR(u.swath_m, 2 * u.scan_alt_m * std::tan(25 * M_PI / 180), 1e-9);
+  // The higher camera sees a wider strip: wider spacing, a larger part.
   EXPECT_GT(uavs[1].line_spacing_m, uavs[0].line_spacing_m);
-  // Eq. 2.1-2.2: 30 m at 50 degrees sees 28 m; a 0.5 m object on >= 4 of 320 pixels allows 40 m.
-  EXPECT_NEAR(uavs[0].swath_m, 2 * 30 * std::tan(25 * M_PI / 180), 1e-9);
-  EXPECT_NEAR(uavs[1].swath_m, std::min(2 * 42 * std::tan(25 * M_PI / 180), 40.0), 1e-9);
+  // Without fitting, the layers stay at 30/42 m and the higher one's swath is capped at 32 m.
+  SarConfig unfitted = c;
+  unfitted.fit_layers = false;
+  const auto high = plan_sar(unfitted);
+  EXPECT_DOUBLE_EQ(high[0].scan_alt_m, 30);
+  EXPECT_DOUBLE_EQ(high[1].scan_alt_m, 42);
+  EXPECT_NEAR(high[1].swath_m, 32, 1e-9);
   const double a0 = polygon_area_m2(uavs[0].part_en), a1 = polygon_area_m2(uavs[1].part_en);
   EXPECT_NEAR(a0 + a1, 240.0 * 160.0, 240.0 * 160.0 * 0.01);
   EXPECT_NEAR(a0 / (a0 + a1), uavs[0].sweep_rate_m2ps / (uavs[0].sweep_rate_m2ps + uavs[1].sweep_rate_m2ps), 1e-3);

@@ -56,7 +56,10 @@ struct SarConfig {
   int uavs = 2;
   double layer_step_m = 12;      ///< UAV i scans at mission.alt_m + i * layer_step_m
   double min_object_m = 0.5;     ///< eq. 2.2: the smallest object to resolve (a person's width) ...
-  double min_object_px = 4;      ///< ... on at least this many pixels: caps the usable swath
+  double min_object_px = 5;      ///< ... on at least this many pixels: caps the usable swath and the height
+  /// Move the layers down (keeping their step, the lowest at least 10 m) until the highest is at most
+  /// sar_max_height_m: every UAV then sees the smallest object on min_object_px pixels.
+  bool fit_layers = true;
   int image_width_px = 320, image_height_px = 256;  ///< thermal camera (across track = width)
   double frame_rate_hz = 3;      ///< camera frames while scanning
   std::string detector = "thesis";  ///< "thesis" (detect_bodies: threshold + ellipse filter) or "learned"
@@ -125,6 +128,11 @@ struct SarObserver {
 /// fence (when there is one) and within 2 km of the area, an area to search. Throws core::InputError
 /// naming the scene file and the item.
 void validate_sar(const SarConfig& config);
+
+/// Eq. 2.1-2.2: the highest a camera may fly and still see min_object_m on min_object_px pixels.
+double sar_max_height_m(const SarConfig& config);
+/// UAV `uav`'s scan height: mission.alt_m + uav * layer_step_m, moved down by fit_layers.
+double sar_layer_alt_m(const SarConfig& config, int uav);
 
 /// Plans each UAV's part, layer and path (no flight): the `uavs` of a SarResult without flights.
 std::vector<SarUav> plan_sar(const SarConfig& config);
