@@ -258,22 +258,13 @@ int mission_run(const Words& words) {
   else clock = std::make_unique<kernel::VirtualClock>();
 
   Progress bar("mission");
-  tasks::MissionResult r;
-  try {
-    r = tasks::run_mission(cfg, *clock, &trace, [&](double t, const std::string& mode, double f) {
+  const tasks::MissionResult r = flying([&] {
+    return tasks::run_mission(cfg, *clock, &trace, [&](double t, const std::string& mode, double f) {
       char status[96];
       std::snprintf(status, sizeof status, "t=%6.1fs  %s", t, mode.c_str());
       bar.update(f, status);
     });
-  } catch (const hcsm::LoadError& e) {
-    throw InputError(e.what());
-  } catch (const kernel::MonitorRuleError& e) {
-    throw InputError(e.what());
-  } catch (const tasks::AreaError& e) {
-    throw InputError(e.what());
-  } catch (const std::invalid_argument& e) {  // the planner refusing the path's options
-    throw InputError(e.what());
-  }
+  });
   bar.finish();
   tasks::write_telemetry_csv(r, out / "telemetry.csv");
   tasks::render_flight_png(r, out / "flight.png");

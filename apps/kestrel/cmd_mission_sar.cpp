@@ -172,18 +172,7 @@ int mission_sar(const Args& args) {
   };
   kernel::VirtualClock clock;
   const auto wall0 = std::chrono::steady_clock::now();  // wall time, for the printed summary only
-  tasks::SarResult r;
-  try {
-    r = tasks::run_sar_mission(cfg, clock, obs);
-  } catch (const hcsm::LoadError& e) {
-    throw InputError(e.what());
-  } catch (const kernel::MonitorRuleError& e) {
-    throw InputError(e.what());
-  } catch (const tasks::AreaError& e) {
-    throw InputError(e.what());
-  } catch (const std::invalid_argument& e) {
-    throw InputError(e.what());
-  }
+  const tasks::SarResult r = flying([&] { return tasks::run_sar_mission(cfg, clock, obs); });
   bar.finish();
   out.ensure();
   core::write_file_atomic(out.dir() / "scene.json", tasks::sar_scene_json(cfg.scene));

@@ -8,6 +8,9 @@
 #include <string>
 
 #include "cli.hpp"
+#include "kestrel/hcsm/chart.hpp"
+#include "kestrel/kernel/monitor_rule.hpp"
+#include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/mission.hpp"
 #include "kestrel/tasks/plan_flight.hpp"
 
@@ -29,6 +32,23 @@ tasks::PlanFlight config_from_plan(tasks::MissionConfig& cfg, const std::string&
                                    std::optional<double> speed);
 /// The lawnmower's options (--home, --alt, --speed, --fov, --overlap) into `cfg`.
 void configure_lawnmower(const Args& args, tasks::MissionConfig& cfg);
+/// Runs `fly` (a mission), turning what a mission throws for bad input — a chart that does not load,
+/// a monitoring rule that does not parse, an area or path the planner refuses — into InputError (exit 2).
+template <class F>
+auto flying(F&& fly) {
+  try {
+    return fly();
+  } catch (const hcsm::LoadError& e) {
+    throw InputError(e.what());
+  } catch (const kernel::MonitorRuleError& e) {
+    throw InputError(e.what());
+  } catch (const tasks::AreaError& e) {
+    throw InputError(e.what());
+  } catch (const std::invalid_argument& e) {  // the planner refusing the path's options
+    throw InputError(e.what());
+  }
+}
+
 /// `kestrel mission run` as search and rescue (cmd_mission_sar.cpp).
 int mission_sar(const Args& args);
 
