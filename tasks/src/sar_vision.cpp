@@ -7,7 +7,6 @@
 
 #include "kestrel/core/input_error.hpp"
 #include "kestrel/vision/detect_learned.hpp"
-#include "kestrel/vision/detect_thesis.hpp"
 #include "kestrel/vision/geolocation.hpp"
 #include "sar_internal.hpp"
 
