@@ -19,7 +19,7 @@ kestrel_module(NAME flight
 kestrel_module(NAME sim
   SRCS
     src/sim/vehicle_params.cpp src/sim/rigid_body.cpp src/sim/sensors.cpp src/sim/simulated_vehicle.cpp
-    src/sim/point_mass.cpp
+    src/sim/point_mass.cpp src/sim/faults.cpp
   DEPS kestrel::flight Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 

@@ -10,6 +10,7 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "mission_cli.hpp"
+#include "mission_building.hpp"
 #include "monitor_rules.hpp"
 #include "kestrel/core/atomic_file.hpp"
 #include "kestrel/core/latlon.hpp"
@@ -18,10 +19,13 @@
 #include "kestrel/kernel/clock.hpp"
 #include "kestrel/kernel/monitor_rule.hpp"
 #include "kestrel/tasks/area.hpp"
+#include "kestrel/tasks/failsafe.hpp"
+#include "kestrel/tasks/inspection.hpp"
 #include "kestrel/tasks/mission.hpp"
 #include "kestrel/tasks/mission_report.hpp"
 #include "kestrel/tasks/plan.hpp"
 #include "kestrel/tasks/plan_flight.hpp"
+#include "kestrel/tasks/resume.hpp"
 
 namespace kestrel::cli {
 
@@ -82,6 +86,19 @@ options:
   --monitors FILE    rules from a file, one 'NAME: FORMULA' per line ('#' starts a comment)
   --no-default-monitors
                      leave out the standard rules (scan_height, ceiling, speed_envelope, landing_done)
+  --fault SPEC       inject a fault into the simulated UAV (repeatable): battery:PCT@T (charge set to
+                     PCT % at T s), gps-off@T[-T2] (no GPS fix), link-off@T[-T2] (ground link down).
+                     The chart's failsafes react (docs/MISSIONS.md "Failsafes")
+  --building WAY_ID|FILE
+                     inspect a building (docs/MISSIONS.md "Building inspection"): an OSM way id with
+                     --osm FILE (XML or PBF), or a GeoJSON polygon file (properties height,
+                     min_height). Orbits --facade-distance M (default 15) from every facade, layer by
+                     layer (top first), the camera held on the facade; summary.json reports
+                     facade_coverage. With --home, --fov, --overlap, --speed (default 4)
+  --resume RUN_DIR   fly what an earlier run left (its resume.json): the same area, home, heights,
+                     speeds, fence and rally points, from a little before where its scan stopped;
+                     summary.json's coverage_all_runs counts every run. Not with --plan/--area/--home/
+                     --alt/--speed/--fov/--overlap
 )";
 
 }  // namespace
@@ -116,7 +133,7 @@ bool is_run_output(const std::string& name) {
     return mid.find_first_not_of("0123456789") == std::string::npos;
   };
   for (const char* f : {"summary.json", "flight.png", "telemetry.csv", "trace.jsonl", "report.png", "saliency.geojson",
-                        "saliency.kml", "paths.geojson", "paths.kml", "events.jsonl", "scene.json"})
+                        "saliency.kml", "paths.geojson", "paths.kml", "events.jsonl", "scene.json", "resume.json"})
     if (name == f) return true;
   return numbered("trace_uav", ".jsonl") || numbered("telemetry_uav", ".csv");
 }
@@ -195,18 +212,10 @@ tasks::PlanFlight config_from_plan(tasks::MissionConfig& cfg, const std::string&
     const gis::LocalFrame frame(cfg.home.value());
     for (const auto& p : f.survey_polygon_en) cfg.area.vertices.push_back(frame.to_geodetic(gis::Enu{p.x(), p.y(), 0}));
   }
-  // The flight node's fence is one inclusion polygon (or a circle around home); other zones are
-  // checked against the whole planned path by plan_flight.
-  if (f.fence.size() == 1 && f.fence[0].inclusion) {
-    const auto& z = f.fence[0];
-    if (!z.polygon_en.empty()) {
-      std::vector<Eigen::Vector2d> ne;
-      for (const auto& p : z.polygon_en) ne.emplace_back(p.y(), p.x());
-      cfg.geofence = kernel::Geofence(ne, 1e9);
-    } else if (z.center_en.norm() < 1.0) {
-      cfg.geofence = kernel::Geofence::circle(z.radius_m, 1e9);
-    }
-  }
+  // Every zone goes to the flight node (enforced in flight); the rally points are return targets.
+  cfg.geofence = tasks::geofence_of(f, file);
+  cfg.rally_en_m = f.rally_en;
+  if (const auto st = tasks::structure_of(f)) cfg.structure = st->first, cfg.facade_camera = st->second;
   return f;
 }
 
@@ -214,21 +223,38 @@ namespace {
 
 int mission_run(const Words& words) {
   Args args(words, {"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors",
-                    "scene", "uavs", "detector", "utc-start"},
+                    "scene", "uavs", "detector", "utc-start", "fault", "resume", "building", "osm", "facade-distance"},
             {"realtime", "no-default-monitors"});
   if (args.help()) {
     std::fputs(kHelp, stdout);
     return kExitOk;
   }
   if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals().front() + "'");
+  const bool single = args.get("resume") || args.get("building") || !args.all("fault").empty();
+  if (single && (args.get("scene") || args.get("uavs")))
+    throw UsageError("--fault, --resume and --building fly one UAV: not with --scene or --uavs yet");
   if (args.get("scene") || args.get("uavs") ||
-      !(args.get("plan") || args.get("area") || args.get("home") || args.flag("realtime")))
+      !(single || args.get("plan") || args.get("area") || args.get("home") || args.flag("realtime")))
     return mission_sar(args);
   for (const char* o : {"detector", "utc-start"})
     if (args.get(o)) throw UsageError(std::string("--") + o + " is an option of the search-and-rescue mission (--scene)");
 
   tasks::MissionConfig cfg;
+  std::optional<tasks::ResumeState> resumed;
+  if (auto dir = args.get("resume")) {
+    for (const char* o : {"plan", "area", "home", "alt", "speed", "fov", "overlap"})
+      if (args.get(o)) throw UsageError(std::string("--") + o + " cannot be combined with --resume (the earlier run says it)");
+    resumed = tasks::read_resume_json(std::filesystem::path(*dir) / "resume.json");
+    cfg = tasks::resume_config(*resumed, (std::filesystem::path(*dir) / "resume.json").string());
+  }
   cfg.chart = args.get_or("chart", chart_path("push_button_mission.scxml").string());
+  for (const auto& spec : args.all("fault")) {
+    try {
+      cfg.faults.push_back(kernel::sim::parse_fault(spec));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--fault: ") + e.what());
+    }
+  }
   if (auto p = args.get("plan")) {
     for (const char* o : {"area", "home", "fov", "overlap"})
       if (args.get(o)) throw UsageError(std::string("--") + o + " cannot be combined with --plan (the plan says it)");
@@ -246,7 +272,14 @@ int mission_run(const Words& words) {
   } catch (const tasks::AreaError& e) {
     throw InputError(e.what());
   }
-  if (!args.get("plan")) configure_lawnmower(args, cfg);
+  if (args.get("building")) {
+    for (const char* o : {"plan", "area", "alt", "resume"})
+      if (args.get(o)) throw UsageError(std::string("--") + o + " cannot be combined with --building");
+    configure_building(args, cfg);
+  } else if (args.get("osm") || args.get("facade-distance")) {
+    throw UsageError("--osm and --facade-distance go with --building");
+  }
+  if (!args.get("plan") && !resumed && !args.get("building")) configure_lawnmower(args, cfg);
   if (args.flag("no-default-monitors")) cfg.monitors.clear();
   add_monitor_rules(args, cfg.monitors);
 
@@ -268,23 +301,42 @@ int mission_run(const Words& words) {
   bar.finish();
   tasks::write_telemetry_csv(r, out / "telemetry.csv");
   tasks::render_flight_png(r, out / "flight.png");
+  tasks::write_resume_json(tasks::resume_state(cfg, r, resumed ? &*resumed : nullptr), out / "resume.json");
   tasks::write_summary_json(r, cfg, out / "summary.json");  // last: its presence says the run finished
   std::filesystem::remove(out / kMarker);
 
   std::string modes;
   for (const auto& m : r.modes_visited) modes += (modes.empty() ? "" : " > ") + m;
-  bool ok = r.finished && r.landed;
-  std::printf("mission %s: %s\n", ok ? "complete" : "FAILED",
-              ok ? "landed" : (r.finished ? "chart finished but the vehicle is not on the ground" : "chart did not finish"));
+  const bool landed = r.finished && r.landed;
+  const bool ok = landed && r.outcome.empty();  // a failsafe that landed safely still ended the mission early
+  if (landed && !r.outcome.empty())
+    std::printf("mission ended early (failsafe): %s\n", r.outcome.c_str());
+  else
+    std::printf("mission %s: %s\n", ok ? "complete" : "FAILED",
+                ok ? "landed" : (r.finished ? "chart finished but the vehicle is not on the ground" : "chart did not finish"));
+  if (!r.failsafe_events.empty()) {
+    std::string list;
+    for (const auto& [t, e] : r.failsafe_events) {
+      char one[96];
+      std::snprintf(one, sizeof one, "%s%s at %.1f s", list.empty() ? "" : ", ", e.c_str(), t);
+      list += one;
+    }
+    std::printf("  failsafes  %s\n", list.c_str());
+  }
   std::printf("  modes      %s\n", modes.c_str());
   std::printf("  flight     %.1f s, %.0f m flown, scan %.0f m on %zu waypoints, line spacing %.1f m\n",
               r.flight_time_s, r.flown_length_m, r.planned_scan_length_m, r.scan_path_en.size(), r.line_spacing_m);
+  if (r.facade)
+    std::printf("  facades    %.1f%% of %zu cells seen by the camera\n", r.facade->fraction * 100, r.facade->cells);
   if (r.area_en.empty())
     std::printf("  path       %s, %zu points, landed %.2f m from home\n", cfg.path_kind.c_str(), r.scan_path_en.size(),
                 r.landing_error_m);
   else
     std::printf("  coverage   %.1f%% of %.0f m2, landed %.2f m from home\n", r.coverage * 100,
                 tasks::polygon_area_m2(r.area_en), r.landing_error_m);
+  if (resumed && !r.area_en.empty())
+    std::printf("  resumed    run %d of this mission: %.1f%% covered by all runs together\n", resumed->runs + 1,
+                r.coverage_all_runs * 100);
   if (r.violations.empty()) {
     std::printf("  monitor    %zu rules, no violation\n", r.monitored.size());
   } else {
@@ -300,7 +352,7 @@ int mission_run(const Words& words) {
     std::printf("  monitor    %llu violation%s: %s\n", static_cast<unsigned long long>(r.violation_count),
                 r.violation_count == 1 ? "" : "s", list.c_str());
   }
-  std::printf("  output     %s/ (trace.jsonl telemetry.csv summary.json flight.png)\n", out.string().c_str());
+  std::printf("  output     %s/ (trace.jsonl telemetry.csv summary.json flight.png resume.json)\n", out.string().c_str());
   return ok ? kExitOk : kExitJobFailed;
 }
 

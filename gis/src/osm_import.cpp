@@ -128,17 +128,12 @@ class RoadHandler : public osmium::handler::Handler {
 
 }  // namespace
 
-void read_osm(const std::string& path, RoadNetworkBuilder& builder, ImportReport& report) {
-  using Index = osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
+namespace {
+/// Runs `read` (which opens the file) with libosmium's errors turned into GisError naming `path`.
+template <class Read>
+void with_osm_errors(const std::string& path, const Read& read) {
   try {
-    osmium::io::File file(path);
-    osmium::io::Reader reader(file, osmium::osm_entity_bits::node | osmium::osm_entity_bits::way);
-    Index index;
-    osmium::handler::NodeLocationsForWays<Index> locations(index);
-    locations.ignore_errors();
-    RoadHandler handler(builder, report);
-    osmium::apply(reader, locations, handler);
-    reader.close();
+    read();
   } catch (const osmium::xml_error& e) {
     throw GisError(path + ":" + std::to_string(e.line) + ":" + std::to_string(e.column) +
                    ": malformed OSM XML: " + e.error_string);
@@ -153,6 +148,58 @@ void read_osm(const std::string& path, RoadNetworkBuilder& builder, ImportReport
   } catch (const std::exception& e) {
     throw GisError(path + ": cannot read OSM data: " + e.what());
   }
+}
+}  // namespace
+
+void read_osm(const std::string& path, RoadNetworkBuilder& builder, ImportReport& report) {
+  using Index = osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
+  with_osm_errors(path, [&] {
+    osmium::io::File file(path);
+    osmium::io::Reader reader(file, osmium::osm_entity_bits::node | osmium::osm_entity_bits::way);
+    Index index;
+    osmium::handler::NodeLocationsForWays<Index> locations(index);
+    locations.ignore_errors();
+    RoadHandler handler(builder, report);
+    osmium::apply(reader, locations, handler);
+    reader.close();
+  });
+}
+
+std::optional<OsmWay> read_osm_way(const std::string& path, std::int64_t way_id) {
+  std::optional<OsmWay> out;
+  std::vector<std::int64_t> refs;
+  with_osm_errors(path, [&] {
+    {
+      osmium::io::Reader reader(osmium::io::File(path), osmium::osm_entity_bits::way);
+      while (osmium::memory::Buffer buffer = reader.read()) {
+        for (const auto& way : buffer.select<osmium::Way>()) {
+          if (way.id() != way_id) continue;
+          out.emplace();
+          out->id = way_id;
+          for (const auto& tag : way.tags()) out->tags[tag.key()] = tag.value();
+          for (const auto& nr : way.nodes()) refs.push_back(nr.ref());
+        }
+      }
+      reader.close();
+    }
+    if (!out) return;
+    std::map<std::int64_t, osmium::Location> where;
+    for (auto r : refs) where[r] = osmium::Location();
+    osmium::io::Reader reader(osmium::io::File(path), osmium::osm_entity_bits::node);
+    while (osmium::memory::Buffer buffer = reader.read())
+      for (const auto& node : buffer.select<osmium::Node>())
+        if (auto it = where.find(node.id()); it != where.end()) it->second = node.location();
+    reader.close();
+    for (auto r : refs) {
+      const auto& loc = where[r];
+      if (!loc.valid()) {
+        ++out->missing_nodes;
+        continue;
+      }
+      out->nodes.push_back({loc.lat(), loc.lon(), 0});
+    }
+  });
+  return out;
 }
 
 }  // namespace kestrel::gis

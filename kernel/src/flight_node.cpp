@@ -47,6 +47,7 @@ struct FlightNode::Impl {
   bool mode_reported = false;
   std::map<std::string, std::vector<Eigen::Vector3d>> paths;
   const LandingTargetSource* landing_source = nullptr;
+  Eigen::Vector2d rally_target = Eigen::Vector2d::Zero();  ///< chosen by return_rally (home before)
 
   std::deque<PendingCommand> inbox;
   std::optional<PendingCommand> pending, active, ptu_pending;
@@ -68,6 +69,14 @@ struct FlightNode::Impl {
     auto it = paths.find(name);
     if (it == paths.end() || it->second.empty()) throw std::runtime_error("no path named '" + name + "'");
     return it->second;
+  }
+
+  /// Home or the rally point nearest `ne` (home when equally near).
+  Eigen::Vector2d nearest_rally(const Eigen::Vector2d& ne) const {
+    Eigen::Vector2d best = Eigen::Vector2d::Zero();
+    for (const auto& r : config.rally_ne_m)
+      if ((r - ne).squaredNorm() < (best - ne).squaredNorm()) best = r;
+    return best;
   }
 
   void switch_to(std::unique_ptr<ControlMode> m) {
@@ -129,6 +138,15 @@ struct FlightNode::Impl {
     });
     law("return_home", [this, &g](Args a) {
       return make_goto(Eigen::Vector3d(0, 0, est().pos_ned_m.z()), arg_number(a, 0, "return_home"), g);
+    });
+    law("return_rally", [this, &g](Args a) {
+      rally_target = nearest_rally(est().pos_ned_m.head<2>());
+      return make_goto(Eigen::Vector3d(rally_target.x(), rally_target.y(), est().pos_ned_m.z()),
+                       arg_number(a, 0, "return_rally"), g);
+    });
+    law("land_rally", [this, &g](Args) { return make_land(rally_target, g); });
+    law("return_inside", [this, &g](Args a) {
+      return make_goto(failsafes.last_inside_ned_m(), arg_number(a, 0, "return_inside"), g);
     });
     law("land_home", [&g](Args) { return make_land(Eigen::Vector2d::Zero(), g); });
     law("land_here", [this, &g](Args) { return make_land(est().pos_ned_m.head<2>(), g); });

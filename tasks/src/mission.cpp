@@ -21,13 +21,18 @@ class RecordingSink final : public hcsm::TraceSink {
   void macrostep(const hcsm::MacrostepRecord& r) override {
     for (const auto& s : r.entered)
       if (entered_.empty() || entered_.back() != s) entered_.push_back(s);
+    for (const auto& l : r.logs)
+      if (l.rfind("outcome: ", 0) == 0) outcome_ = l.substr(9);
     if (next_) next_->macrostep(r);
   }
   const std::vector<std::string>& entered() const { return entered_; }
+  /// The chart's last log labelled "outcome" (why the mission ended early), or empty.
+  const std::string& outcome() const { return outcome_; }
 
  private:
   hcsm::TraceSink* next_;
   std::vector<std::string> entered_;
+  std::string outcome_;
 };
 
 double path_length(const std::vector<Eigen::Vector2d>& p) {
@@ -85,6 +90,12 @@ VehicleFlight::VehicleFlight(const MissionConfig& cfg, hcsm::TraceSink* trace, c
                    {"max_speed_mps", std::max(cfg.transit_speed_mps, cfg.scan_speed_mps) + 3}};
   fc.monitors = cfg.monitors;
   fc.geofence = cfg.geofence;
+  for (const auto& p : cfg.rally_en_m) fc.rally_ne_m.emplace_back(p.y(), p.x());
+  fc.failsafe.ground_link = true;  // the operator's station: up unless a fault drops it
+  faults_ = kernel::sim::FaultSchedule(cfg.faults);
+  structure_ = cfg.structure;
+  facade_camera_ = cfg.facade_camera;
+  earlier_scans_ = cfg.earlier_scans_en;
   sink_ = std::make_unique<RecordingSink>(trace);
   uav_ = std::make_unique<kernel::sim::SimulatedUav>(cfg.vehicle, r_.home, name);
   node_ = std::make_unique<kernel::FlightNode>(fc, uav_->vehicle(), sink_.get());
@@ -109,11 +120,13 @@ void VehicleFlight::sample(kernel::Time t) {
   ts.yaw_deg = s.yaw_rad * 180.0 / std::numbers::pi;
   ts.mode = node_->mode();
   ts.on_ground = s.on_ground;
+  if (const auto g = uav_->vehicle().status().gimbal) ts.pan_deg = g->pan_deg, ts.tilt_deg = g->tilt_deg;
   if (on_sample) on_sample(ts);
   r_.telemetry.push_back(std::move(ts));
 }
 
 void VehicleFlight::start() {
+  node_->set_ground_link(faults_.apply(0.0, uav_->airframe()));
   node_->start(kernel::Time{0});
   sample(kernel::Time{0});
 }
@@ -121,6 +134,11 @@ void VehicleFlight::start() {
 bool VehicleFlight::tick(kernel::Time t, double dt) {
   if (node_->finished()) return true;
   ++tick_;
+  node_->set_ground_link(faults_.apply(kernel::to_seconds(t), uav_->airframe()));
+  if (structure_) {
+    const auto [pan, tilt] = facade_aim(*structure_, node_->estimate().pos_ned_m, node_->estimate().yaw_rad);
+    node_->set_ptu(pan, tilt);
+  }
   node_->tick(t, dt);
   const bool on_ground = node_->state().on_ground;
   if (was_on_ground_ && !on_ground && !lift_off_) lift_off_ = kernel::to_seconds(t);
@@ -141,6 +159,8 @@ MissionResult& VehicleFlight::finish(kernel::Time t) {
   r_.violations = node_->violations();
   r_.violation_count = node_->violation_count();
   r_.monitored = node_->monitored_rules();
+  r_.failsafe_events = node_->failsafes().history();
+  r_.outcome = sink_->outcome();
 
   std::vector<Eigen::Vector2d> flown, scanned;
   for (const auto& ts : r_.telemetry) {
@@ -150,6 +170,19 @@ MissionResult& VehicleFlight::finish(kernel::Time t) {
   }
   r_.flown_length_m = path_length(flown);
   r_.coverage = r_.area_en.empty() ? 0.0 : coverage_fraction(r_.area_en, scanned, r_.swath_width_m);
+  r_.coverage_all_runs = r_.coverage;
+  if (!r_.area_en.empty() && !earlier_scans_.empty()) {
+    std::vector<SwathPath> tracks{{scanned, r_.swath_width_m}};
+    for (const auto& track : earlier_scans_) tracks.push_back({track, r_.swath_width_m});
+    r_.coverage_all_runs = coverage_fraction(r_.area_en, tracks);
+  }
+  if (structure_) {
+    std::vector<CameraPose> poses;
+    for (const auto& ts : r_.telemetry)
+      if (ts.mode == "scan")
+        poses.push_back({ts.pos_ned_m, (ts.yaw_deg + ts.pan_deg) * std::numbers::pi / 180, ts.tilt_deg * std::numbers::pi / 180});
+    r_.facade = facade_coverage(*structure_, poses, facade_camera_);
+  }
   return r_;
 }
 

@@ -50,6 +50,11 @@ class VehicleFlight {
   std::optional<double> lift_off_, touchdown_;
   bool was_on_ground_ = true;
   double estimate_s_ = 0;
+  // Failsafe scenarios, resume and inspection (failsafe.hpp, resume.hpp, structure.hpp).
+  kernel::sim::FaultSchedule faults_;
+  std::optional<Structure> structure_;
+  FacadeCamera facade_camera_;
+  std::vector<std::vector<Eigen::Vector2d>> earlier_scans_;
 };
 
 double path_length(const std::vector<Eigen::Vector2d>& p);

@@ -61,6 +61,20 @@ void write_summary_json(const MissionResult& r, const MissionConfig& c, const st
   j["landed"] = r.landed;
   j["landing_error_m"] = round_to(r.landing_error_m, 0.001);
   j["coverage"] = round_to(r.coverage, 0.0001);
+  if (!c.earlier_scans_en.empty()) j["coverage_all_runs"] = round_to(r.coverage_all_runs, 0.0001);
+  if (r.facade) {
+    auto& f = j["facade_coverage"];
+    f["fraction"] = round_to(r.facade->fraction, 0.0001);
+    f["per_facade"] = nlohmann::ordered_json::array();
+    for (double v : r.facade->per_facade) f["per_facade"].push_back(round_to(v, 0.0001));
+    f["cells"] = r.facade->cells;
+  }
+  // Why the mission ended: "completed" (flown as planned, landed), or the chart's failsafe outcome.
+  j["ended"] = r.outcome.empty() ? (r.finished && r.landed ? "completed" : "not finished") : "failsafe";
+  j["end_reason"] = r.outcome.empty() ? (r.finished && r.landed ? "mission complete" : "the chart did not finish")
+                                      : r.outcome;
+  j["failsafe_events"] = nlohmann::ordered_json::array();
+  for (const auto& [t, e] : r.failsafe_events) j["failsafe_events"].push_back({{"event", e}, {"t_s", round_to(t, 0.01)}});
   j["monitors"] = nlohmann::ordered_json::array();
   for (const auto& m : r.monitored) j["monitors"].push_back({{"rule", m.name}, {"formula", m.formula}});
   j["monitor_violation_count"] = r.violation_count;

@@ -114,6 +114,10 @@ struct Builder {
       f.structure_en = footprint;
       f.layer_alts_m = alts;
       f.facade_distance_m = s.camera.distance_to_surface_m;
+      f.structure_bottom_m = s.scan_bottom_alt_m;
+      f.structure_top_m = std::max(s.structure_height_m, s.scan_bottom_alt_m + s.layers * s.camera.adjusted_footprint_frontal_m);
+      f.structure_side_m = s.camera.adjusted_footprint_side_m;
+      f.structure_frontal_m = s.camera.adjusted_footprint_frontal_m;
     }
     // Enter at the entrance altitude above the first orbit vertex, orbit each layer (closed ring),
     // step to the next layer at the same vertex, leave at the entrance altitude.

@@ -70,6 +70,8 @@ if(TARGET kestrel)
   endforeach()
   hcsm_cli(test_shipped 0 ARGS test shipped --charts ${CMAKE_SOURCE_DIR}/kernel/charts
                                             --charts ${CMAKE_SOURCE_DIR}/tasks/charts)
+  # The mission chart's failsafes, scripted (the scenarios are tests/tasks/failsafe_test.cpp).
+  hcsm_cli(test_mission_failsafes 0 ARGS test shipped/failsafes --charts ${CMAKE_SOURCE_DIR}/tasks/charts)
   hcsm_cli(dot_mission_run 0 GOLDEN dot_mission_run.out
            ARGS dot ${CMAKE_SOURCE_DIR}/tasks/charts/push_button_mission.scxml --trace shipped/push_button_mission.trace.jsonl)
   hcsm_cli(check_self_invoke 1 ARGS check security/bad_self_invoke.scxml)

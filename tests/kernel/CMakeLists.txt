@@ -6,6 +6,7 @@ kestrel_test(NAME kernel_executive_test SRCS executive_test.cpp DEPS kestrel::ke
 kestrel_test(NAME kernel_link_test SRCS link_test.cpp DEPS kestrel::kernel)
 kestrel_test(NAME kernel_protocol_test SRCS protocol_test.cpp DEPS kestrel::kernel)
 kestrel_test(NAME kernel_command_server_test SRCS command_server_test.cpp DEPS kestrel::kernel)
+kestrel_test(NAME kernel_geofence_test SRCS geofence_test.cpp DEPS kestrel::kernel)
 kestrel_test(NAME kernel_scenario_test SRCS scenario_test.cpp DEPS kestrel::kernel kestrel::hcsm LABELS "unit;scenario")
 # CLI tests: `kestrel sim serve` driven over TCP by a separate client process, and `kestrel kernel run`
 # with node processes, one of which is killed.

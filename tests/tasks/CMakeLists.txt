@@ -23,3 +23,12 @@ set_tests_properties(cli.mission_sar PROPERTIES LABELS "cli" TIMEOUT 300)
 add_test(NAME scenario.sar_figures COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/sar_figures.py
          --kestrel $<TARGET_FILE:kestrel> --seeds 201-202 --check)
 set_tests_properties(scenario.sar_figures PROPERTIES LABELS "scenario" TIMEOUT 300)
+# The mission chart's failsafes, each triggered by an injected fault or a fence zone (docs/MISSIONS.md).
+kestrel_test(NAME tasks_failsafe_test SRCS failsafe_test.cpp DEPS kestrel::tasks kestrel::hcsm LABELS "unit;scenario")
+# Building inspection: facade aim and coverage, orbits, building outlines, an inspection flight.
+kestrel_test(NAME tasks_inspection_test SRCS inspection_test.cpp DEPS kestrel::tasks LABELS "unit;scenario")
+# Resuming a mission that returned early (--resume): progress, what is left, resume.json, two runs.
+kestrel_test(NAME tasks_resume_test SRCS resume_test.cpp DEPS kestrel::tasks LABELS "unit;scenario")
+# `kestrel mission run --fault / --resume / --building` as a user runs them.
+add_test(NAME cli.mission_failsafe COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/failsafe_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.mission_failsafe PROPERTIES LABELS "cli" TIMEOUT 300)

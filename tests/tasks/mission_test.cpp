@@ -10,26 +10,15 @@
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/tasks/mission_report.hpp"
+#include "fly_mission.hpp"
 
 using kestrel::tasks::MissionConfig;
 using kestrel::tasks::MissionResult;
 
 namespace {
 
-MissionConfig default_config() {
-  MissionConfig c;
-  c.chart = std::string(KESTREL_SOURCE_DIR) + "/tasks/charts/push_button_mission.scxml";
-  return c;
-}
-
-MissionResult fly(const MissionConfig& c, std::string* trace_text = nullptr) {
-  std::ostringstream trace;
-  kestrel::hcsm::JsonlTraceSink sink(trace);
-  kestrel::kernel::VirtualClock clock;
-  auto r = kestrel::tasks::run_mission(c, clock, &sink);
-  if (trace_text) *trace_text = trace.str();
-  return r;
-}
+MissionConfig default_config() { return kestrel::tasks::testing::shipped_chart_config(); }
+using kestrel::tasks::testing::fly;
 
 }  // namespace
 

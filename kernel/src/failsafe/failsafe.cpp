@@ -24,6 +24,7 @@ void FailsafeMonitor::update(const FailsafeInputs& in, std::vector<std::string>&
     bool inside = fence_->contains(in.pos_ned_m);
     if (inside_ && !inside && in.airborne) raise(t, "geofence.breach", out);
     inside_ = inside || !in.airborne ? inside : false;
+    if (inside && in.airborne) last_inside_ = in.pos_ned_m;
   }
   if (c_.ground_link) {
     if (in.ground_link_up) {

@@ -7,6 +7,9 @@
 //   functions  takeoff(alt_m)  hover()  goto_path_start(path, speed_mps)  follow_path(path, speed_mps)
 //              follow_spline(path, speed_mps)  return_home(speed_mps)  land_home()  land_here()
 //              land_at(north_m, east_m)  vision_land()  idle()
+//              return_rally(speed_mps) (to the nearest of home and the rally points, at the height
+//              it is at; the target is kept)  land_rally() (lands at that target, home before one)
+//              return_inside(speed_mps) (back to where the vehicle was last inside the geofence)
 //              commands (see submit): begin_command()  command_done()  command_failed(reason)
 //              reject_command(reason)  takeoff_cmd()  goto_cmd()  follow_cmd()  land_cmd()
 //              return_home_cmd()
@@ -60,6 +63,7 @@ struct FlightNodeConfig {
   ControlGains gains;
   std::map<std::string, double> parameters;  ///< exposed to the chart as signals mission.<name>
   Geofence geofence;                        ///< disabled by default
+  std::vector<Eigen::Vector2d> rally_ne_m;  ///< return targets besides home (north, east metres)
   FailsafeConfig failsafe;
   double default_speed_mps = 5.0;           ///< goto/follow_path/return_home without speed_mps
   std::vector<MonitorRule> monitors;        ///< execution monitoring (see above); none by default

@@ -17,9 +17,11 @@
 #include "kestrel/kernel/clock.hpp"
 #include "kestrel/kernel/failsafe/geofence.hpp"
 #include "kestrel/kernel/monitor_rule.hpp"
+#include "kestrel/kernel/sim/faults.hpp"
 #include "kestrel/kernel/sim/vehicle_params.hpp"
 #include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/coverage.hpp"
+#include "kestrel/tasks/structure.hpp"
 
 namespace kestrel::hcsm {
 class TraceSink;
@@ -54,6 +56,14 @@ struct MissionConfig {
   std::string path_kind = "survey";    ///< "survey", "waypoints" or "structure", for reports
   double swath_m = 0;                  ///< camera swath for coverage with a given path (0: from `camera`)
   kernel::Geofence geofence;           ///< given to the flight node (disabled by default)
+  std::vector<Eigen::Vector2d> rally_en_m;  ///< failsafe return targets besides home (east, north metres)
+  std::vector<kernel::sim::Fault> faults;   ///< injected into the simulated UAV and its ground link
+  /// Tracks (east, north) scanned by the runs this one resumes (resume.hpp): coverage_all_runs counts them.
+  std::vector<std::vector<Eigen::Vector2d>> earlier_scans_en;
+  /// A building to inspect (inspection.hpp): the pan-tilt unit is held on its nearest facade all
+  /// flight, and MissionResult::facade measures what the camera saw of its facades while scanning.
+  std::optional<Structure> structure;
+  FacadeCamera facade_camera;
   std::filesystem::path chart;         ///< the mission chart (SCXML, native datamodel)
   kernel::sim::VehicleParams vehicle = kernel::sim::rmax_params();  ///< the simulated UAV that flies it
   double control_rate_hz = 100.0;
@@ -72,6 +82,7 @@ struct TelemetrySample {
   double yaw_deg = 0;
   std::string mode;                    ///< the chart's active state
   bool on_ground = true;
+  double pan_deg = 0, tilt_deg = 0;    ///< the pan-tilt unit (relative to the body)
 };
 
 struct MissionResult {
@@ -90,9 +101,13 @@ struct MissionResult {
   double planned_scan_length_m = 0;
   double landing_error_m = 0;                 ///< horizontal distance from home at the end
   double coverage = 0;                        ///< fraction of the area seen by the camera while scanning
+  double coverage_all_runs = 0;               ///< the same with MissionConfig::earlier_scans_en
+  std::optional<FacadeCoverage> facade;       ///< with MissionConfig::structure
   std::vector<kernel::MonitorRule> monitored;        ///< the rules monitored (optional ones may be left out)
   std::vector<kernel::MonitorViolation> violations;  ///< execution-monitoring rules violated, in order (first 10,000)
   std::uint64_t violation_count = 0;                 ///< all of them
+  std::vector<std::pair<double, std::string>> failsafe_events;  ///< (t_s, event) from the flight node's monitor
+  std::string outcome;  ///< why the mission ended early (the chart's last "outcome" log); empty when it flew as planned
 };
 
 /// Called about once per simulated second: time, current mode, estimated fraction done.

@@ -36,6 +36,8 @@ struct PlanFlight {
   std::vector<Eigen::Vector2d> structure_en; ///< the first structure's footprint, or empty
   std::vector<double> layer_alts_m;          ///< its layers, in the order flown
   double facade_distance_m = 0;
+  double structure_bottom_m = 0, structure_top_m = 0;  ///< its facade band (ScanBottomAlt, StructureHeight)
+  double structure_side_m = 0, structure_frontal_m = 0;  ///< its camera's footprint on the facade
   std::vector<FenceZone> fence;
   std::vector<Eigen::Vector2d> rally_en;
 };

@@ -44,6 +44,8 @@ class FailsafeMonitor {
   void update(const FailsafeInputs& in, std::vector<std::string>& events);
   bool gps_ok() const { return gps_ok_; }
   bool fence_inside() const { return inside_; }
+  /// Where the vehicle last was inside the fence while airborne (home before): where a breach goes back to.
+  const Eigen::Vector3d& last_inside_ned_m() const { return last_inside_; }
   bool ground_lost() const { return ground_lost_; }
   /// Every event raised so far, with its time (for reports and tests).
   const std::vector<std::pair<double, std::string>>& history() const { return history_; }
@@ -55,6 +57,7 @@ class FailsafeMonitor {
   const Geofence* fence_;
   bool low_ = false, critical_ = false, gps_ok_ = true, inside_ = true, ground_lost_ = false, node_up_ = true;
   std::optional<double> ground_down_since_;
+  Eigen::Vector3d last_inside_ = Eigen::Vector3d::Zero();
   std::vector<std::pair<double, std::string>> history_;
 };
 
