@@ -13,8 +13,16 @@
 kestrel_module(NAME flight
   SRCS
     src/io/vehicle_state.cpp src/flight_stack.cpp src/control_modes.cpp
-    src/estimation/ekf.cpp src/control/flight_controller.cpp src/control/path.cpp
+    src/estimation/ekf.cpp src/estimation/eskf.cpp src/vision_flight_stack.cpp src/marker_landing.cpp
+    src/control/flight_controller.cpp src/control/path.cpp
   DEPS kestrel::gis Eigen3::Eigen)
+
+# Marker navigation (thesis 3.5): the marker map, the camera-to-body calibration and the pose of the
+# body from the markers in view; the detector run on frames. The flight software's part that needs
+# OpenCV and the vision module, kept out of kestrel::flight so that the flight stack stays OpenCV-free.
+kestrel_module(NAME markernav
+  SRCS src/estimation/marker_nav.cpp src/estimation/marker_navigator.cpp src/estimation/led_cube.cpp
+  DEPS kestrel::flight kestrel::vision Eigen3::Eigen opencv_core opencv_calib3d)
 
 kestrel_module(NAME sim
   SRCS
@@ -22,6 +30,12 @@ kestrel_module(NAME sim
     src/sim/point_mass.cpp
   DEPS kestrel::flight Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+# The simulator's cameras: marker floors rendered by the vision renderer (or projected), the ground
+# robot of cooperative navigation. Separate from kestrel::sim so that the simulator proper links no OpenCV.
+kestrel_module(NAME simcamera
+  SRCS src/sim/marker_camera.cpp src/sim/marker_camera_rendered.cpp src/sim/ground_robot.cpp
+  DEPS kestrel::sim kestrel::markernav kestrel::vision Eigen3::Eigen)
 
 kestrel_module(NAME kernel
   SRCS
