@@ -4,6 +4,9 @@
 # and the synthetic colour/thermal sensors. Depends on core, gis (geodesy, elevation) and OpenCV.
 find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs calib3d aruco dnn objdetect)
 kestrel_require(OpenCV_FOUND "OpenCV (core, imgproc, imgcodecs, calib3d, aruco, dnn, objdetect)" "libopencv-dev libopencv-contrib-dev")
+# AprilTag 3 (libapriltag-dev): the AprilTag families of the marker detector (src/markers*.cpp).
+pkg_check_modules(APRILTAG QUIET IMPORTED_TARGET apriltag)
+kestrel_require(APRILTAG_FOUND "AprilTag 3" "libapriltag-dev")
 set(KESTREL_HAAR_DIR "/usr/share/opencv4/haarcascades" CACHE PATH "Haar cascades of Debian's opencv-data")
 kestrel_module(NAME vision
   SRCS src/image_io.cpp
@@ -22,8 +25,10 @@ kestrel_module(NAME vision
        src/render_objects.cpp
        src/render_scene_io.cpp
        src/calibration.cpp
+       src/markers.cpp
+       src/markers_dict.cpp
   DEPS kestrel::gis kestrel::core opencv_core opencv_imgproc opencv_calib3d
-  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_aruco opencv_dnn opencv_objdetect)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_aruco opencv_dnn opencv_objdetect PkgConfig::APRILTAG)
 target_include_directories(kestrel_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(kestrel_vision PRIVATE KESTREL_HAAR_DIR="${KESTREL_HAAR_DIR}")
 # The learned detector's model (models/*.onnx + *.json) is data, found at run time by the caller

@@ -124,3 +124,7 @@ if(TARGET kestrel)
     COMMAND sh -c "${K} vision detect --thermal ${ONE} --method yolo --out ${V}/bad6.jsonl 2>&1; echo rc=$?")
   set_tests_properties(vision_cli_bad_method PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "learned or thesis.*rc=2")
 endif()
+
+# Markers (issue 17): detection on the real ArUco / AprilTag photos against their gold corners, pose,
+# boards, the marker map built and optimised on rendered frames, and the `kestrel vision markers` CLI.
+kestrel_test(NAME vision_markers_test SRCS markers_test.cpp DEPS kestrel::vision)
