@@ -13,7 +13,7 @@
 kestrel_module(NAME flight
   SRCS
     src/io/vehicle_state.cpp src/flight_stack.cpp src/control_modes.cpp
-    src/estimation/ekf.cpp src/estimation/eskf.cpp src/vision_flight_stack.cpp src/marker_landing.cpp
+    src/estimation/ekf.cpp src/estimation/eskf.cpp src/vision_flight_stack.cpp src/marker_landing.cpp src/cooperative.cpp
     src/control/flight_controller.cpp src/control/path.cpp
   DEPS kestrel::gis Eigen3::Eigen)
 
@@ -34,7 +34,7 @@ kestrel_module(NAME sim
 # The simulator's cameras: marker floors rendered by the vision renderer (or projected), the ground
 # robot of cooperative navigation. Separate from kestrel::sim so that the simulator proper links no OpenCV.
 kestrel_module(NAME simcamera
-  SRCS src/sim/marker_camera.cpp src/sim/marker_camera_rendered.cpp src/sim/ground_robot.cpp
+  SRCS src/sim/marker_camera.cpp src/sim/marker_camera_rendered.cpp src/sim/pad_camera.cpp src/sim/ground_robot.cpp
   DEPS kestrel::sim kestrel::markernav kestrel::vision Eigen3::Eigen)
 
 kestrel_module(NAME kernel

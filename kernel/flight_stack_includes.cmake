@@ -18,6 +18,7 @@ list(APPEND _flight_files
   ${KERNEL_DIR}/include/kestrel/kernel/flight_stack.hpp ${KERNEL_DIR}/src/flight_stack.cpp
   ${KERNEL_DIR}/include/kestrel/kernel/vision_flight_stack.hpp ${KERNEL_DIR}/src/vision_flight_stack.cpp
   ${KERNEL_DIR}/include/kestrel/kernel/marker_landing.hpp ${KERNEL_DIR}/src/marker_landing.cpp
+  ${KERNEL_DIR}/include/kestrel/kernel/cooperative.hpp ${KERNEL_DIR}/src/cooperative.cpp
   ${KERNEL_DIR}/include/kestrel/kernel/flight_node.hpp ${KERNEL_DIR}/src/flight_node.cpp
   ${KERNEL_DIR}/include/kestrel/kernel/home_frame.hpp ${KERNEL_DIR}/include/kestrel/kernel/monitor_rule.hpp)
 set(_bad "")

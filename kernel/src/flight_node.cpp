@@ -15,6 +15,7 @@
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/hcsm/value.hpp"
 #include "kestrel/kernel/home_frame.hpp"
+#include "kestrel/kernel/marker_landing.hpp"
 
 namespace kestrel::kernel {
 
@@ -133,6 +134,8 @@ struct FlightNode::Impl {
     law("land_here", [this, &g](Args) { return make_land(est().pos_ned_m.head<2>(), g); });
     law("land_at", [&g](Args a) { return make_land({arg_number(a, 0, "land_at"), arg_number(a, 1, "land_at")}, g); });
     law("vision_land", [this, &g](Args) { return make_vision_land(landing_source, g); });
+    // Vision-based landing on the pad at home (marker_landing.hpp): hand-over, hold and retry when lost.
+    law("marker_land", [this](Args) { return make_marker_land(landing_source, Eigen::Vector2d::Zero()); });
     // Commands.
     bindings.function("begin_command", [this](Args) {
       if (!pending) return Value(false);

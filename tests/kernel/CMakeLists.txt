@@ -28,3 +28,9 @@ kestrel_test(NAME kernel_sim_server_hardening_test SRCS sim_server_hardening_tes
   LABELS "unit;hardening")
 kestrel_test(NAME kernel_flight_loop_hardening_test SRCS flight_loop_hardening_test.cpp DEPS kestrel::kernel
   LABELS "unit;hardening")
+# issue 17: vision-aided estimation on marker maps, vision-based landing, cooperative navigation
+kestrel_test(NAME kernel_eskf_test SRCS eskf_test.cpp DEPS kestrel::sim)
+kestrel_test(NAME kernel_marker_nav_test SRCS marker_nav_test.cpp DEPS kestrel::simcamera)
+kestrel_test(NAME kernel_marker_flight_test SRCS marker_flight_test.cpp DEPS kestrel::simcamera LABELS "unit;scenario")
+kestrel_test(NAME kernel_marker_landing_test SRCS landing_test.cpp DEPS kestrel::simcamera LABELS "unit;scenario")
+kestrel_test(NAME kernel_coop_test SRCS coop_test.cpp DEPS kestrel::simcamera LABELS "unit;scenario")

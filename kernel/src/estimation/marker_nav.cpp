@@ -91,6 +91,23 @@ std::vector<CamPose> candidate_cameras(const SeenMarker& s, const vision::Camera
 
 }  // namespace
 
+std::optional<Eigen::Matrix<double, 6, 6>> pose_covariance(
+    const std::function<Eigen::VectorXd(const Eigen::Vector3d&, const Eigen::Vector3d&)>& pixels_at, double sigma) {
+  const Eigen::VectorXd x0 = pixels_at(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  Eigen::MatrixXd J(x0.size(), 6);
+  const double eps = 1e-6;
+  for (int k = 0; k < 6; ++k) {
+    Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+    d(k) = eps;
+    J.col(k) = (pixels_at(d.head<3>(), d.tail<3>()) - pixels_at(-d.head<3>(), -d.tail<3>())) / (2 * eps);
+  }
+  const Eigen::Matrix<double, 6, 6> info = J.transpose() * J;
+  Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(info);
+  if (!(svd.singularValues()(5) > 1e-9 * svd.singularValues()(0))) return std::nullopt;
+  Eigen::Matrix<double, 6, 6> cov = sigma * sigma * info.inverse();
+  return Eigen::Matrix<double, 6, 6>(0.5 * (cov + cov.transpose()));
+}
+
 std::array<Eigen::Vector3d, 4> MapMarker::corners_world() const {
   const double h = size_m / 2;
   const std::array<Eigen::Vector3d, 4> local{Eigen::Vector3d(-h, h, 0), Eigen::Vector3d(h, h, 0),
@@ -182,34 +199,22 @@ std::optional<PoseFix> locate_body(const std::vector<SeenMarker>& seen, const vi
   f.att = Eigen::Quaterniond(r_wb).normalized();
   if (reprojection_rms_px(seen, cam, mount, f.pos_m, f.att) > p.max_reprojection_px) return std::nullopt;
 
-  // Covariance: numeric Jacobian of every corner's pixel over (dp world, dth body).
-  const int n = static_cast<int>(obj.size());
-  Eigen::MatrixXd J(2 * n, 6);
-  const double eps = 1e-6;
-  for (int k = 0; k < 6; ++k) {
-    Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
-    d(k) = eps;
-    auto corners_at = [&](double sign, Eigen::VectorXd& out) {
-      const Eigen::Vector3d dp = sign * d.head<3>(), dth = sign * d.tail<3>();
-      const Eigen::Matrix3d r = r_wb * Eigen::AngleAxisd(dth.norm(), dth.norm() > 0 ? dth.normalized() : Eigen::Vector3d::UnitX()).toRotationMatrix();
-      const CamPose cp = camera_of_body(mount, f.pos_m + dp, r);
-      out.resize(2 * n);
-      for (int i = 0; i < n; ++i) {
-        Eigen::Vector2d px(0, 0);
-        project(cam, cp, Eigen::Vector3d(obj[i].x, obj[i].y, obj[i].z), px);
-        out.segment<2>(2 * i) = px;
-      }
-    };
-    Eigen::VectorXd plus, minus;
-    corners_at(1, plus);
-    corners_at(-1, minus);
-    J.col(k) = (plus - minus) / (2 * eps);
-  }
-  const Eigen::Matrix<double, 6, 6> info = J.transpose() * J;
-  Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(info);
-  if (svd.singularValues()(5) < 1e-9 * svd.singularValues()(0)) return std::nullopt;
-  f.cov = p.pixel_sigma * p.pixel_sigma * info.inverse();
-  f.cov = 0.5 * (f.cov + f.cov.transpose()).eval();
+  // Covariance: every corner's pixel over (dp world, dth body).
+  const auto cov = pose_covariance(
+      [&](const Eigen::Vector3d& dp, const Eigen::Vector3d& dth) {
+        const Eigen::Matrix3d r = r_wb * Eigen::Quaterniond(Eigen::AngleAxisd(dth.norm(), dth.norm() > 0 ? dth.normalized() : Eigen::Vector3d::UnitX())).toRotationMatrix();
+        const CamPose cp = camera_of_body(mount, f.pos_m + dp, r);
+        Eigen::VectorXd out(2 * obj.size());
+        for (size_t i = 0; i < obj.size(); ++i) {
+          Eigen::Vector2d px(0, 0);
+          project(cam, cp, Eigen::Vector3d(obj[i].x, obj[i].y, obj[i].z), px);
+          out.segment<2>(2 * static_cast<Eigen::Index>(i)) = px;
+        }
+        return out;
+      },
+      p.pixel_sigma);
+  if (!cov) return std::nullopt;
+  f.cov = *cov;
   return f;
 }
 

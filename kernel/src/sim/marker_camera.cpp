@@ -1,6 +1,7 @@
 // The marker scene, the true camera pose and the projected-corners source (see marker_camera.hpp).
 #include "kestrel/kernel/sim/marker_camera.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -63,6 +64,17 @@ std::vector<SeenMarker> projected_markers(const MarkerMapById& map, const vision
     if (ok) out.push_back(seen);
   }
   return out;
+}
+
+EskfParams eskf_params_for(const SensorParams& s) {
+  EskfParams p;
+  p.accel_noise_density = s.accel_noise_mps2 / std::sqrt(s.imu_rate_hz);
+  p.gyro_noise_density = s.gyro_noise_radps / std::sqrt(s.imu_rate_hz);
+  p.accel_bias_walk = std::max(s.accel_bias_walk, 1e-5);
+  p.gyro_bias_walk = std::max(s.gyro_bias_walk, 1e-6);
+  p.init_accel_bias_sigma = std::max(2 * s.accel_bias_mps2, 1e-3);
+  p.init_gyro_bias_sigma = std::max(2 * s.gyro_bias_radps, 1e-4);
+  return p;
 }
 
 bool CameraRate::due(double t_s) {

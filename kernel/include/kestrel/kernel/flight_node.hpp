@@ -6,7 +6,7 @@
 //
 //   functions  takeoff(alt_m)  hover()  goto_path_start(path, speed_mps)  follow_path(path, speed_mps)
 //              follow_spline(path, speed_mps)  return_home(speed_mps)  land_home()  land_here()
-//              land_at(north_m, east_m)  vision_land()  idle()
+//              land_at(north_m, east_m)  vision_land()  marker_land()  idle()
 //              commands (see submit): begin_command()  command_done()  command_failed(reason)
 //              reject_command(reason)  takeoff_cmd()  goto_cmd()  follow_cmd()  land_cmd()
 //              return_home_cmd()

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <map>
 #include <optional>
 #include <vector>
@@ -68,6 +69,12 @@ struct LocateParams {
 std::optional<PoseFix> locate_body(const std::vector<SeenMarker>& seen, const vision::CameraModel& cam,
                                    const CameraMount& mount, double t_s, const NavEstimate* predicted,
                                    const LocateParams& p = {});
+
+/// The covariance of a pose solved from pixels, sigma^2 (J^T J)^-1, with J the numeric Jacobian of
+/// `pixels_at(dp_world, dth_body)` (all the pixels stacked, at the solution perturbed by dp, dth);
+/// empty when the pixels do not determine the pose (J^T J near singular).
+std::optional<Eigen::Matrix<double, 6, 6>> pose_covariance(
+    const std::function<Eigen::VectorXd(const Eigen::Vector3d&, const Eigen::Vector3d&)>& pixels_at, double pixel_sigma);
 
 /// The RMS reprojection error (pixels) of `seen`'s corners from a body pose.
 double reprojection_rms_px(const std::vector<SeenMarker>& seen, const vision::CameraModel& cam,

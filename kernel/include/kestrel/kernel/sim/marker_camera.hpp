@@ -21,6 +21,7 @@
 #include "kestrel/kernel/estimation/marker_nav.hpp"
 #include "kestrel/kernel/sim/rigid_body.hpp"
 #include "kestrel/kernel/sim/rng.hpp"
+#include "kestrel/kernel/sim/vehicle_params.hpp"
 #include "kestrel/kernel/vision_flight_stack.hpp"
 #include "kestrel/vision/render.hpp"
 
@@ -41,6 +42,10 @@ vision::VehiclePose vehicle_pose(const RigidBodyState& s, const gis::LocalFrame&
 /// The markers of `map` whose four corners a camera at the body's pose sees inside the image.
 std::vector<SeenMarker> projected_markers(const MarkerMapById& map, const vision::CameraModel& cam,
                                           const CameraMount& mount, const RigidBodyState& s);
+
+/// The vision-aided filter's noise densities for this simulated IMU (per-sample deviations at the IMU
+/// rate turned into densities; bias walks as they are).
+EskfParams eskf_params_for(const SensorParams& s);
 
 struct CameraRate {
   double rate_hz = 20;
