@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "kestrel/kernel/control_modes.hpp"
 #include "kestrel/kernel/cooperative.hpp"
@@ -30,7 +31,7 @@ CoopFigures follow(uint64_t seed, const Eigen::Vector3d& station, double seconds
   sim::VehicleParams vp = sim::quadrotor_params();
   vp.seed = seed;
   sim::SimulatedVehicle airframe(vp, gis::LatLonAlt{58.39, 15.57, 100}, "uav");
-  sim::GroundRobot robot({{0, 0}, {5, 0}, {5, 4}, {0, 4}});
+  sim::GroundRobot robot({{0, 0}, {6, 0}, {6, 5}, {0, 5}});
   auto cam = vision::CameraModel::from_fov("robot", {640, 480}, 70);
   vision::Mounting m;
   m.ptu_pivot_body_m = {0, 0, -0.3};  // 30 cm above the floor
@@ -66,6 +67,10 @@ CoopFigures follow(uint64_t seed, const Eigen::Vector3d& station, double seconds
     stack.send(sp);
     stack.advance(dt);
     if (following) robot.step(dt);
+    if (std::getenv("COOP_DEBUG") && std::fmod(t, 1.0) < dt)
+      std::printf("t %.0f truth %.2f %.2f %.2f est %.2f %.2f %.2f sent %d frames %d mode %s\n", t,
+                  airframe.body().state().pos_ned_m.x(), airframe.body().state().pos_ned_m.y(), airframe.body().state().pos_ned_m.z(),
+                  stack.state().pos_ned_m.x(), stack.state().pos_ned_m.y(), stack.state().pos_ned_m.z(), link.sent(), link.frames(), mode->name());
     if (following && (follow_t += dt) > 10) {  // scored once settled behind the moving robot
       if (n == 0) sent_at_start = link.sent();
       const double e = (airframe.body().state().pos_ned_m - link.true_station().pos_m).norm();
@@ -117,12 +122,13 @@ TEST(LedCube, PnpFromExactLedsGivesThePoseAndNoisyOnesMatchTheirCovariance) {
 }
 
 TEST(GroundRobot, DrivesItsRouteAtItsSpeed) {
-  sim::GroundRobot r({{0, 0}, {4, 0}, {4, 3}});
+  sim::GroundRobot r({{0, 0}, {4, 0}, {4, 6}});
   for (int i = 0; i < 500; ++i) r.step(0.01);
   EXPECT_NEAR(r.pos_m().x(), 2.0, 0.05);
   EXPECT_NEAR(r.vel_mps().norm(), 0.4, 1e-9);
-  for (int i = 0; i < 3000; ++i) r.step(0.01);
-  EXPECT_GT(r.pos_m().y(), 1.0);  // turned the corner towards (4, 3)
+  for (int i = 0; i < 1500; ++i) r.step(0.01);
+  EXPECT_GT(r.pos_m().y(), 1.0);  // turned the corner towards (4, 6)
+  EXPECT_LE(std::abs(r.yaw_rate_radps()), sim::GroundRobotParams{}.max_turn_rate_radps);
 }
 
 TEST(CoopScenario, UavHoldsItsStationBehindTheRobotWithinThirtyCentimetres) {

@@ -27,6 +27,7 @@ void GroundRobot::step(double dt) {
   err = std::remainder(err, 2 * std::numbers::pi);
   const double turn = std::clamp(2.0 * err, -p_.max_turn_rate_radps, p_.max_turn_rate_radps);
   yaw_ += turn * dt;
+  yaw_rate_ = turn;
   const double v = p_.speed_mps * std::max(0.0, std::cos(err));  // slow down in sharp turns
   vel_ = v * Eigen::Vector2d(std::cos(yaw_), std::sin(yaw_));
   xy_ += vel_ * dt;
@@ -46,7 +47,8 @@ StationTarget CoopRobotLink::true_station() const {
   StationTarget s;
   const Eigen::Matrix3d r = robot_.rot();
   s.pos_m = robot_.pos_m() + r * p_.station_robot_m;
-  s.vel_mps = robot_.vel_mps();  // the turn rate's share of the station's motion is left to the feedback
+  // The station moves with the robot and swings with its turns.
+  s.vel_mps = robot_.vel_mps() + Eigen::Vector3d(0, 0, robot_.yaw_rate_radps()).cross(r * p_.station_robot_m);
   s.yaw_rad = robot_.yaw_rad();
   return s;
 }

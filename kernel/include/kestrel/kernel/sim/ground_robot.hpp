@@ -25,7 +25,7 @@ namespace kestrel::kernel::sim {
 
 struct GroundRobotParams {
   double speed_mps = 0.4;
-  double max_turn_rate_radps = 0.8;
+  double max_turn_rate_radps = 0.2;  ///< gentle: the station 3 m ahead swings by rate x 3 m/s in a turn
   double waypoint_radius_m = 0.3;
 };
 
@@ -37,6 +37,7 @@ class GroundRobot {
   Eigen::Vector3d pos_m() const { return {xy_.x(), xy_.y(), 0}; }
   Eigen::Vector3d vel_mps() const { return {vel_.x(), vel_.y(), 0}; }
   double yaw_rad() const { return yaw_; }
+  double yaw_rate_radps() const { return yaw_rate_; }
   /// Body (forward-right-down) to world.
   Eigen::Matrix3d rot() const;
 
@@ -44,7 +45,7 @@ class GroundRobot {
   std::vector<Eigen::Vector2d> route_;
   GroundRobotParams p_;
   Eigen::Vector2d xy_, vel_ = Eigen::Vector2d::Zero();
-  double yaw_ = 0;
+  double yaw_ = 0, yaw_rate_ = 0;
   size_t next_ = 1;
 };
 
