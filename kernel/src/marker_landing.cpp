@@ -31,10 +31,12 @@ bool MarkerLanding::fresh_sighting(double dt) {
   last_sighting_t_ = t_;
   if (!handed_over_) {
     pad_ = pad->head<2>();  // hand-over: from here on the camera says where the pad is
+    pad_z_ = pad->z();
     handed_over_ = true;
   } else {
     const double a = 1 - std::exp(-dt / std::max(p_.pad_smoothing_s, 1e-3));
     pad_ += a * (pad->head<2>() - pad_);
+    pad_z_ += a * (pad->z() - pad_z_);
   }
   return true;
 }
@@ -58,6 +60,9 @@ ModeStatus MarkerLanding::update(const VehicleState& s, double dt, Setpoint& sp)
     sp.vel_ned_mps = {vh.x(), vh.y(), vz};
   };
   const double off = (pad_ - s.pos_ned_m.head<2>()).norm();
+  // Height above the pad: the camera's (relative, accurate near the ground) once it has seen the pad,
+  // the navigation's before.
+  const double height = handed_over_ ? pad_z_ - s.pos_ned_m.z() : s.alt_m();
   switch (phase_) {
     case MarkerLandingPhase::kApproach:
       if (handed_over_ && in_view) {
@@ -72,17 +77,17 @@ ModeStatus MarkerLanding::update(const VehicleState& s, double dt, Setpoint& sp)
       return ModeStatus::kRunning;
     case MarkerLandingPhase::kDescend: {
       if (s.on_ground) break;
-      if (!in_view && s.alt_m() > p_.blind_alt_m) {
+      if (!in_view && height > p_.blind_alt_m) {
         phase_ = MarkerLandingPhase::kHold;  // lost: abort the descent, hover, climb back to find it
         hold_here(s);
         if (++retries_ > p_.max_retries) {
           phase_ = MarkerLandingPhase::kFailed;
           return ModeStatus::kFailed;
         }
-      } else if (s.alt_m() <= p_.blind_alt_m) {
+      } else if (height <= p_.blind_alt_m) {
         phase_ = MarkerLandingPhase::kBlind;
       }
-      const double rate = s.alt_m() < p_.final_alt_m ? p_.final_descent_rate_mps : p_.descent_rate_mps;
+      const double rate = height < p_.final_alt_m ? p_.final_descent_rate_mps : p_.descent_rate_mps;
       fly_to(pad_, s.pos_ned_m.z(), 1.0, 0);
       if (off < p_.align_radius_m) sp.vel_ned_mps.z() = rate * (1 - off / (2 * p_.align_radius_m));
       return ModeStatus::kRunning;

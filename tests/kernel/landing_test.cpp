@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "kestrel/kernel/marker_landing.hpp"
 #include "kestrel/kernel/sim/pad_camera.hpp"
@@ -83,6 +84,18 @@ LandingRun land(uint64_t seed, std::pair<double, double> occlude = {-1, -1}, Eig
       land_t += dt;
       camera.set_occluded(land_t >= occlude.first && land_t < occlude.second);
       camera.step(t, uav.flight_stack().nav());
+      static MarkerLandingPhase last = MarkerLandingPhase::kApproach;
+      if (std::getenv("LANDING_DEBUG") && landing && landing->phase() != last) {
+        last = landing->phase();
+        std::printf("  %s at %.1f s, %.2f m up, %.3f m off the pad (pad estimate off by %.3f)\n", to_string(last), land_t,
+                    uav.airframe().true_state().alt_m(), uav.airframe().true_state().pos_ned_m.head<2>().norm(),
+                    (landing->pad_ne_m() - uav.vehicle().state().pos_ned_m.head<2>() + uav.airframe().true_state().pos_ned_m.head<2>()).norm());
+      }
+      if (std::getenv("LANDING_DEBUG") && landing && landing->retries() != out.retries) {
+        out.retries = landing->retries();
+        std::printf("  lost at %.1f s of landing, %.2f m up, %.2f m off the pad\n", land_t, uav.airframe().true_state().alt_m(),
+                    uav.airframe().true_state().pos_ned_m.head<2>().norm());
+      }
     }
   }
   const auto& truth = uav.airframe().true_state();
@@ -152,8 +165,8 @@ TEST(MarkerLanding, BelowTheBlindHeightLosingThePadDoesNotAbort) {
   MarkerLanding m(&src, {0, 0});
   Setpoint sp;
   src.pad = Eigen::Vector3d::Zero();
-  for (int i = 0; i < 5; ++i) src.stamp = i, m.update(hovering(0.9), 0.05, sp);
-  for (int i = 0; i < 40; ++i) m.update(hovering(0.9), 0.05, sp);
+  for (int i = 0; i < 5; ++i) src.stamp = i, m.update(hovering(0.7), 0.05, sp);
+  for (int i = 0; i < 40; ++i) m.update(hovering(0.7), 0.05, sp);
   EXPECT_EQ(m.phase(), MarkerLandingPhase::kBlind);
   EXPECT_GT(sp.vel_ned_mps.z(), 0.1);
   VehicleState down = hovering(0);

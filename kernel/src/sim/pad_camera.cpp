@@ -18,7 +18,7 @@ MarkerMapById pad_map(const PadCameraParams& p) {
 }  // namespace
 
 PadCamera::PadCamera(const RigidBody& body, const gis::LatLonAlt& home, const PadCameraParams& p)
-    : PadCamera(body, home, p, vision::CameraModel::from_fov("down", {640, 480}, 70), vision::PtuAngles{0, 90}) {}
+    : PadCamera(body, home, p, vision::CameraModel::from_fov("down", {640, 480}, 90), vision::PtuAngles{0, 90}) {}
 
 PadCamera::PadCamera(const RigidBody& body, const gis::LatLonAlt& home, const PadCameraParams& p, vision::CameraModel cam,
                      const vision::PtuAngles& ptu)

@@ -21,9 +21,9 @@ struct MarkerLandingParams {
   double search_alt_m = 6.0;            ///< height of the approach and of a retry's climb
   double approach_speed_mps = 2.0;
   double descent_rate_mps = 0.7;        ///< while the pad is in view and the vehicle over it
-  double final_descent_rate_mps = 0.3;  ///< below final_alt_m, and blind
+  double final_descent_rate_mps = 0.4;  ///< below final_alt_m, and blind
   double final_alt_m = 2.0;
-  double blind_alt_m = 1.0;             ///< below this the pad is not expected in view
+  double blind_alt_m = 0.8;             ///< height above the pad (as the camera measured it) below which it may leave the view (1 m pad, 90 degree camera)
   double align_radius_m = 0.2;          ///< the descent waits while farther than this from over the pad
   double lost_after_s = 0.8;            ///< no sighting for this long (above the blind height): hold
   double search_timeout_s = 30.0;       ///< approach or hold without a sighting for this long: fail
@@ -56,6 +56,7 @@ class MarkerLanding final : public ControlMode {
   MarkerLandingPhase phase_ = MarkerLandingPhase::kApproach;
   Eigen::Vector2d pad_;
   Eigen::Vector3d hold_ = Eigen::Vector3d::Zero();
+  double pad_z_ = 0;
   double t_ = 0, last_sighting_t_ = -1e9, phase_start_t_ = 0, last_seen_stamp_ = -1e9, yaw_ = 0;
   bool handed_over_ = false, yaw_set_ = false;
   int retries_ = 0;

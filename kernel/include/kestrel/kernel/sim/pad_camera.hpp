@@ -27,7 +27,7 @@ struct PadCameraParams {
 
 class PadCamera {
  public:
-  /// `body` must outlive the camera. The default camera: 640 x 480, 70 degrees, under the body, nadir.
+  /// `body` must outlive the camera. The default camera: 640 x 480, 90 degrees across (a wide landing camera), under the body, nadir.
   PadCamera(const RigidBody& body, const gis::LatLonAlt& home, const PadCameraParams& p);
   PadCamera(const RigidBody& body, const gis::LatLonAlt& home, const PadCameraParams& p, vision::CameraModel cam,
             const vision::PtuAngles& ptu);
