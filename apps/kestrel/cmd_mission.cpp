@@ -18,6 +18,7 @@
 #include "kestrel/kernel/monitor_rule.hpp"
 #include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/mission.hpp"
+#include "kestrel/tasks/mission_landing.hpp"
 #include "kestrel/tasks/mission_report.hpp"
 #include "kestrel/tasks/plan.hpp"
 #include "kestrel/tasks/plan_flight.hpp"
@@ -57,6 +58,9 @@ options:
   --chart FILE       mission chart (default: the shipped push_button_mission.scxml)
   --out DIR          output folder (default: a new folder under runs/); an existing one is
                      cleared of a previous run's outputs first
+  --landing KIND     home (default: land at home on the navigation) or marker (vision-based landing
+                     on the 1 m pad's ArUco marker at home; landing_error_m is then the true
+                     distance from the pad's centre)
   --realtime         fly in real time instead of as fast as the machine allows
   --monitor 'NAME: FORMULA'
                      an execution-monitoring rule (metric temporal logic, docs/REASONING.md) over the
@@ -172,7 +176,8 @@ void config_from_plan(tasks::MissionConfig& cfg, const std::string& file, std::o
 }
 
 int mission_run(const Words& words) {
-  Args args(words, {"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors"},
+  Args args(words, {"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors",
+                    "landing"},
             {"realtime", "no-default-monitors"});
   if (args.help()) {
     std::fputs(kHelp, stdout);
@@ -200,6 +205,10 @@ int mission_run(const Words& words) {
     throw InputError(e.what());
   }
   if (!args.get("plan")) configure_lawnmower(args, cfg);
+  if (auto l = args.get("landing")) {
+    tasks::parse_landing(*l);  // "home" or "marker", else exit 2 naming --landing
+    cfg.landing = *l;
+  }
   if (args.flag("no-default-monitors")) cfg.monitors.clear();
   add_monitor_rules(args, cfg.monitors);
 
@@ -247,6 +256,7 @@ int mission_run(const Words& words) {
   else
     std::printf("  coverage   %.1f%% of %.0f m2, landed %.2f m from home\n", r.coverage * 100,
                 tasks::polygon_area_m2(r.area_en), r.landing_error_m);
+  if (cfg.landing == "marker") std::printf("  landing    on the pad's marker, %.3f m from its centre\n", r.landing_error_m);
   if (r.violations.empty()) {
     std::printf("  monitor    %zu rules, no violation\n", r.monitored.size());
   } else {

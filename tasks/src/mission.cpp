@@ -5,12 +5,14 @@
 #include <atomic>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/kernel/exec/executive.hpp"
 #include "kestrel/kernel/flight_node.hpp"
 #include "kestrel/kernel/home_frame.hpp"
 #include "kestrel/kernel/sim/simulated_uav.hpp"
+#include "kestrel/tasks/mission_landing.hpp"
 
 namespace kestrel::tasks {
 
@@ -100,13 +102,17 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
                    {"scan_alt_min_m", scan_alt_min - 5},
                    {"scan_alt_max_m", scan_alt_max + 5},
                    {"ceiling_m", scan_alt_max + 20},
-                   {"max_speed_mps", std::max(cfg.transit_speed_mps, cfg.scan_speed_mps) + 3}};
+                   {"max_speed_mps", std::max(cfg.transit_speed_mps, cfg.scan_speed_mps) + 3},
+                   {"landing_marker", parse_landing(cfg.landing) == LandingKind::Marker ? 1.0 : 0.0}};
   fc.monitors = cfg.monitors;
   fc.geofence = cfg.geofence;
   RecordingSink sink(trace);
   kernel::sim::SimulatedUav uav(cfg.vehicle, r.home, "uav");
   kernel::FlightNode node(fc, uav.vehicle(), &sink);
   node.set_path("scan", scan_ned);
+  std::optional<MarkerLandingRig> marker_landing;  // --landing marker: the pad's camera
+  if (parse_landing(cfg.landing) == LandingKind::Marker) marker_landing.emplace(uav, r.home, cfg.vehicle.seed);
+  if (marker_landing) marker_landing->attach(node);
 
   // Rough duration estimate for the progress line only.
   double transit = scan_ned.empty() ? 0 : scan_ned.front().head<2>().norm();
@@ -143,6 +149,7 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
                    ++tick;
                    const kernel::Time t = period * tick;
                    node.tick(t, dt);
+                   if (marker_landing) marker_landing->tick(kernel::to_seconds(t), node.mode());
                    const bool on_ground = node.state().on_ground;
                    if (was_on_ground && !on_ground && !lift_off) lift_off = kernel::to_seconds(t);
                    if (!was_on_ground && on_ground) touchdown = kernel::to_seconds(t);
@@ -166,7 +173,7 @@ MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::
   r.sim_time_s = kernel::to_seconds(period * tick);
   r.flight_time_s = lift_off && touchdown ? *touchdown - *lift_off : 0;
   r.modes_visited = sink.entered();
-  r.landing_error_m = node.state().pos_ned_m.head<2>().norm();
+  r.landing_error_m = marker_landing ? marker_landing->landing_error_m() : node.state().pos_ned_m.head<2>().norm();
   r.violations = node.violations();
   r.violation_count = node.violation_count();
   r.monitored = node.monitored_rules();

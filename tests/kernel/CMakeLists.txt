@@ -34,3 +34,5 @@ kestrel_test(NAME kernel_marker_nav_test SRCS marker_nav_test.cpp DEPS kestrel::
 kestrel_test(NAME kernel_marker_flight_test SRCS marker_flight_test.cpp DEPS kestrel::simcamera LABELS "unit;scenario")
 kestrel_test(NAME kernel_marker_landing_test SRCS landing_test.cpp DEPS kestrel::simcamera LABELS "unit;scenario")
 kestrel_test(NAME kernel_coop_test SRCS coop_test.cpp DEPS kestrel::simcamera LABELS "unit;scenario")
+add_test(NAME cli.mission_landing_marker COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mission_landing_cli_test.py $<TARGET_FILE:kestrel>)
+set_tests_properties(cli.mission_landing_marker PROPERTIES LABELS "cli;scenario" TIMEOUT 600)

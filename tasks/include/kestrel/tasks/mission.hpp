@@ -59,6 +59,9 @@ struct MissionConfig {
   double control_rate_hz = 100.0;
   double telemetry_rate_hz = 10.0;
   double max_time_s = 3600.0;          ///< simulated time after which the run is abandoned
+  /// How to land (mission_landing.hpp): at home on the navigation, or on the marker of the pad at home
+  /// by vision (the chart's land state then calls marker_land()); `kestrel mission run --landing`.
+  std::string landing = "home";
   /// Execution monitoring while flying: violations go to the chart (event monitor.<rule>) and into
   /// MissionResult::violations.
   std::vector<kernel::MonitorRule> monitors = default_mission_monitors();
