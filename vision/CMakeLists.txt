@@ -27,8 +27,11 @@ kestrel_module(NAME vision
        src/calibration.cpp
        src/markers.cpp
        src/markers_dict.cpp
+       src/markers_render.cpp
+       src/marker_map.cpp
+       src/marker_map_io.cpp
   DEPS kestrel::gis kestrel::core opencv_core opencv_imgproc opencv_calib3d
-  PRIVATE_DEPS nlohmann_json::nlohmann_json opencv_imgcodecs opencv_aruco opencv_dnn opencv_objdetect PkgConfig::APRILTAG)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen opencv_imgcodecs opencv_aruco opencv_dnn opencv_objdetect PkgConfig::APRILTAG)
 target_include_directories(kestrel_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(kestrel_vision PRIVATE KESTREL_HAAR_DIR="${KESTREL_HAAR_DIR}")
 # The learned detector's model (models/*.onnx + *.json) is data, found at run time by the caller

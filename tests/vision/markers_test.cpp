@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -18,7 +19,7 @@
 
 #include "kestrel/core/input_error.hpp"
 #include "kestrel/vision/markers.hpp"
-// render include added below
+#include "kestrel/vision/markers_render.hpp"
 
 namespace kestrel::vision {
 namespace {
@@ -165,6 +166,154 @@ TEST(Markers, UnknownDictionaryListsTheKnownOnes) {
   EXPECT_EQ(MarkerDictionary::by_name("DICT_APRILTAG_36h11").size, 587);
   EXPECT_TRUE(MarkerDictionary::by_name("DICT_APRILTAG_36h11").apriltag);
   EXPECT_EQ(MarkerDictionary::by_name("DICT_5X5_100").marker_bits, 5);
+}
+
+CameraModel camera() {
+  return CameraModel("test", {640, 480}, cv::Matx33d(600, 0, 319.5, 0, 600, 239.5, 0, 0, 1), {-0.12, 0.03, 0.001, -0.001, 0});
+}
+
+// A marker facing the camera, turned by these angles (degrees) about the camera's x, y and z.
+cv::Vec3d rot(double ax_deg, double ay_deg, double az_deg) {
+  cv::Matx33d r;
+  cv::Rodrigues(cv::Vec3d(0, 0, az_deg * CV_PI / 180), r);
+  cv::Matx33d rx, ry;
+  cv::Rodrigues(cv::Vec3d(ax_deg * CV_PI / 180, 0, 0), rx);
+  cv::Rodrigues(cv::Vec3d(0, ay_deg * CV_PI / 180, 0), ry);
+  // Then half a turn about x, so that the marker's face (its z axis) looks back at the camera.
+  const cv::Matx33d flip(1, 0, 0, 0, -1, 0, 0, 0, -1);
+  cv::Vec3d v;
+  cv::Rodrigues(rx * ry * r * flip, v);
+  return v;
+}
+
+double angle_deg(const cv::Vec3d& a, const cv::Vec3d& b) {
+  cv::Matx33d ra, rb;
+  cv::Rodrigues(a, ra);
+  cv::Rodrigues(b, rb);
+  cv::Vec3d d;
+  cv::Rodrigues(ra.t() * rb, d);
+  return cv::norm(d) * 180 / CV_PI;
+}
+
+// A marker in the camera's own frame (the camera pose is the identity).
+std::vector<MarkerObservation> seen(const MarkerDetector& det, const std::vector<MapMarker>& m, std::vector<RenderedMarker>& truth,
+                                    MarkerRenderOptions opt = {}) {
+  const cv::Mat img = render_markers(camera(), {0, 0, 0}, {0, 0, 0}, det.dictionary(), m, opt, &truth);
+  return det.detect(img, camera());
+}
+
+TEST(Markers, PoseOfARenderedMarkerAndItsMirrorSolution) {
+  const MarkerDetector det(MarkerDictionary::by_name("DICT_6X6_250"), 0.12);
+  const MapMarker truth_m{23, 0.12, rot(35, 10, 20), {0.05, -0.03, 0.7}};
+  std::vector<RenderedMarker> truth;
+  const auto obs = seen(det, {truth_m}, truth);
+  ASSERT_EQ(obs.size(), 1u);
+  EXPECT_EQ(obs[0].id, 23);
+  double worst = 0;
+  for (size_t k = 0; k < 4; ++k) worst = std::max(worst, cv::norm(cv::Point2d(obs[0].corners[k]) - truth[0].corners[k]));
+  std::printf("rendered marker: worst corner %.3f px, best %.3f px, alternative %.3f px\n", worst,
+              obs[0].best.reprojection_px, obs[0].alternative.reprojection_px);
+  EXPECT_LT(worst, 0.35);
+  EXPECT_LT(cv::norm(obs[0].best.tvec - truth_m.tvec), 0.004);
+  EXPECT_LT(angle_deg(obs[0].best.rvec, truth_m.rvec), 1.0);
+  EXPECT_FALSE(obs[0].ambiguous);
+  // The mirror solution: about the same distance, the tilt flipped about the line of sight.
+  EXPECT_GT(angle_deg(obs[0].alternative.rvec, truth_m.rvec), 20.0);
+  EXPECT_GT(obs[0].alternative.reprojection_px, 2 * obs[0].best.reprojection_px);
+}
+
+TEST(Markers, SmallFrontalMarkerIsAmbiguous) {
+  const MarkerDetector det(MarkerDictionary::by_name("DICT_6X6_250"), 0.12);
+  std::vector<RenderedMarker> truth;
+  const auto obs = seen(det, {MapMarker{5, 0.12, rot(4, 0, 0), {0.0, 0.0, 3.5}}}, truth);
+  ASSERT_EQ(obs.size(), 1u);
+  std::printf("frontal marker at 3.5 m: best %.3f px, alternative %.3f px\n", obs[0].best.reprojection_px,
+              obs[0].alternative.reprojection_px);
+  EXPECT_TRUE(obs[0].ambiguous);
+}
+
+TEST(Markers, SubPixelRefinementIsCloserToTheTruthThanTheContour) {
+  MarkerDetector::Options raw;
+  raw.subpix_window = 0;
+  const MarkerDetector refined(MarkerDictionary::by_name("DICT_6X6_250"), 0.1), contour(MarkerDictionary::by_name("DICT_6X6_250"), 0.1, raw);
+  double e_ref = 0, e_raw = 0;
+  int n = 0;
+  for (int i = 0; i < 6; ++i) {
+    const std::vector<MapMarker> m{{i, 0.1, rot(20 + 5 * i, -10 + 4 * i, 15 * i), {-0.1 + 0.04 * i, 0.02, 0.45 + 0.1 * i}}};
+    MarkerRenderOptions opt;
+    opt.seed = static_cast<std::uint64_t>(i + 1);
+    std::vector<RenderedMarker> truth;
+    const cv::Mat img = render_markers(camera(), {0, 0, 0}, {0, 0, 0}, refined.dictionary(), m, opt, &truth);
+    const auto a = refined.detect_corners(img), b = contour.detect_corners(img);
+    ASSERT_EQ(a.size(), 1u);
+    ASSERT_EQ(b.size(), 1u);
+    for (size_t k = 0; k < 4; ++k) {
+      e_ref += cv::norm(cv::Point2d(a[0].corners[k]) - truth[0].corners[k]);
+      e_raw += cv::norm(cv::Point2d(b[0].corners[k]) - truth[0].corners[k]);
+      ++n;
+    }
+  }
+  std::printf("mean corner error: refined %.3f px, contour %.3f px\n", e_ref / n, e_raw / n);
+  EXPECT_LT(e_ref, e_raw);
+  EXPECT_LT(e_ref / n, 0.2);
+}
+
+TEST(Markers, ChoiceOfMarkerLargestOrBestConditioned) {
+  const MarkerDetector det(MarkerDictionary::by_name("DICT_6X6_250"), 0.12);
+  std::vector<RenderedMarker> truth;
+  // Marker 1: near and frontal (large, but a flat view is the ambiguous one); marker 2: farther, tilted.
+  const auto obs = seen(det, {MapMarker{1, 0.12, rot(2, 0, 0), {-0.12, 0, 1.4}}, MapMarker{2, 0.12, rot(45, 0, 0), {0.2, 0, 1.6}}}, truth);
+  ASSERT_EQ(obs.size(), 2u);
+  EXPECT_EQ(choose_marker(obs, MarkerChoice::Largest)->id, 1);
+  std::printf("marker 1 ambiguous %d ratio %.2f; marker 2 ambiguous %d ratio %.2f\n", obs[0].ambiguous,
+              obs[0].alternative.reprojection_px / obs[0].best.reprojection_px, obs[1].ambiguous,
+              obs[1].alternative.reprojection_px / obs[1].best.reprojection_px);
+  EXPECT_EQ(choose_marker(obs, MarkerChoice::BestConditioned)->id, 2);
+  EXPECT_EQ(choose_marker({}, MarkerChoice::Largest), nullptr);
+}
+
+TEST(Markers, GridBoardPoseFromAllItsMarkers) {
+  const MarkerDetector det(MarkerDictionary::by_name("DICT_6X6_250"), 0.04);
+  const MarkerBoard board = MarkerBoard::grid(4, 3, 0.04, 0.01, 10);
+  ASSERT_EQ(board.corners.size(), 12u);
+  // The board's markers placed at the board's pose (board frame -> camera).
+  const cv::Vec3d rb = rot(30, -15, 10), tb(-0.09, -0.06, 0.5);
+  cv::Matx33d r;
+  cv::Rodrigues(rb, r);
+  std::vector<MapMarker> ms;
+  for (const auto& [id, c] : board.corners) {
+    const cv::Vec3d centre = (cv::Vec3d(c[0].x, c[0].y, 0) + cv::Vec3d(c[2].x, c[2].y, 0)) * 0.5;
+    ms.push_back({id, 0.04, rb, r * centre + tb});
+  }
+  std::vector<RenderedMarker> truth;
+  const auto obs = seen(det, ms, truth);
+  ASSERT_EQ(obs.size(), 12u);
+  const auto pose = estimate_board_pose(board, obs, camera());
+  ASSERT_TRUE(pose);
+  EXPECT_EQ(pose->markers_used, 12);
+  EXPECT_LT(cv::norm(pose->tvec - tb), 0.002);
+  EXPECT_LT(angle_deg(pose->rvec, rb), 0.3);
+  EXPECT_LT(pose->reprojection_px, 0.3);
+  // Better than any single marker's own pose.
+  double worst_single = 0;
+  for (const auto& o : obs) worst_single = std::max(worst_single, angle_deg(o.best.rvec, rb));
+  EXPECT_LT(angle_deg(pose->rvec, rb), worst_single);
+  EXPECT_FALSE(estimate_board_pose(MarkerBoard::grid(2, 2, 0.04, 0.01, 100), obs, camera()));
+}
+
+TEST(Markers, CustomDictionaryFileErrors) {
+  const auto dir = std::filesystem::temp_directory_path() / "kestrel_markers_dict";
+  std::filesystem::create_directories(dir);
+  const auto bad = (dir / "bad_dict.yml").string();
+  std::ofstream(bad) << "%YAML:1.0\nnmarkers: 2\nmarkersize: 4\nmarker_0: \"0101010101010101\"\nmarker_1: \"01\"\n";
+  try {
+    MarkerDictionary::from_file(bad);
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_EQ(e.source, bad);
+    EXPECT_NE(e.expected.find("marker_1"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(MarkerDictionary::from_file((dir / "missing.yml").string()), core::InputError);
 }
 
 }  // namespace
