@@ -72,7 +72,7 @@ std::vector<Gold> april_gold(const std::string& txt) {
 cv::Point2f centre(const std::array<cv::Point2f, 4>& c) { return (c[0] + c[1] + c[2] + c[3]) * 0.25f; }
 
 struct Score {
-  int gold = 0, found = 0, extra = 0;
+  int gold = 0, found = 0, extra = 0, over = 0;  // over: corners more than 1.5 px from the gold
   double worst_px = 0;
 };
 
@@ -94,8 +94,11 @@ Score score(const std::vector<MarkerObservation>& det, const std::vector<Gold>& 
     if (best < 0) continue;
     used[static_cast<size_t>(best)] = true;
     ++s.found;
-    for (size_t k = 0; k < 4; ++k)
-      s.worst_px = std::max(s.worst_px, cv::norm(det[static_cast<size_t>(best)].corners[k] - g.c[static_cast<size_t>(order[k])]));
+    for (size_t k = 0; k < 4; ++k) {
+      const double e = cv::norm(det[static_cast<size_t>(best)].corners[k] - g.c[static_cast<size_t>(order[k])]);
+      s.worst_px = std::max(s.worst_px, e);
+      s.over += e > 1.5 ? 1 : 0;
+    }
   }
   for (bool u : used) s.extra += u ? 0 : 1;
   return s;
@@ -121,16 +124,27 @@ TEST(Markers, ArucoPhotosMatchTheGoldCorners) {
   EXPECT_GE(total_found, total_gold - 2);
 }
 
+// The gold rows of this board were written for opencv_extra's gboriginal.jpg; the photo here is the
+// contrib copy (PNG). They are OpenCV's unrefined contour corners (whole pixels: with refinement off
+// the median deviation is 0.000 px), so the refined corners sit up to a pixel or so from them (on
+// rendered markers refinement brings the error from 0.68 to 0.17 px, SubPixelRefinement... below).
 TEST(Markers, CustomDictionaryGridBoardPhoto) {
   const auto gold = aruco_gold();
-  const MarkerDetector det(MarkerDictionary::from_file(kAruco + "tutorial_dict.yml"), 0.04);
   const cv::Mat img = cv::imread(kAruco + "gboriginal.png", cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(img.empty());
-  const Score s = score(det.detect_corners(img), gold.at("gboriginal.jpg"), {0, 1, 2, 3});
-  std::printf("gboriginal.png: %d of %d gold markers found, worst corner %.2f px, %d others\n", s.found, s.gold,
-              s.worst_px, s.extra);
-  EXPECT_GE(s.found, 33);
-  EXPECT_LE(s.worst_px, 1.5);
+  const auto dict = MarkerDictionary::from_file(kAruco + "tutorial_dict.yml");
+  const Score s = score(MarkerDetector(dict, 0.04).detect_corners(img), gold.at("gboriginal.jpg"), {0, 1, 2, 3});
+  std::printf("gboriginal.png: %d of %d gold markers found, worst corner %.2f px, %d corners over 1.5 px, %d others\n",
+              s.found, s.gold, s.worst_px, s.over, s.extra);
+  EXPECT_EQ(s.found, 35);
+  EXPECT_LE(s.over, 1);
+  EXPECT_LE(s.worst_px, 2.0);
+  MarkerDetector::Options raw;
+  raw.subpix_window = 0;
+  const Score r = score(MarkerDetector(dict, 0.04, raw).detect_corners(img), gold.at("gboriginal.jpg"), {0, 1, 2, 3});
+  std::printf("gboriginal.png, unrefined: %d found, worst corner %.2f px\n", r.found, r.worst_px);
+  EXPECT_EQ(r.found, 35);
+  EXPECT_LE(r.worst_px, 1.5);
 }
 
 TEST(Markers, AprilTagPhotosMatchTheGoldCorners) {
@@ -274,12 +288,13 @@ TEST(Markers, ChoiceOfMarkerLargestOrBestConditioned) {
 
 TEST(Markers, GridBoardPoseFromAllItsMarkers) {
   const MarkerDetector det(MarkerDictionary::by_name("DICT_6X6_250"), 0.04);
-  const MarkerBoard board = MarkerBoard::grid(4, 3, 0.04, 0.01, 10);
+  const MarkerBoard board = MarkerBoard::grid(4, 3, 0.04, 0.02, 10);
   ASSERT_EQ(board.corners.size(), 12u);
   // The board's markers placed at the board's pose (board frame -> camera).
-  const cv::Vec3d rb = rot(30, -15, 10), tb(-0.09, -0.06, 0.5);
+  const cv::Vec3d rb = rot(30, -15, 10);
   cv::Matx33d r;
   cv::Rodrigues(rb, r);
+  const cv::Vec3d tb = cv::Vec3d(0.01, 0.01, 0.5) - r * cv::Vec3d(0.11, 0.08, 0);  // the board's centre ahead
   std::vector<MapMarker> ms;
   for (const auto& [id, c] : board.corners) {
     const cv::Vec3d centre = (cv::Vec3d(c[0].x, c[0].y, 0) + cv::Vec3d(c[2].x, c[2].y, 0)) * 0.5;
@@ -298,7 +313,7 @@ TEST(Markers, GridBoardPoseFromAllItsMarkers) {
   double worst_single = 0;
   for (const auto& o : obs) worst_single = std::max(worst_single, angle_deg(o.best.rvec, rb));
   EXPECT_LT(angle_deg(pose->rvec, rb), worst_single);
-  EXPECT_FALSE(estimate_board_pose(MarkerBoard::grid(2, 2, 0.04, 0.01, 100), obs, camera()));
+  EXPECT_FALSE(estimate_board_pose(MarkerBoard::grid(2, 2, 0.04, 0.02, 100), obs, camera()));
 }
 
 TEST(Markers, CustomDictionaryFileErrors) {

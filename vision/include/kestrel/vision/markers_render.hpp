@@ -19,7 +19,8 @@ namespace kestrel::vision {
 
 struct MarkerRenderOptions {
   int supersample = 3;          ///< samples per pixel along each axis
-  int quiet_cells = 1;          ///< white border around each marker, in cells
+  int quiet_cells = 2;          ///< white border around each marker, in cells (OpenCV 4.6 misses many
+                                ///< markers with a 1-cell border on a grey background)
   double background = 110;      ///< grey level of the background
   double texture = 15;          ///< amplitude of the background's smooth random texture (0: plain)
   double blur_sigma_px = 0.6;   ///< optics
