@@ -128,3 +128,4 @@ endif()
 # Markers (issue 17): detection on the real ArUco / AprilTag photos against their gold corners, pose,
 # boards, the marker map built and optimised on rendered frames, and the `kestrel vision markers` CLI.
 kestrel_test(NAME vision_markers_test SRCS markers_test.cpp DEPS kestrel::vision)
+kestrel_test(NAME vision_markers_map_test SRCS markers_map_test.cpp DEPS kestrel::vision)

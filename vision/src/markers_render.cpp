@@ -92,12 +92,28 @@ cv::Mat render_markers(const CameraModel& camera, const cv::Vec3d& rvec, const c
     const double tex_side = tex.cols;
     cv::Mat mapx(bbox.size(), CV_32F), mapy(bbox.size(), CV_32F);
     const cv::Matx33d rt = p.r.t();
+    // Undistortion (iterative) on a grid of every kStep-th sample, bilinear in between: the lens
+    // field is smooth, the interpolation error far below 1e-3 px.
+    constexpr int kStep = 4;
+    const int gw = bbox.width / kStep + 2, gh = bbox.height / kStep + 2;
+    std::vector<cv::Point2d> grid(static_cast<size_t>(gw * gh));
+    for (int gy = 0; gy < gh; ++gy)
+      for (int gx = 0; gx < gw; ++gx)
+        grid[static_cast<size_t>(gy * gw + gx)] = camera.undistort(
+            cv::Point2d((bbox.x + gx * kStep + 0.5) / ss - 0.5, (bbox.y + gy * kStep + 0.5) / ss - 0.5));
     for (int y = 0; y < bbox.height; ++y) {
       auto* mx = mapx.ptr<float>(y);
       auto* my = mapy.ptr<float>(y);
+      const int gy = y / kStep;
+      const double fy = static_cast<double>(y - gy * kStep) / kStep;
       for (int x = 0; x < bbox.width; ++x) {
-        const cv::Point2d px((bbox.x + x + 0.5) / ss - 0.5, (bbox.y + y + 0.5) / ss - 0.5);
-        const cv::Point2d n = camera.undistort(px);
+        const int gx = x / kStep;
+        const double fx = static_cast<double>(x - gx * kStep) / kStep;
+        const auto& g00 = grid[static_cast<size_t>(gy * gw + gx)];
+        const auto& g01 = grid[static_cast<size_t>(gy * gw + gx + 1)];
+        const auto& g10 = grid[static_cast<size_t>((gy + 1) * gw + gx)];
+        const auto& g11 = grid[static_cast<size_t>((gy + 1) * gw + gx + 1)];
+        const cv::Point2d n = (g00 * (1 - fx) + g01 * fx) * (1 - fy) + (g10 * (1 - fx) + g11 * fx) * fy;
         const cv::Vec3d d = rt * cv::Vec3d(n.x, n.y, 1.0);
         mx[x] = my[x] = -1e4f;
         if (std::abs(d[2]) < 1e-12) continue;
