@@ -1,9 +1,10 @@
 # vision: thermal imagery (radiometric FLIR frames and relative 8-bit ones), bounded image readers,
 # people/vehicle detection (the thesis pipeline and a small learned detector run through OpenCV's dnn
 # module), camera models and calibration, geolocation with covariance, the saliency map (Algorithm 1)
-# and the synthetic colour/thermal sensors. Depends on core, gis (geodesy, elevation) and OpenCV.
-find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs calib3d aruco dnn objdetect)
-kestrel_require(OpenCV_FOUND "OpenCV (core, imgproc, imgcodecs, calib3d, aruco, dnn, objdetect)" "libopencv-dev libopencv-contrib-dev")
+# and the synthetic colour/thermal sensors; fiducial markers (ArUco, AprilTag), their poses and maps.
+# Depends on core, gis (geodesy, elevation), OpenCV and libapriltag.
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs calib3d aruco dnn objdetect videoio)
+kestrel_require(OpenCV_FOUND "OpenCV (core, imgproc, imgcodecs, calib3d, aruco, dnn, objdetect, videoio)" "libopencv-dev libopencv-contrib-dev")
 # AprilTag 3 (libapriltag-dev): the AprilTag families of the marker detector (src/markers*.cpp).
 pkg_check_modules(APRILTAG QUIET IMPORTED_TARGET apriltag)
 kestrel_require(APRILTAG_FOUND "AprilTag 3" "libapriltag-dev")
@@ -30,8 +31,9 @@ kestrel_module(NAME vision
        src/markers_render.cpp
        src/marker_map.cpp
        src/marker_map_io.cpp
+       src/markers_io.cpp
   DEPS kestrel::gis kestrel::core opencv_core opencv_imgproc opencv_calib3d
-  PRIVATE_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen opencv_imgcodecs opencv_aruco opencv_dnn opencv_objdetect PkgConfig::APRILTAG)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen opencv_imgcodecs opencv_aruco opencv_dnn opencv_objdetect opencv_videoio PkgConfig::APRILTAG)
 target_include_directories(kestrel_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(kestrel_vision PRIVATE KESTREL_HAAR_DIR="${KESTREL_HAAR_DIR}")
 # The learned detector's model (models/*.onnx + *.json) is data, found at run time by the caller

@@ -2,7 +2,7 @@
 // `detect` (thermal frames -> people and vehicle detections as JSON lines, docs/VISION.md):
 //   kestrel vision detect --thermal PATH... [--meta META.csv] --out DETECTIONS.jsonl
 //                         [--method learned|thesis] [--colour DIR] [--overlay DIR] [--model STEM]
-// The geometry verbs (calibrate, geolocate, render) join the table from their own file.
+// The geometry verbs (calibrate, geolocate, render) and markers join the table from their own files.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -167,12 +167,14 @@ int after_verb(int (*run)(const Words&), const Words& words) {
 int cmd_calibrate(const Words& w) { return after_verb(vision_calibrate, w); }
 int cmd_geolocate(const Words& w) { return after_verb(vision_geolocate, w); }
 int cmd_render(const Words& w) { return after_verb(vision_render, w); }
+int cmd_markers(const Words& w) { return after_verb(vision_markers, w); }
 
 constexpr Verb kVerbs[] = {
     {"detect", cmd_detect, "people and vehicles in thermal frames -> DETECTIONS.jsonl"},
     {"calibrate", cmd_calibrate, "chessboard / circle-grid calibration -> camera YAML"},
     {"geolocate", cmd_geolocate, "pixels -> ground positions with 95 % error ellipses"},
     {"render", cmd_render, "synthetic colour and thermal frames of a scene, or calibration views"},
+    {"markers", cmd_markers, "ArUco / AprilTag markers and their poses in images or video -> MARKERS.jsonl"},
 };
 
 void usage(std::FILE* f) {
