@@ -129,3 +129,47 @@ endif()
 # boards, the marker map built and optimised on rendered frames, and the `kestrel vision markers` CLI.
 kestrel_test(NAME vision_markers_test SRCS markers_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_markers_map_test SRCS markers_map_test.cpp DEPS kestrel::vision)
+kestrel_test(NAME vision_markers_io_test SRCS markers_io_test.cpp DEPS kestrel::vision opencv_videoio opencv_imgcodecs nlohmann_json::nlohmann_json)
+
+# The `kestrel vision markers` contract (label cli): the real photos with the tutorial's calibration,
+# a rendered video (made by markers_make_video in the test's folder), and bad input — a calibration
+# with the wrong matrix size, an unknown dictionary, a truncated video, a non-image — exit 2 naming
+# the file and what was expected, the output not written.
+if(TARGET kestrel)
+  add_executable(vision_markers_make_video markers_make_video.cpp)
+  target_link_libraries(vision_markers_make_video PRIVATE kestrel::vision opencv_videoio opencv_imgcodecs opencv_calib3d kestrel_warnings)
+  set(VM ${CMAKE_CURRENT_BINARY_DIR}/cli_markers)
+  set(AR ${KESTREL_SHARED_DATA}/aruco)
+  set(K $<TARGET_FILE:kestrel>)
+  file(MAKE_DIRECTORY ${VM})
+  add_test(NAME vision_cli_markers_make_video COMMAND vision_markers_make_video ${VM})
+  set_tests_properties(vision_cli_markers_make_video PROPERTIES LABELS cli FIXTURES_SETUP vision_markers_video)
+  add_test(NAME vision_cli_markers_photos
+    COMMAND sh -c "${K} vision markers ${AR}/singlemarkersoriginal.jpg ${AR}/choriginal.jpg --camera ${AR}/tutorial_camera_params.yml --dict DICT_6X6_250 --size-m 0.05 --out ${VM}/photos.jsonl --overlay ${VM}/overlay && head -1 ${VM}/photos.jsonl && test -s ${VM}/overlay/singlemarkersoriginal.png && echo overlay-ok")
+  set_tests_properties(vision_cli_markers_photos PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "2 frame\\(s\\), 23 marker\\(s\\).*\\{\"image\":\"singlemarkersoriginal.jpg\",\"markers\":\\[\\{[^}]*\"corners\":\\[\\[297\\.[0-9]+,18[45]\\.[0-9]+\\],.*\"id\":23,\"reprojection_px\":0\\.[0-9]+,\"rvec\":\\[[-0-9.]+,[-0-9.]+,[-0-9.]+\\],\"tvec\":\\[[-0-9.]+,[-0-9.]+,0\\.8[0-9]+\\]\\}.*overlay-ok")
+  add_test(NAME vision_cli_markers_video
+    COMMAND sh -c "${K} vision markers ${VM}/markers.avi ${VM}/frame.png --camera ${VM}/camera.yml --dict DICT_6X6_250 --size-m 0.1 --out ${VM}/video.jsonl --map-out ${VM}/map.json && sed -n 10p ${VM}/video.jsonl && grep -c '\"id\":42' ${VM}/video.jsonl && grep -c '\"origin_id\"' ${VM}/map.json")
+  set_tests_properties(vision_cli_markers_video PROPERTIES LABELS cli FIXTURES_REQUIRED vision_markers_video
+    PASS_REGULAR_EXPRESSION "11 frame\\(s\\), 22 marker\\(s\\).*marker map: 2 marker\\(s\\) from [0-9]+ frame\\(s\\).*\"image\":\"markers.avi#9\".*\n11\n1\n$")
+  add_test(NAME vision_cli_markers_bad_camera
+    COMMAND sh -c "printf '%%YAML:1.0\\ncamera_matrix: !!opencv-matrix\\n   rows: 2\\n   cols: 3\\n   dt: d\\n   data: [ 600., 0., 320., 0., 600., 240. ]\\n' > ${VM}/bad_camera.yml; ${K} vision markers ${AR}/singlemarkersoriginal.jpg --camera ${VM}/bad_camera.yml --dict DICT_6X6_250 --size-m 0.05 --out ${VM}/bad1.jsonl 2>&1; echo rc=$?; test -e ${VM}/bad1.jsonl && echo written")
+  set_tests_properties(vision_cli_markers_bad_camera PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "bad_camera.yml: field 'camera_matrix' must be a 3x3 matrix, got 2x3.*rc=2\n$")
+  add_test(NAME vision_cli_markers_bad_dict
+    COMMAND sh -c "${K} vision markers ${AR}/singlemarkersoriginal.jpg --camera ${AR}/tutorial_camera_params.yml --dict DICT_6X6_2500 --size-m 0.05 --out ${VM}/bad2.jsonl 2>&1; echo rc=$?")
+  set_tests_properties(vision_cli_markers_bad_dict PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "--dict: a marker dictionary named as OpenCV's \\(DICT_4X4_50, .*DICT_APRILTAG_36h11\\), got 'DICT_6X6_2500'.*rc=2")
+  add_test(NAME vision_cli_markers_truncated_video
+    COMMAND sh -c "head -c 60000 ${VM}/markers.avi > ${VM}/truncated.avi; ${K} vision markers ${VM}/truncated.avi --camera ${VM}/camera.yml --dict DICT_6X6_250 --size-m 0.1 --out ${VM}/bad3.jsonl 2>&1; echo rc=$?; test -e ${VM}/bad3.jsonl && echo written")
+  set_tests_properties(vision_cli_markers_truncated_video PROPERTIES LABELS cli FIXTURES_REQUIRED vision_markers_video
+    PASS_REGULAR_EXPRESSION "truncated.avi: a complete video of the 10 frames its header announces; the data ends after frame [0-9].*rc=2\n$")
+  add_test(NAME vision_cli_markers_not_an_image
+    COMMAND sh -c "printf 'not an image at all' > ${VM}/notes.txt; ${K} vision markers ${VM}/notes.txt --camera ${AR}/tutorial_camera_params.yml --dict DICT_6X6_250 --size-m 0.05 --out ${VM}/bad4.jsonl 2>&1; echo rc=$?")
+  set_tests_properties(vision_cli_markers_not_an_image PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "notes.txt: a PNG or JPEG image, or a video OpenCV's FFmpeg backend can open.*rc=2")
+  add_test(NAME vision_cli_markers_truncated_jpeg
+    COMMAND sh -c "head -c 30000 ${AR}/singlemarkersoriginal.jpg > ${VM}/cut.jpg; ${K} vision markers ${VM}/cut.jpg --camera ${AR}/tutorial_camera_params.yml --dict DICT_6X6_250 --size-m 0.05 --out ${VM}/bad5.jsonl 2>&1; echo rc=$?")
+  set_tests_properties(vision_cli_markers_truncated_jpeg PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "cut.jpg: a complete JPEG ending in an EOI marker.*rc=2")
+endif()
