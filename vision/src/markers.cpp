@@ -46,6 +46,7 @@ MarkerDetector::MarkerDetector(MarkerDictionary dictionary, double size_m, Optio
     p->adaptiveThreshWinSizeMin = opt_.adaptive_win_min;
     p->adaptiveThreshWinSizeMax = opt_.adaptive_win_max;
     p->adaptiveThreshWinSizeStep = opt_.adaptive_win_step;
+    p->adaptiveThreshConstant = opt_.adaptive_constant;
     p->minMarkerPerimeterRate = opt_.min_perimeter_rate;
     p->maxMarkerPerimeterRate = opt_.max_perimeter_rate;
     p->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;  // refined below, at full resolution

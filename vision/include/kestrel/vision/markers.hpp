@@ -77,8 +77,14 @@ class MarkerDetector {
     /// Detect on an image shrunk by this factor (1 = full size), then refine the corners at full
     /// resolution (cornerSubPix): much faster on large markers, same corner accuracy.
     double downscale = 1.0;
-    /// Adaptive-threshold window sizes (ArUco): min, max, step (OpenCV's defaults 3, 23, 10).
-    int adaptive_win_min = 3, adaptive_win_max = 23, adaptive_win_step = 10;
+    /// Adaptive-threshold window sizes (ArUco): min, max, step, and the threshold's offset below
+    /// the local mean. OpenCV's defaults are 3, 23, 10 (three thresholded images) and 7; ours, one
+    /// 7-pixel window and 20, find the same markers on the real photos at a third of the time
+    /// (docs/PERFORMANCE.md): most of the time goes into tracing the contours of the thresholded
+    /// image, and a larger offset leaves fewer texture contours. The price: a marker whose black
+    /// and white cells differ by less than about 40 grey levels is missed (use 7 for such).
+    int adaptive_win_min = 7, adaptive_win_max = 7, adaptive_win_step = 10;
+    double adaptive_constant = 20;
     /// Smallest and largest marker perimeter relative to the image's larger side (OpenCV 0.03, 4).
     double min_perimeter_rate = 0.03, max_perimeter_rate = 4.0;
     /// OpenCV 4.6's ArUco 3 mode (useAruco3Detection: thresholds a shrunk image whose size follows
