@@ -12,6 +12,8 @@
 #include "kestrel/kernel/sim/marker_camera.hpp"
 #include "kestrel/kernel/sim/rng.hpp"
 
+#include <opencv2/calib3d.hpp>
+
 using namespace kestrel;
 using namespace kestrel::kernel;
 
@@ -111,6 +113,32 @@ TEST(MarkerNav, SingleObliqueMarkerWithAPredictionGivesTheRightAttitude) {
     if (fix && angle_between(fix->att, s.att) < 0.05) ++right;
   }
   EXPECT_EQ(right, 50);
+}
+
+TEST(MarkerNav, AVisionMarkerMapPlacedInTheWorldGivesTheSameMarkers) {
+  // The floor map expressed in the frame of its marker 0 (as vision::MarkerMap builds it), saved as
+  // JSON, reloaded and placed back in the world by marker 0's world pose.
+  const auto floor = grid_map(1.0, 3, 0.25);
+  const MapMarker& origin = floor.at(0);
+  vision::MarkerMap vm("DICT_4X4_50", 0.25);
+  for (const auto& [id, m] : floor) {
+    const Eigen::Matrix3d r = origin.rot.transpose() * m.rot;
+    const Eigen::Vector3d t = origin.rot.transpose() * (m.pos_m - origin.pos_m);
+    cv::Matx33d rc;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) rc(i, j) = r(i, j);
+    vision::MapMarker v;
+    v.id = id, v.size_m = m.size_m;
+    cv::Rodrigues(rc, v.rvec);
+    v.tvec = {t.x(), t.y(), t.z()};
+    vm.set_marker(v);
+  }
+  const auto back = world_markers(vision::MarkerMap::parse_json(vm.to_json(), "map.json"), origin.rot, origin.pos_m);
+  ASSERT_EQ(back.size(), floor.size());
+  for (const auto& [id, m] : floor) {
+    EXPECT_LT((back.at(id).pos_m - m.pos_m).norm(), 1e-6) << id;
+    EXPECT_LT((back.at(id).rot - m.rot).norm(), 1e-6) << id;
+  }
 }
 
 TEST(MarkerNav, NothingMappedInViewGivesNoFix) {

@@ -130,6 +130,22 @@ MapMarker floor_marker(int id, double size_m, double x_m, double y_m, double hea
   return m;
 }
 
+MarkerMapById world_markers(const vision::MarkerMap& map, const Eigen::Matrix3d& rot_world_map,
+                            const Eigen::Vector3d& pos_world_map_m) {
+  MarkerMapById out;
+  for (const auto& [id, m] : map.markers()) {
+    cv::Matx33d r;
+    cv::Rodrigues(m.rvec, r);
+    MapMarker w;
+    w.id = id;
+    w.size_m = m.size_m > 0 ? m.size_m : map.size_m();
+    w.rot = rot_world_map * to_eigen(r);
+    w.pos_m = pos_world_map_m + rot_world_map * Eigen::Vector3d(m.tvec[0], m.tvec[1], m.tvec[2]);
+    out[id] = w;
+  }
+  return out;
+}
+
 CameraMount camera_mount(const vision::CameraModel& cam, const vision::PtuAngles& ptu) {
   const Eigen::Matrix3d r_bp = to_eigen(vision::ptu_to_body(ptu));
   const auto& m = cam.mounting();

@@ -24,6 +24,7 @@
 
 #include "kestrel/kernel/estimation/eskf.hpp"
 #include "kestrel/vision/camera.hpp"
+#include "kestrel/vision/marker_map.hpp"
 
 namespace kestrel::kernel {
 
@@ -41,6 +42,12 @@ struct MapMarker {
 MapMarker floor_marker(int id, double size_m, double x_m, double y_m, double heading_rad, double height_m = 0);
 
 using MarkerMapById = std::map<int, MapMarker>;
+
+/// The markers of a marker map (vision/marker_map.hpp: built online while flying and optimised, or
+/// loaded from its JSON) placed in the world frame, the map frame's pose in the world being
+/// (`rot_world_map`, `pos_world_map_m`).
+MarkerMapById world_markers(const vision::MarkerMap& map, const Eigen::Matrix3d& rot_world_map,
+                            const Eigen::Vector3d& pos_world_map_m);
 
 /// Camera-to-body calibration: camera-frame vectors to body axes, and the camera's centre in the body.
 struct CameraMount {
