@@ -2,6 +2,7 @@
 #include "kestrel/kernel/estimation/ekf.hpp"
 
 #include "kestrel/kernel/io/vehicle_state.hpp"
+#include "imu_error_state.hpp"
 
 #include <Eigen/Cholesky>
 #include <cmath>
@@ -9,12 +10,7 @@
 namespace kestrel::kernel {
 
 namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-constexpr double kG = kGravity_mps2;
+using detail::skew;
 }  // namespace
 
 double NavEstimate::yaw_rad() const {
@@ -44,26 +40,9 @@ void NavEkf::predict(const ImuSample& m) {
   x_.rate_body_radps = w;
   if (dt <= 0) return;
   const Eigen::Matrix3d R = x_.att.toRotationMatrix();
-  Eigen::Vector3d acc = R * f + Eigen::Vector3d(0, 0, kG);
-  x_.pos_ned_m += x_.vel_ned_mps * dt + 0.5 * acc * dt * dt;
-  x_.vel_ned_mps += acc * dt;
-  double ang = w.norm() * dt;
-  if (ang > 0) x_.att = (x_.att * Eigen::Quaterniond(Eigen::AngleAxisd(ang, w / w.norm()))).normalized();
-
-  Matrix F = Matrix::Identity();
-  F.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity() * dt;
-  F.block<3, 3>(3, 6) = -R * skew(f) * dt;
-  F.block<3, 3>(3, 9) = -R * dt;
-  F.block<3, 3>(6, 6) = Eigen::Matrix3d::Identity() - skew(w) * dt;
-  F.block<3, 3>(6, 12) = -Eigen::Matrix3d::Identity() * dt;
-  P_ = F * P_ * F.transpose();
-  auto add = [&](int i, double density) {
-    for (int k = 0; k < 3; ++k) P_(i + k, i + k) += density * density * dt;
-  };
-  add(3, p_.accel_noise_mps2);
-  add(6, p_.gyro_noise_radps);
-  add(9, p_.accel_bias_walk);
-  add(12, p_.gyro_bias_walk);
+  detail::strapdown(x_, f, w, dt);
+  detail::propagate_error_state<16>(P_, R, f, w, dt,
+                                    {p_.accel_noise_mps2, p_.gyro_noise_radps, p_.accel_bias_walk, p_.gyro_bias_walk});
   P_(15, 15) += p_.baro_bias_walk * p_.baro_bias_walk * dt;
   P_ = 0.5 * (P_ + P_.transpose()).eval();
 }

@@ -5,15 +5,11 @@
 #include <cmath>
 
 #include "kestrel/kernel/io/vehicle_state.hpp"
+#include "imu_error_state.hpp"
 
 namespace kestrel::kernel {
 
 namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
 Eigen::Quaterniond exp_q(const Eigen::Vector3d& th) {
   const double a = th.norm();
   return a > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(a, th / a)) : Eigen::Quaterniond::Identity();
@@ -46,26 +42,10 @@ void Eskf::predict(const ImuSample& m) {
   x_.rate_body_radps = w;
   if (dt <= 0 || !initialised_) return;
   const Eigen::Matrix3d R = x_.att.toRotationMatrix();
-  const Eigen::Vector3d acc = R * f + Eigen::Vector3d(0, 0, kGravity_mps2);
-  x_.pos_ned_m += x_.vel_ned_mps * dt + 0.5 * acc * dt * dt;
-  x_.vel_ned_mps += acc * dt;
-  x_.att = (x_.att * exp_q(w * dt)).normalized();
-
-  // Error dynamics, first order: d(dp) = dv, d(dv) = -R [f]x dth - R dba, d(dth) = -[w]x dth - dbg.
-  Matrix F = Matrix::Identity();
-  F.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity() * dt;
-  F.block<3, 3>(3, 6) = -R * skew(f) * dt;
-  F.block<3, 3>(3, 9) = -R * dt;
-  F.block<3, 3>(6, 6) = exp_q(w * dt).toRotationMatrix().transpose();
-  F.block<3, 3>(6, 12) = -Eigen::Matrix3d::Identity() * dt;
-  P_ = F * P_ * F.transpose();
-  auto add = [&](int i, double density) {
-    for (int k = 0; k < 3; ++k) P_(i + k, i + k) += density * density * dt;
-  };
-  add(3, p_.accel_noise_density);
-  add(6, p_.gyro_noise_density);
-  add(9, p_.accel_bias_walk);
-  add(12, p_.gyro_bias_walk);
+  detail::strapdown(x_, f, w, dt);
+  // Error dynamics: d(dp) = dv, d(dv) = -R [f]x dth - R dba, d(dth) = -[w]x dth - dbg.
+  detail::propagate_error_state<kStates>(
+      P_, R, f, w, dt, {p_.accel_noise_density, p_.gyro_noise_density, p_.accel_bias_walk, p_.gyro_bias_walk});
   P_ = 0.5 * (P_ + P_.transpose()).eval();
 }
 
