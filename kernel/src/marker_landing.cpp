@@ -65,7 +65,8 @@ ModeStatus MarkerLanding::update(const VehicleState& s, double dt, Setpoint& sp)
   const double height = handed_over_ ? pad_z_ - s.pos_ned_m.z() : s.alt_m();
   switch (phase_) {
     case MarkerLandingPhase::kApproach:
-      if (handed_over_ && in_view) {
+      // Descend only from the search height: higher up the pad is small and seen only now and then.
+      if (handed_over_ && in_view && s.alt_m() <= p_.search_alt_m + 1.0) {
         phase_ = MarkerLandingPhase::kDescend;
       } else if (off > 1.0 || std::abs(s.pos_ned_m.z() + p_.search_alt_m) > 0.5) {
         phase_start_t_ = t_;  // the search clock runs once over the expected pad at the search height

@@ -16,6 +16,7 @@ with tempfile.TemporaryDirectory() as tmp:
     assert p.returncode == 0, p.stdout + p.stderr
     assert "mission complete: landed" in p.stdout, p.stdout
     assert "on the pad's marker" in p.stdout, p.stdout
+    assert "failsafe" not in p.stdout, "the marker landing failed over to the failsafe:\n" + p.stdout
     summary = json.loads((out / "summary.json").read_text())
     err = summary["landing_error_m"]
     assert 0 <= err < 0.1, f"landing_error_m {err}"

@@ -1,5 +1,6 @@
 // Vision-based landing on a marker pad (thesis 2.3.3, 3): a control mode that flies to where the pad
-// should be on the vehicle's own navigation (GPS), hands over to the camera when the pad is seen,
+// should be on the vehicle's own navigation (GPS) at the search height (sightings on the way down
+// refine where that is), hands over to the camera when the pad is seen from there,
 // descends on the pad's position as the camera reports it (a `LandingTargetSource`, e.g. the pad
 // tracker of estimation/marker_navigator.hpp), and when the pad is lost above the blind height stops
 // the descent, hovers and climbs back towards the search height to find it again (a retry); after
