@@ -10,3 +10,16 @@ kestrel_test(NAME tasks_plan_test SRCS plan_test.cpp DEPS kestrel::tasks)
 add_test(NAME cli.mission_plan COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plan_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli.mission_plan PROPERTIES LABELS "cli;scenario" TIMEOUT 600)
 kestrel_test(NAME tasks_plan_mission_test SRCS plan_mission_test.cpp DEPS kestrel::tasks LABELS "unit;scenario")
+# Search and rescue: the scene file, the checks before flying, the partition (fast); the mission flown
+# with two UAVs on a report seed (scenario).
+kestrel_test(NAME tasks_sar_scene_test SRCS sar_scene_test.cpp DEPS kestrel::tasks)
+kestrel_test(NAME tasks_sar_mission_test SRCS sar_mission_test.cpp DEPS kestrel::tasks kestrel::hcsm
+             LABELS "unit;scenario")
+# `kestrel mission run` as search and rescue: the built-in two-UAV run, the contract (--plan --scene
+# --uavs --out) on a shared survey sample, bad scenes refused with exit 2 and nothing flown.
+add_test(NAME cli.mission_sar COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sar_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.mission_sar PROPERTIES LABELS "cli" TIMEOUT 300)
+# The figures' script on two report seeds (docs/MISSIONS.md has all ten): every target met.
+add_test(NAME scenario.sar_figures COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/sar_figures.py
+         --kestrel $<TARGET_FILE:kestrel> --seeds 201-202 --check)
+set_tests_properties(scenario.sar_figures PROPERTIES LABELS "scenario" TIMEOUT 300)
