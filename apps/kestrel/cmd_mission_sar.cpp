@@ -16,6 +16,7 @@
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/kernel/monitor_rule.hpp"
+#include "kestrel/tasks/mission_landing.hpp"
 #include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/sar.hpp"
 #include "kestrel/tasks/sar_report.hpp"
@@ -154,6 +155,10 @@ int mission_sar(const Args& args) {
     }
     if (args.flag("no-default-monitors")) cfg.mission.monitors.clear();
     add_monitor_rules(args, cfg.mission.monitors);
+    if (auto l = args.get("landing")) {  // each UAV on its pad's marker (mission_landing.hpp)
+      tasks::parse_landing(*l);
+      cfg.mission.landing = *l;
+    }
     tasks::validate_sar(cfg);
   } catch (const tasks::AreaError& e) {
     throw InputError(e.what());
