@@ -22,6 +22,7 @@
 #include "kestrel/tasks/failsafe.hpp"
 #include "kestrel/tasks/inspection.hpp"
 #include "kestrel/tasks/mission.hpp"
+#include "kestrel/tasks/mission_landing.hpp"
 #include "kestrel/tasks/mission_report.hpp"
 #include "kestrel/tasks/plan.hpp"
 #include "kestrel/tasks/plan_flight.hpp"
@@ -77,6 +78,9 @@ options:
   --chart FILE       mission chart (default: the shipped push_button_mission.scxml)
   --out DIR          output folder (default: a new folder under runs/); an existing one is
                      cleared of a previous run's outputs first
+  --landing KIND     home (default: land at home on the navigation) or marker (vision-based landing
+                     on the 1 m pad's ArUco marker at home; landing_error_m is then the true
+                     distance from the pad's centre)
   --realtime         fly in real time instead of as fast as the machine allows
   --monitor 'NAME: FORMULA'
                      an execution-monitoring rule (metric temporal logic, docs/REASONING.md) over the
@@ -223,7 +227,7 @@ namespace {
 
 int mission_run(const Words& words) {
   Args args(words, {"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors",
-                    "scene", "uavs", "detector", "utc-start", "fault", "resume", "building", "osm", "facade-distance"},
+                    "scene", "uavs", "detector", "utc-start", "fault", "resume", "building", "osm", "facade-distance", "landing"},
             {"realtime", "no-default-monitors"});
   if (args.help()) {
     std::fputs(kHelp, stdout);
@@ -280,6 +284,10 @@ int mission_run(const Words& words) {
     throw UsageError("--osm and --facade-distance go with --building");
   }
   if (!args.get("plan") && !resumed && !args.get("building")) configure_lawnmower(args, cfg);
+  if (auto l = args.get("landing")) {
+    tasks::parse_landing(*l);  // "home" or "marker", else exit 2 naming --landing
+    cfg.landing = *l;
+  }
   if (args.flag("no-default-monitors")) cfg.monitors.clear();
   add_monitor_rules(args, cfg.monitors);
 
@@ -337,6 +345,7 @@ int mission_run(const Words& words) {
   if (resumed && !r.area_en.empty())
     std::printf("  resumed    run %d of this mission: %.1f%% covered by all runs together\n", resumed->runs + 1,
                 r.coverage_all_runs * 100);
+  if (cfg.landing == "marker") std::printf("  landing    on the pad's marker, %.3f m from its centre\n", r.landing_error_m);
   if (r.violations.empty()) {
     std::printf("  monitor    %zu rules, no violation\n", r.monitored.size());
   } else {

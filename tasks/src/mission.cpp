@@ -87,7 +87,8 @@ VehicleFlight::VehicleFlight(const MissionConfig& cfg, hcsm::TraceSink* trace, c
                    {"scan_alt_min_m", scan_alt_min - 5},
                    {"scan_alt_max_m", scan_alt_max + 5},
                    {"ceiling_m", scan_alt_max + 20},
-                   {"max_speed_mps", std::max(cfg.transit_speed_mps, cfg.scan_speed_mps) + 3}};
+                   {"max_speed_mps", std::max(cfg.transit_speed_mps, cfg.scan_speed_mps) + 3},
+                   {"landing_marker", parse_landing(cfg.landing) == LandingKind::Marker ? 1.0 : 0.0}};
   fc.monitors = cfg.monitors;
   fc.geofence = cfg.geofence;
   for (const auto& p : cfg.rally_en_m) fc.rally_ne_m.emplace_back(p.y(), p.x());
@@ -100,6 +101,10 @@ VehicleFlight::VehicleFlight(const MissionConfig& cfg, hcsm::TraceSink* trace, c
   uav_ = std::make_unique<kernel::sim::SimulatedUav>(cfg.vehicle, r_.home, name);
   node_ = std::make_unique<kernel::FlightNode>(fc, uav_->vehicle(), sink_.get());
   node_->set_path("scan", scan_ned);
+  if (parse_landing(cfg.landing) == LandingKind::Marker) {  // --landing marker: the pad's camera
+    marker_landing_ = std::make_unique<MarkerLandingRig>(*uav_, r_.home, cfg.vehicle.seed);
+    marker_landing_->attach(*node_);
+  }
 
   // Rough duration estimate for the progress line only.
   const double transit = scan_ned.empty() ? 0 : scan_ned.front().head<2>().norm();
@@ -140,6 +145,7 @@ bool VehicleFlight::tick(kernel::Time t, double dt) {
     node_->set_ptu(pan, tilt);
   }
   node_->tick(t, dt);
+  if (marker_landing_) marker_landing_->tick(kernel::to_seconds(t), node_->mode());
   const bool on_ground = node_->state().on_ground;
   if (was_on_ground_ && !on_ground && !lift_off_) lift_off_ = kernel::to_seconds(t);
   if (!was_on_ground_ && on_ground) touchdown_ = kernel::to_seconds(t);
@@ -155,7 +161,7 @@ MissionResult& VehicleFlight::finish(kernel::Time t) {
   r_.sim_time_s = kernel::to_seconds(t);
   r_.flight_time_s = lift_off_ && touchdown_ ? *touchdown_ - *lift_off_ : 0;
   r_.modes_visited = sink_->entered();
-  r_.landing_error_m = node_->state().pos_ned_m.head<2>().norm();
+  r_.landing_error_m = marker_landing_ ? marker_landing_->landing_error_m() : node_->state().pos_ned_m.head<2>().norm();
   r_.violations = node_->violations();
   r_.violation_count = node_->violation_count();
   r_.monitored = node_->monitored_rules();

@@ -13,6 +13,7 @@
 #include "kestrel/kernel/home_frame.hpp"
 #include "kestrel/kernel/sim/simulated_uav.hpp"
 #include "kestrel/tasks/mission.hpp"
+#include "kestrel/tasks/mission_landing.hpp"
 
 namespace kestrel::tasks::detail {
 
@@ -46,6 +47,7 @@ class VehicleFlight {
   std::unique_ptr<RecordingSink> sink_;
   std::unique_ptr<kernel::sim::SimulatedUav> uav_;
   std::unique_ptr<kernel::FlightNode> node_;
+  std::unique_ptr<MarkerLandingRig> marker_landing_;  ///< --landing marker (mission_landing.hpp)
   long tick_ = 0, ticks_per_sample_ = 1;
   std::optional<double> lift_off_, touchdown_;
   bool was_on_ground_ = true;

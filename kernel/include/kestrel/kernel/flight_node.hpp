@@ -6,7 +6,7 @@
 //
 //   functions  takeoff(alt_m)  hover()  goto_path_start(path, speed_mps)  follow_path(path, speed_mps)
 //              follow_spline(path, speed_mps)  return_home(speed_mps)  land_home()  land_here()
-//              land_at(north_m, east_m)  vision_land()  idle()
+//              land_at(north_m, east_m)  vision_land()  marker_land()  idle()
 //              return_rally(speed_mps) (to the nearest of home and the rally points, at the height
 //              it is at; the target is kept)  land_rally() (lands at that target, home before one)
 //              return_inside(speed_mps) (back to where the vehicle was last inside the geofence)
