@@ -100,6 +100,7 @@ TEST(CameraYaml, BadFilesNameTheField) {
   EXPECT_FALSE(expect_input_error("odd.yaml", "%YAML:1.0\n---\nimage_width: 640\nimage_height: 512\ncamera_matrix: !!opencv-matrix\n"
                                                "   rows:\xdf 2\n   cols: 3\n   dt: d\n   data: [ 690., 0., 319.5, 0., 690., 255.5 ]\n")
                    .empty());
+  EXPECT_NE(expect_input_error("bracket.yaml", "%YAML:1.0\nname: \"}\"\n" + k).find("field 'name'"), std::string::npos);
   EXPECT_NE(expect_input_error("garbage.yaml", "%YAML:1.0\n: [ {\n").find("YAML"), std::string::npos);
   EXPECT_THROW(read_camera_yaml("/nonexistent/none.yaml"), core::InputError);
 }

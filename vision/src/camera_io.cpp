@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include <opencv2/core.hpp>
 
@@ -97,6 +98,10 @@ CameraModel from_storage(cv::FileStorage& fs, const std::string& source) {
   }
   std::string name = "camera";
   if (fs["name"].isString()) name = static_cast<std::string>(fs["name"]);
+  // OpenCV's writer takes a value starting with a bracket for the start or end of a structure, so
+  // such a name could not be written back (found by vision_camera_fuzzer: an OpenCV assertion).
+  if (!name.empty() && std::string_view("{}[]").find(name.front()) != std::string_view::npos)
+    throw InputError(source, "field 'name': a name that does not start with {, }, [ or ]");
   CameraModel cam(name, size, k, dist);
   if (!fs["time_offset_s"].empty()) {
     if (!fs["time_offset_s"].isReal() && !fs["time_offset_s"].isInt())
@@ -155,7 +160,9 @@ CameraModel read_camera_yaml(const std::string& path) {
 
 std::string camera_yaml(const CameraModel& cam) {
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  fs << "name" << cam.name();
+  // A name starting with a bracket would open or close a structure (see from_storage): written quoted.
+  const std::string& n = cam.name();
+  fs << "name" << (!n.empty() && std::string_view("{}[]").find(n.front()) != std::string_view::npos ? "'" + n + "'" : n);
   fs << "image_width" << cam.image_size().width << "image_height" << cam.image_size().height;
   fs << "camera_matrix" << cv::Mat(cam.camera_matrix());
   if (!cam.distortion().empty()) fs << "distortion_coefficients" << cv::Mat(cam.distortion(), true);
