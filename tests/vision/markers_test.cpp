@@ -13,6 +13,7 @@
 #include <map>
 #include <sstream>
 
+#include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -165,6 +166,24 @@ TEST(Markers, AprilTagPhotosMatchTheGoldCorners) {
     total_found += s.found;
   }
   EXPECT_GE(total_found, total_gold - 2);
+}
+
+TEST(Markers, ALowContrastFrameIsLookedAtAgainWithOpenCvsThresholds) {
+  // One 6x6 marker whose black and white cells differ by 24 grey levels (a dim frame): the fast
+  // thresholds (offset 20) see nothing; the retry with OpenCV's defaults (offset 7) finds it.
+  const auto dict = MarkerDictionary::by_name("DICT_6X6_250");
+  cv::Mat marker;
+  cv::aruco::drawMarker(cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250), 17, 160, marker, 1);
+  cv::Mat frame(480, 640, CV_8U, cv::Scalar(255));
+  marker.copyTo(frame(cv::Rect(240, 160, 160, 160)));
+  frame.convertTo(frame, CV_8U, 24.0 / 255, 100);  // black 100, white 124
+  MarkerDetector::Options one_pass;
+  one_pass.low_contrast_retry = false;
+  EXPECT_TRUE(MarkerDetector(dict, 0.1, one_pass).detect_corners(frame).empty());
+  const auto found = MarkerDetector(dict, 0.1).detect_corners(frame);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].id, 17);
+  EXPECT_LT(cv::norm(cv::Point2d(found[0].corners[0]) - cv::Point2d(239.5, 159.5)), 1.5);
 }
 
 TEST(Markers, UnknownDictionaryListsTheKnownOnes) {

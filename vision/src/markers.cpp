@@ -22,6 +22,7 @@ namespace kestrel::vision {
 
 struct MarkerDetector::Impl {
   cv::Ptr<cv::aruco::DetectorParameters> params;
+  cv::Ptr<cv::aruco::DetectorParameters> retry;  // OpenCV's default thresholds (low_contrast_retry)
   apriltag_detector_t* april = nullptr;
   ~Impl() {
     if (april) apriltag_detector_destroy(april);
@@ -51,6 +52,12 @@ MarkerDetector::MarkerDetector(MarkerDictionary dictionary, double size_m, Optio
     p->maxMarkerPerimeterRate = opt_.max_perimeter_rate;
     p->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;  // refined below, at full resolution
     p->useAruco3Detection = opt_.aruco3;
+    auto& r = impl_->retry;
+    r = cv::aruco::DetectorParameters::create();  // OpenCV's threshold defaults, the rest as above
+    r->minMarkerPerimeterRate = p->minMarkerPerimeterRate;
+    r->maxMarkerPerimeterRate = p->maxMarkerPerimeterRate;
+    r->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
+    r->useAruco3Detection = p->useAruco3Detection;
   }
 }
 
@@ -139,6 +146,13 @@ std::vector<MarkerObservation> MarkerDetector::detect_corners(const cv::Mat& ima
     std::vector<std::vector<cv::Point2f>> corners, rejected;
     std::vector<int> ids;
     cv::aruco::detectMarkers(small, dict_.impl->aruco, corners, ids, impl_->params, rejected);
+    const bool none_kept = std::none_of(ids.begin(), ids.end(), keep);
+    if (none_kept && opt_.low_contrast_retry) {
+      corners.clear();
+      ids.clear();
+      rejected.clear();
+      cv::aruco::detectMarkers(small, dict_.impl->aruco, corners, ids, impl_->retry, rejected);
+    }
     for (size_t i = 0; i < ids.size(); ++i) {
       if (!keep(ids[i])) continue;
       auto& c = corners[i];

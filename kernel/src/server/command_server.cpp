@@ -2,6 +2,7 @@
 // thread except the public calls, which post to it.
 #include "kestrel/kernel/server/command_server.hpp"
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cstdio>
@@ -117,6 +118,12 @@ class Session : public std::enable_shared_from_this<Session> {
   }
   bool authed() const { return authed_; }
   bool pending_auth() const { return !authed_ && !closing_ && !closed_; }
+  /// Waiting to authenticate and has sent nothing yet: no byte read, none waiting in the socket.
+  bool silent() const {
+    if (!pending_auth() || !line_.empty()) return false;
+    boost::system::error_code ec;
+    return socket_.available(ec) == 0 && !ec;
+  }
   ClientId id() const { return id_; }
 
  private:
@@ -304,10 +311,13 @@ struct CommandServer::Impl {
         return accept();
       }
       // The unauthenticated budget is separate: a newcomer evicts the oldest connection still
-      // waiting to authenticate, so silent connections cannot keep the operator out.
+      // waiting to authenticate, so silent connections cannot keep the operator out — and among
+      // those, the silent ones first: an operator whose auth line has arrived but is not read yet
+      // (the I/O thread busy accepting a storm of reconnects) keeps its place.
       std::vector<std::shared_ptr<Session>> waiting;
-      for (const auto& [id, sess] : sessions)
+      for (const auto& [id, sess] : sessions)  // ids grow: oldest first
         if (sess->pending_auth()) waiting.push_back(sess);
+      std::stable_partition(waiting.begin(), waiting.end(), [](const auto& w) { return w->silent(); });
       if (opt.max_unauthenticated == 0) {
         refuse_socket(s, reply_not_ok("no unauthenticated connections accepted"));
         return accept();

@@ -85,6 +85,10 @@ class MarkerDetector {
     /// and white cells differ by less than about 40 grey levels is missed (use 7 for such).
     int adaptive_win_min = 7, adaptive_win_max = 7, adaptive_win_step = 10;
     double adaptive_constant = 20;
+    /// When the thresholds above find no marker in a frame, look again with OpenCV's defaults
+    /// (windows 3, 13, 23 px, offset 7): a dim or low-contrast frame costs a second pass (about
+    /// 10 ms at 640x480) instead of being reported empty. Off: one pass, whatever it finds.
+    bool low_contrast_retry = true;
     /// Smallest and largest marker perimeter relative to the image's larger side (OpenCV 0.03, 4).
     double min_perimeter_rate = 0.03, max_perimeter_rate = 4.0;
     /// OpenCV 4.6's ArUco 3 mode (useAruco3Detection: thresholds a shrunk image whose size follows
