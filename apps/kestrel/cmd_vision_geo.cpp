@@ -427,15 +427,7 @@ int vision_render(const Words& w) {
   auto scene_path = a.get("scene");
   if (!scene_path) throw UsageError("render needs --scene SCENE.json (or --board for calibration images)");
   Scene scene = read_scene_json(*scene_path);
-  if (auto roads = a.get("roads")) {
-    try {
-      scene.add_roads(gis::load_road_network(*roads));
-    } catch (const core::InputError&) {
-      throw;
-    } catch (const gis::GisError& e) {
-      throw core::InputError(*roads, e.what());
-    }
-  }
+  if (auto roads = a.get("roads")) scene.add_roads(gis::load_road_network(*roads));  // GisError is an InputError
   const std::string band_name = a.get_or("band", "thermal");
   if (band_name != "thermal" && band_name != "colour") throw UsageError("option --band expects thermal or colour");
   const Band band = band_name == "thermal" ? Band::Thermal : Band::Colour;

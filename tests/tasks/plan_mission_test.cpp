@@ -70,7 +70,9 @@ TEST(PlanMission, SurveyFliesQgcsTransectsAtFiftyMetres) {
   expect_landed_without_failsafe(f.result);
   for (const auto& w : f.plan.path_enu_m) EXPECT_LT(nearest_m(f.result, w), 2.0) << w.transpose();
   for (const auto& s : f.result.telemetry)
-    if (s.mode == "scan") EXPECT_NEAR(s.position.alt_m, 50, 3);
+    if (s.mode == "scan") {
+      EXPECT_NEAR(s.position.alt_m, 50, 3);
+    }
 }
 
 TEST(PlanMission, StructureIsOrbitedOnBothLayersAtTheFacadeDistance) {

@@ -66,8 +66,9 @@ TEST(SarMission, TwoUavsFindTheBodiesAndLandOnTheirPads) {
     raised += static_cast<int>(at.size());
     size_t k = 0;
     for (const auto& e : r.events)
-      if (e.uav == i && e.json.find("body_confirmed") != std::string::npos && k < at.size())
+      if (e.uav == i && e.json.find("body_confirmed") != std::string::npos && k < at.size()) {
         EXPECT_NEAR(at[k++], e.t_s, 0.05) << "the chart sees the event at the next tick";
+      }
   }
   EXPECT_GE(raised, 11);
   // The merged map: GeoJSON Points with the contract's properties.
