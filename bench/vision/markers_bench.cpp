@@ -105,6 +105,7 @@ BENCHMARK(BM_KestrelOpenCvThresholds640x480)->Unit(benchmark::kMillisecond)->Min
 void BM_KestrelAruco3Mode640x480(benchmark::State& state) {
   kv::MarkerDetector::Options o;
   o.aruco3 = true;
+  o.low_contrast_retry = false;  // one pass, as measured in docs/PERFORMANCE.md (it finds few markers here)
   run(state, o, false);
 }
 BENCHMARK(BM_KestrelAruco3Mode640x480)->Unit(benchmark::kMillisecond)->MinTime(2.0);
