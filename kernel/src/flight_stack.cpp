@@ -40,11 +40,7 @@ void FlightStack::advance(double dt_s) {
 
 void FlightStack::refresh() {
   const auto& x = ekf_.estimate();
-  est_.pos_ned_m = x.pos_ned_m;
-  est_.vel_ned_mps = x.vel_ned_mps;
-  const Eigen::Vector3d rpy = euler_rpy(x.att);
-  est_.roll_rad = rpy.x(), est_.pitch_rad = rpy.y(), est_.yaw_rad = rpy.z();
-  est_.on_ground = readings_.contact;  // skid contact switch
+  est_ = vehicle_state(x.pos_ned_m, x.vel_ned_mps, x.att, readings_.contact);  // contact: the skid switch
   if (est_.on_ground) est_.pos_ned_m.z() = std::max(est_.pos_ned_m.z(), -0.05);
 }
 

@@ -41,11 +41,7 @@ void VisionFlightStack::advance(double dt_s) {
 
 void VisionFlightStack::refresh() {
   const auto& x = eskf_.estimate();
-  est_.pos_ned_m = x.pos_ned_m;
-  est_.vel_ned_mps = x.vel_ned_mps;
-  const Eigen::Vector3d rpy = euler_rpy(x.att);
-  est_.roll_rad = rpy.x(), est_.pitch_rad = rpy.y(), est_.yaw_rad = rpy.z();
-  est_.on_ground = readings_.contact;
+  est_ = vehicle_state(x.pos_ned_m, x.vel_ned_mps, x.att, readings_.contact);
 }
 
 }  // namespace kestrel::kernel

@@ -14,4 +14,15 @@ Eigen::Vector3d euler_rpy(const Eigen::Quaterniond& q) {
   return {roll, pitch, yaw};
 }
 
+VehicleState vehicle_state(const Eigen::Vector3d& pos_ned_m, const Eigen::Vector3d& vel_ned_mps,
+                           const Eigen::Quaterniond& att, bool on_ground) {
+  VehicleState s;
+  s.pos_ned_m = pos_ned_m;
+  s.vel_ned_mps = vel_ned_mps;
+  const Eigen::Vector3d rpy = euler_rpy(att);
+  s.roll_rad = rpy.x(), s.pitch_rad = rpy.y(), s.yaw_rad = rpy.z();
+  s.on_ground = on_ground;
+  return s;
+}
+
 }  // namespace kestrel::kernel

@@ -31,11 +31,7 @@ VehicleStatus SimulatedVehicle::status() const {
 
 void SimulatedVehicle::refresh() {
   const auto& s = body_.state();
-  truth_.pos_ned_m = s.pos_ned_m;
-  truth_.vel_ned_mps = s.vel_ned_mps;
-  const Eigen::Vector3d rpy = euler_rpy(s.att);
-  truth_.roll_rad = rpy.x(), truth_.pitch_rad = rpy.y(), truth_.yaw_rad = rpy.z();
-  truth_.on_ground = s.on_ground;
+  truth_ = vehicle_state(s.pos_ned_m, s.vel_ned_mps, s.att, s.on_ground);
 }
 
 }  // namespace kestrel::kernel::sim

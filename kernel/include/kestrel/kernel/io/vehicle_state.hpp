@@ -25,4 +25,9 @@ struct VehicleState {
 /// Roll, pitch, yaw (rad, ZYX) of a body-to-NED attitude.
 Eigen::Vector3d euler_rpy(const Eigen::Quaterniond& q);
 
+/// The state of a navigation solution or a simulated body: position and velocity as given, the
+/// attitude as roll/pitch/yaw (euler_rpy).
+VehicleState vehicle_state(const Eigen::Vector3d& pos_ned_m, const Eigen::Vector3d& vel_ned_mps,
+                           const Eigen::Quaterniond& att, bool on_ground);
+
 }  // namespace kestrel::kernel
