@@ -20,6 +20,7 @@ kestrel_module(NAME vision
        src/overlay.cpp
        src/camera.cpp
        src/camera_io.cpp
+       src/yaml_subset.cpp
        src/geolocation.cpp
        src/saliency.cpp
        src/render.cpp

@@ -36,7 +36,7 @@ if(TARGET kestrel)
   add_test(NAME vision_cli_bad_camera
     COMMAND sh -c "$<TARGET_FILE:kestrel> vision geolocate --camera ${VD}/bad_matrix.yaml --pose 58.4,15.6,150 --pixel 1,1 2>&1; echo rc=$?")
   set_tests_properties(vision_cli_bad_camera PROPERTIES LABELS cli
-    PASS_REGULAR_EXPRESSION "bad_matrix.yaml: field 'camera_matrix' must be a 3x3 matrix, got 2x3.*rc=2")
+    PASS_REGULAR_EXPRESSION "bad_matrix.yaml:5: field 'camera_matrix' must be a 3x3 matrix, got 2x3.*rc=2")
   add_test(NAME vision_cli_bad_scene
     COMMAND sh -c "$<TARGET_FILE:kestrel> vision render --scene ${VD}/bad_scene.json --camera ${VD}/thermal.yaml --pose 58.4,15.68,150 --out ${VG}/bad 2>&1; echo rc=$?")
   set_tests_properties(vision_cli_bad_scene PROPERTIES LABELS cli
@@ -152,7 +152,7 @@ if(TARGET kestrel)
   add_test(NAME vision_cli_markers_bad_camera
     COMMAND sh -c "printf '%%YAML:1.0\\ncamera_matrix: !!opencv-matrix\\n   rows: 2\\n   cols: 3\\n   dt: d\\n   data: [ 600., 0., 320., 0., 600., 240. ]\\n' > ${VM}/bad_camera.yml; ${K} vision markers ${AR}/singlemarkersoriginal.jpg --camera ${VM}/bad_camera.yml --dict DICT_6X6_250 --size-m 0.05 --out ${VM}/bad1.jsonl 2>&1; echo rc=$?; test -e ${VM}/bad1.jsonl && echo written")
   set_tests_properties(vision_cli_markers_bad_camera PROPERTIES LABELS cli
-    PASS_REGULAR_EXPRESSION "bad_camera.yml: field 'camera_matrix' must be a 3x3 matrix, got 2x3.*rc=2\n$")
+    PASS_REGULAR_EXPRESSION "bad_camera.yml:2: field 'camera_matrix' must be a 3x3 matrix, got 2x3.*rc=2\n$")
   add_test(NAME vision_cli_markers_bad_dict
     COMMAND sh -c "${K} vision markers ${AR}/singlemarkersoriginal.jpg --camera ${AR}/tutorial_camera_params.yml --dict DICT_6X6_2500 --size-m 0.05 --out ${VM}/bad2.jsonl 2>&1; echo rc=$?")
   set_tests_properties(vision_cli_markers_bad_dict PROPERTIES LABELS cli
@@ -170,3 +170,7 @@ if(TARGET kestrel)
   set_tests_properties(vision_cli_markers_truncated_jpeg PROPERTIES LABELS cli
     PASS_REGULAR_EXPRESSION "cut.jpg: a complete JPEG ending in an EOI marker.*rc=2")
 endif()
+
+# The YAML reader behind camera and dictionary files (an internal header of vision/src).
+kestrel_test(NAME vision_yaml_subset_test SRCS yaml_subset_test.cpp DEPS kestrel::vision)
+target_include_directories(vision_yaml_subset_test PRIVATE ${CMAKE_SOURCE_DIR}/vision/src)

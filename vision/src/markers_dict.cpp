@@ -2,7 +2,10 @@
 // images. AprilTag families keep OpenCV's copy of their codes for drawing (the same codes, drawn
 // in the same orientation as libapriltag's tag images) and libapriltag's family for detection.
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 
 #include <opencv2/aruco.hpp>
 #include <opencv2/imgproc.hpp>
@@ -17,6 +20,7 @@ extern "C" {
 
 #include "kestrel/core/input_error.hpp"
 #include "markers_internal.hpp"
+#include "yaml_subset.hpp"
 
 namespace kestrel::vision {
 
@@ -85,31 +89,45 @@ MarkerDictionary MarkerDictionary::by_name(std::string_view name) {
 
 namespace {
 
+// The file OpenCV's aruco module writes (nmarkers, markersize, marker_0 ... as '0'/'1' strings), read
+// by yaml_subset: cv::FileStorage's YAML parser can loop for ever on malformed input.
 MarkerDictionary read_dictionary(const std::string& path) {
-  cv::FileStorage fs(path, cv::FileStorage::READ);
-  if (!fs.isOpened()) throw core::InputError(path, "a readable OpenCV YAML dictionary file");
-  const cv::FileNode root = fs.root();
-  const int n = root["nmarkers"].isInt() ? static_cast<int>(root["nmarkers"]) : -1;
-  const int bits = root["markersize"].isInt() ? static_cast<int>(root["markersize"]) : -1;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw core::InputError(path, "a readable OpenCV YAML dictionary file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (ss.str().size() > (16u << 20)) throw core::InputError(path, "a dictionary file of at most 16 MiB");
+  const detail::YamlNode root = detail::parse_yaml(ss.str(), path);
+  if (!root.is_map()) throw core::InputError(path, "an OpenCV YAML dictionary (nmarkers, markersize, marker_0, ...)");
+  std::unordered_map<std::string, const detail::YamlNode*> fields;
+  for (std::size_t k = 0; k < root.keys.size(); ++k) fields.emplace(root.keys[k], &root.items[k]);
+  auto field = [&](const std::string& key) -> const detail::YamlNode* {
+    const auto it = fields.find(key);
+    return it == fields.end() ? nullptr : it->second;
+  };
+  const detail::YamlNode *nn = field("nmarkers"), *nb = field("markersize");
+  const long long n = nn && nn->is_int() ? nn->as_int() : -1;
+  const long long bits = nb && nb->is_int() ? nb->as_int() : -1;
   if (n <= 0 || n > 100000) throw core::InputError(path, "field 'nmarkers': a positive marker count (at most 100000)");
   if (bits < 3 || bits > 12) throw core::InputError(path, "field 'markersize': cells per side, 3 to 12");
   cv::Mat bytes;
-  for (int i = 0; i < n; ++i) {
+  for (long long i = 0; i < n; ++i) {
     const std::string key = "marker_" + std::to_string(i);
-    const cv::FileNode node = root[key];
-    const std::string code = node.isString() ? static_cast<std::string>(node) : std::string();
+    const detail::YamlNode* node = field(key);
+    const std::string code = node && node->is_scalar() ? node->text : std::string();
     if (code.size() != static_cast<size_t>(bits * bits) || code.find_first_not_of("01") != std::string::npos)
-      throw core::InputError(path, "field '" + key + "': a string of " + std::to_string(bits * bits) + " '0'/'1' characters");
-    cv::Mat m(bits, bits, CV_8UC1);
-    for (int j = 0; j < bits * bits; ++j) m.data[j] = code[static_cast<size_t>(j)] == '1' ? 1 : 0;
+      throw core::InputError(path, node ? node->line : 0, 0,
+                             "field '" + key + "': a string of " + std::to_string(bits * bits) + " '0'/'1' characters");
+    cv::Mat m(static_cast<int>(bits), static_cast<int>(bits), CV_8UC1);
+    for (long long j = 0; j < bits * bits; ++j) m.data[j] = code[static_cast<size_t>(j)] == '1' ? 1 : 0;
     bytes.push_back(cv::aruco::Dictionary::getByteListFromBits(m));
   }
   auto impl = std::make_shared<detail::DictionaryImpl>();
   impl->aruco = cv::makePtr<cv::aruco::Dictionary>(bytes, bits, 1);
   MarkerDictionary d;
   d.name = path;
-  d.marker_bits = bits;
-  d.size = n;
+  d.marker_bits = static_cast<int>(bits);
+  d.size = static_cast<int>(n);
   d.impl = std::move(impl);
   return d;
 }
