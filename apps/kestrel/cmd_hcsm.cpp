@@ -79,7 +79,8 @@ json t_ms(hcsm::Time t) {
 int run(const Words& w) {
   Args a(w, with_chart_options({"events", "max-time", "trace"}), {"http"});
   if (a.help()) return std::printf("%s", kUsage), kExitOk;
-  auto declared = load(one_positional(a, "CHART"), a);
+  const std::string path = one_positional(a, "CHART");
+  auto declared = load(path, a);
   std::optional<hcsm::HttpEventProcessor> http;
   if (a.flag("http")) {
     try {
@@ -116,7 +117,12 @@ int run(const Words& w) {
   end["final"] = r.finished;
   end["done_state"] = r.done_state ? json(*r.done_state) : json(nullptr);
   end["t_ms"] = t_ms(r.t);
+  if (!r.halted.empty()) end["halted"] = r.halted;
   std::cout << end.dump() << std::endl;
+  if (!r.halted.empty()) {
+    std::cerr << "kestrel hcsm run: " << path << ": halted: " << r.halted << '\n';
+    return kExitJobFailed;
+  }
   return kExitOk;
 }
 

@@ -21,6 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   InterpreterOptions o;
   o.microstep_limit = 200;
   o.macrostep_limit = 1000;
+  o.instant_microstep_limit = 20000;
   Interpreter it(chart, o);
   it.start(Time{0});
   for (const char* e : {"e", "a.b", "error.execution", "done.state.x"}) {

@@ -21,6 +21,7 @@ class Root {
     tree.script_budget = o.script_budget;
     tree.script_memory_bytes = o.script_memory_bytes;
     tree.max_invoke_depth = o.max_invoke_depth;
+    tree.instant_limit = o.instant_microstep_limit > 0 ? o.instant_microstep_limit : 1;
     session = std::make_unique<Session>(std::move(chart), &tree, nullptr, "1", "", "");
     tree.top = session.get();
   }
@@ -37,7 +38,7 @@ Interpreter::Interpreter(std::shared_ptr<const Chart> chart, InterpreterOptions 
 Interpreter::~Interpreter() = default;
 
 void Interpreter::start(Time now) {
-  root_->tree.now = now;
+  root_->tree.advance(now);
   root_->tree.budget = root_->macrostep_limit;
   root_->session->start();
   step(now);
@@ -62,10 +63,11 @@ void Interpreter::step(Time now) {
   for (;;) {
     if (t.budget <= 0) break;  // the rest stays queued for the next step()
     if (r.session->drive()) continue;
-    if (!t.timers.empty() && t.timers.front().due <= now) {
-      detail::Timer timer = std::move(t.timers.front());
+    if (!t.halted.empty()) break;
+    if (!t.timers.empty() && t.timers.begin()->second.due <= now) {
+      detail::Timer timer = std::move(t.timers.begin()->second);
       t.timers.erase(t.timers.begin());
-      t.now = timer.due;
+      t.advance(timer.due);
       detail::Session* owner = timer.owner;
       if (!owner->deliver(timer.target, timer.target_name, std::move(timer.event), StepCause::Timer)) {
         // Unreachable target when due: error.communication in the sending session.
@@ -78,11 +80,11 @@ void Interpreter::step(Time now) {
       continue;
     }
     // Nothing is left at an earlier time: the inbox is taken in at `now`.
-    t.now = now;
+    t.advance(now);
     if (t.drain_inbox()) continue;
     break;
   }
-  t.now = now;
+  t.advance(now);
 }
 
 bool Interpreter::finished() const { return root_->session->finished(); }
@@ -91,8 +93,10 @@ std::vector<std::string> Interpreter::configuration() const { return root_->sess
 bool Interpreter::is_active(std::string_view id) const { return root_->session->is_active(id); }
 std::optional<Time> Interpreter::next_timer() const {
   if (root_->tree.timers.empty()) return std::nullopt;
-  return root_->tree.timers.front().due;
+  return root_->tree.timers.begin()->second.due;
 }
+const std::string& Interpreter::halted() const { return root_->tree.halted; }
+bool Interpreter::busy() const { return root_->tree.halted.empty() && root_->session->pending(); }
 std::optional<Value> Interpreter::variable(std::string_view name) const { return root_->session->variable(name); }
 const Chart& Interpreter::chart() const { return root_->session->chart(); }
 

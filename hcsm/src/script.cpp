@@ -151,6 +151,7 @@ RunResult run_script(std::shared_ptr<const Chart> chart, const EventScript& scri
   io.trace = &sink;
   io.log = o.log;
   io.microstep_limit = o.microstep_limit;
+  io.instant_microstep_limit = o.instant_microstep_limit;
   io.http = o.http;
   Interpreter it(std::move(chart), io);
   Time now{0};
@@ -164,7 +165,11 @@ RunResult run_script(std::shared_ptr<const Chart> chart, const EventScript& scri
     sink.scripted_done(e.event.name, now, it.configuration());
   }
   Time limit = std::max(now, o.max_time);
-  while (!it.finished()) {
+  while (!it.finished() && it.halted().empty()) {
+    if (it.busy()) {  // a spent macrostep budget left events at this instant
+      it.step(now);
+      continue;
+    }
     auto nt = it.next_timer();
     if (!nt || *nt > limit) break;
     now = std::max(now, *nt);
@@ -172,8 +177,9 @@ RunResult run_script(std::shared_ptr<const Chart> chart, const EventScript& scri
   }
   RunResult r;
   r.finished = it.finished();
+  r.halted = it.halted();
   r.done_state = it.done_state();
-  r.t = r.finished ? now : limit;
+  r.t = r.finished || !r.halted.empty() ? now : limit;
   r.steps = sink.steps();
   return r;
 }

@@ -7,6 +7,7 @@
 #include "session.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <ostream>
 
@@ -35,8 +36,7 @@ bool Tree::drain_inbox() {
 }
 
 void Tree::remove_timers(const Session* owner) {
-  timers.erase(std::remove_if(timers.begin(), timers.end(), [&](const Timer& t) { return t.owner == owner; }),
-               timers.end());
+  std::erase_if(timers, [&](const auto& kv) { return kv.second.owner == owner; });
 }
 
 Session::Session(std::shared_ptr<const Chart> chart, Tree* tree, Session* parent, std::string sessionid,
@@ -124,17 +124,20 @@ void Session::start(const std::vector<std::pair<std::string, Value>>* overrides)
   end_record();
 }
 
-void Session::post_external(EventRec&& ev, StepCause cause) {
-  if (!running_) return;
+bool Session::post_external(EventRec&& ev, StepCause cause) {
+  if (!running_) return true;
+  if (external_.size() >= tree_->max_pending) return false;
   QueuedEvent& slot = external_.push_slot();
   slot.ev = std::move(ev);
   slot.cause = cause;
+  return true;
 }
 
 void Session::post_internal(EventRec&& ev) { internal_.push(std::move(ev)); }
 
 bool Session::drive() {
   bool did = false;
+  if (!tree_->halted.empty()) return false;
   if (running_ && !internal_.empty() && cut_serial_ != tree_->step_serial && tree_->budget > 0) {
     // Left over from a livelock cut (in an earlier step() call) or a delayed #_internal send.
     --tree_->budget;
@@ -144,7 +147,7 @@ bool Session::drive() {
     end_record();
     did = true;
   }
-  while (running_ && !external_.empty() && tree_->budget > 0) {
+  while (running_ && !external_.empty() && tree_->budget > 0 && tree_->halted.empty()) {
     --tree_->budget;
     QueuedEvent& q = external_.front();
     StepCause cause = q.cause;
@@ -161,9 +164,22 @@ bool Session::drive() {
   return did;
 }
 
+bool Session::pending() const {
+  if (running_ && (!external_.empty() || !internal_.empty())) return true;
+  for (const Child& c : children_)
+    if (c.session && c.session->pending()) return true;
+  return false;
+}
+
+bool Session::queue_to(Session* target, EventRec&& ev, StepCause cause) {
+  if (target->post_external(std::move(ev), cause)) return true;
+  deliver_error_ = "its event queue is full (" + std::to_string(tree_->max_pending) + " events)";
+  return false;
+}
+
 bool Session::deliver(TargetKind kind, const std::string& name, EventRec ev, StepCause cause) {
   switch (kind) {
-    case TargetKind::Self: post_external(std::move(ev), cause); return true;
+    case TargetKind::Self: return queue_to(this, std::move(ev), cause);
     case TargetKind::Internal:
       ev.type = EventType::Internal;
       post_internal(std::move(ev));
@@ -171,18 +187,16 @@ bool Session::deliver(TargetKind kind, const std::string& name, EventRec ev, Ste
     case TargetKind::Parent:
       if (!parent_) return false;
       ev.invokeid = invokeid_;
-      parent_->post_external(std::move(ev), StepCause::Send);
-      return true;
+      return queue_to(parent_, std::move(ev), StepCause::Send);
     case TargetKind::Child: {
       Child* c = find_child(name);
       if (!c || !c->session || !c->session->running()) return false;
-      c->session->post_external(std::move(ev), StepCause::Send);
-      return true;
+      return queue_to(c->session.get(), std::move(ev), StepCause::Send);
     }
     case TargetKind::Http: {
       HttpLink::SendResult r = tree_->http->send(http_reg_, name, ev.data.as_string(), ev.sendid);
       if (!r.ok) {
-        http_error_ = std::move(r.error);
+        deliver_error_ = std::move(r.error);
         return false;
       }
       // A local receiver has queued the event already: take it in now, ahead of later sends.
@@ -194,14 +208,25 @@ bool Session::deliver(TargetKind kind, const std::string& name, EventRec ev, Ste
       if (it == tree_->sessions.end() || !it->second->running()) return false;
       Session* target = it->second;
       if (target == parent_) ev.invokeid = invokeid_;
-      target->post_external(std::move(ev), StepCause::Send);
-      return true;
+      return queue_to(target, std::move(ev), StepCause::Send);
     }
   }
   return false;
 }
 
 // ---------------------------------------------------------------- macrosteps
+
+// The work budget of one virtual instant is spent: the tree stops here, saying where it was.
+void Session::halt() {
+  std::string states;
+  for (const std::string& id : configuration()) states += (states.empty() ? "" : ", ") + id;
+  char t[32];
+  std::snprintf(t, sizeof t, "%.3f", static_cast<double>(tree_->now.count()) / 1e6);
+  tree_->halted = std::to_string(tree_->instant_limit) + " microsteps at t=" + t + " s without virtual time advancing (the chart keeps itself busy: eventless or self-sent "
+                  "events in a cycle) in session " + (trace_name_.empty() ? std::string("top") : trace_name_) +
+                  ", state(s) [" + states + "], event '" + current_.name + "'";
+  if (tracing_) rec_.errors.push_back("halted: " + tree_->halted);
+}
 
 void Session::begin_record(const EventRec* ev, StepCause cause) {
   tracing_ = tree_->trace != nullptr;
@@ -225,6 +250,10 @@ void Session::run_macrostep() {
   while (running_) {
     bool done = false;
     while (running_ && !done) {
+      if (++tree_->instant_microsteps > tree_->instant_limit) {
+        halt();
+        return;
+      }
       if (++microsteps_ > tree_->microstep_limit) {
         internal_.clear();
         std::string msg = "microstep limit (" + std::to_string(tree_->microstep_limit) +

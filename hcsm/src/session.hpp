@@ -35,13 +35,26 @@ struct Timer {
 
 struct Tree {
   Time now{0};
-  std::vector<Timer> timers;  // sorted by (due, seq)
+  std::map<std::pair<Time, uint64_t>, Timer> timers;  // by (due, seq): fired in that order
   uint64_t seq = 0;
   std::map<std::string, Session*, std::less<>> sessions;
   TraceSink* trace = nullptr;
   std::ostream* log = nullptr;
   int microstep_limit = 10000;
   long budget = 0;  // macrosteps left in the current step() call
+  // Work at one virtual instant, across step() calls: microsteps of every session since `now` last
+  // advanced. Beyond instant_limit the tree halts (`halted` says why): a chart that keeps itself
+  // busy without letting time advance cannot hold its host for ever.
+  uint64_t instant_microsteps = 0;
+  uint64_t instant_limit = 1'000'000;
+  size_t max_pending = 100'000;  // delayed sends pending in the tree; events queued per session
+  std::string halted;
+  void advance(Time to) {
+    if (to > now) {
+      now = to;
+      instant_microsteps = 0;
+    }
+  }
   uint64_t step_serial = 0;  // counts step() calls: a livelock cut resumes in the next one
   Inbox inbox;               // events from other threads (enqueue, the HTTP server)
   std::vector<Inbox::Item> batch;
@@ -70,7 +83,10 @@ class Session {
   void start(const std::vector<std::pair<std::string, Value>>* overrides = nullptr);
   /// Processes this session's queued events and then those of its children; true if anything ran.
   bool drive();
-  void post_external(EventRec&& ev, StepCause cause);
+  /// False (the event dropped) when this session's queue holds Tree::max_pending events already.
+  bool post_external(EventRec&& ev, StepCause cause);
+  /// Events queued here or in a child session (work a step() at the same time would do).
+  bool pending() const;
   void post_internal(EventRec&& ev);
   /// Delivers a due or undelayed send according to its target; false if the target is unreachable.
   bool deliver(TargetKind kind, const std::string& name, EventRec ev, StepCause cause);
@@ -99,6 +115,8 @@ class Session {
   bool is_desc(int a, int b) const { return b > a && b <= st(a).last_descendant; }
 
   void run_macrostep();                  // eventless + internal events to quiescence, then invokes
+  void halt();                           // the instant's work budget is spent (Tree::halted)
+  bool queue_to(Session* target, EventRec&& ev, StepCause cause);
   void process_external(StepCause cause);  // the event is in current_
   void begin_record(const EventRec* ev, StepCause cause);
   void end_record();
@@ -163,7 +181,7 @@ class Session {
   int microsteps_ = 0;
   uint64_t cut_serial_ = ~uint64_t{0};  // step() call in which the last livelock cut happened
   uint64_t http_reg_ = 0;                // BasicHTTP registration (0: none)
-  std::string http_error_;               // why the last BasicHTTP send failed
+  std::string deliver_error_;               // why the last send could not be delivered (HTTP, queue full)
 
   // Scratch, reused so a steady-state step does not allocate.
   std::vector<int> enabled_, filtered_, targets_, tmp_targets_, entry_, default_entry_, exit_list_;

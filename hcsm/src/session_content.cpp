@@ -191,9 +191,7 @@ void Session::exec_action_inner(const Action& a) {
     case ActionKind::Foreach: exec_foreach(a); return;
     case ActionKind::Cancel: {
       std::string id = a.expr ? dm_->evaluate(a.expr).to_display() : a.name;
-      auto& ts = tree_->timers;
-      ts.erase(std::remove_if(ts.begin(), ts.end(), [&](const Timer& t) { return t.owner == this && t.sendid == id; }),
-               ts.end());
+      std::erase_if(tree_->timers, [&](const auto& kv) { return kv.second.owner == this && kv.second.sendid == id; });
       return;
     }
     case ActionKind::Send: exec_send(a); return;
@@ -277,6 +275,8 @@ void Session::exec_send(const Action& a) {
   e.origintype = kScxmlType;
   if (tracing_) rec_.sends.push_back(e.name + (target.empty() ? "" : "->" + target));
   if (delay.count() > 0) {
+    if (tree_->timers.size() >= tree_->max_pending)
+      throw ExecError("too many delayed sends pending (" + std::to_string(tree_->max_pending) + ")", "error.execution", sendid);
     Timer t;
     t.due = tree_->now + delay;
     t.seq = ++tree_->seq;
@@ -285,16 +285,13 @@ void Session::exec_send(const Action& a) {
     t.target = kind;
     t.target_name = std::move(name);
     t.event = std::move(e);
-    auto& ts = tree_->timers;
-    auto pos = std::upper_bound(ts.begin(), ts.end(), t, [](const Timer& x, const Timer& y) {
-      return x.due < y.due || (x.due == y.due && x.seq < y.seq);
-    });
-    ts.insert(pos, std::move(t));
+    tree_->timers.emplace(std::make_pair(t.due, t.seq), std::move(t));
     return;
   }
+  deliver_error_.clear();
   if (!deliver(kind, name, std::move(e), StepCause::Send)) {
     std::string why = "cannot reach send target '" + target + "'";
-    if (kind == TargetKind::Http) why += ": " + http_error_;
+    if (!deliver_error_.empty()) why += ": " + deliver_error_;
     raise_error("error.communication", why, sendid);
   }
 }

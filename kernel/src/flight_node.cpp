@@ -225,9 +225,15 @@ struct FlightNode::Impl {
   }
 
   /// After a step: a chart that has ended answers nothing any more, so its command ends here.
+  // A chart that halted (its work budget at one instant spent: hcsm::Interpreter::halted) has ended too.
+  bool chart_ended() const { return interp->finished() || !interp->halted().empty(); }
+  std::string ended_why() const {
+    return interp->halted().empty() ? "the flight-mode chart has ended" : "the flight-mode chart halted: " + interp->halted();
+  }
+
   void end_if_finished() {
-    if (!interp->finished()) return;
-    if (active) reply(*active, "failed", "the flight-mode chart has ended");
+    if (!chart_ended()) return;
+    if (active) reply(*active, "failed", ended_why());
     active.reset();
   }
 
@@ -250,8 +256,8 @@ struct FlightNode::Impl {
       host_failure.clear();
       interp->step(now);
       if (pending) {
-        reply(*pending, "rejected", !host_failure.empty() ? host_failure : interp->finished()
-                                        ? "the flight-mode chart has ended"
+        reply(*pending, "rejected", !host_failure.empty() ? host_failure : chart_ended()
+                                        ? ended_why()
                                         : "not accepted in mode '" + mode_text() + "'");
         pending.reset();
       }
@@ -356,7 +362,7 @@ void FlightNode::set_ground_link(bool up) { impl_->signals.ground_up = up; }
 void FlightNode::set_node_link(bool up) { impl_->signals.node_up = up; }
 void FlightNode::inject(const std::string& event) { impl_->interp->enqueue({event, Value()}); }
 
-bool FlightNode::finished() const { return impl_->interp->finished(); }
+bool FlightNode::finished() const { return impl_->chart_ended(); }
 const VehicleState& FlightNode::state() const { return impl_->vehicle.true_state(); }
 const VehicleState& FlightNode::estimate() const { return impl_->est(); }
 Vehicle& FlightNode::vehicle() { return impl_->vehicle; }

@@ -83,6 +83,11 @@ if(TARGET kestrel)
   hcsm_cli(run_regex_nogroup 0 GOLDEN run_regex_nogroup.out
            ARGS run security/regex_backtracking_nogroup.scxml --max-time 1)
   set_tests_properties(hcsm_cli_run_regex_nogroup PROPERTIES TIMEOUT 10)
+  # issue 19: a chart that keeps itself busy at one virtual instant (hcsm_loader_fuzzer's input) ran
+  # for ever; it halts now, naming the state and the event, exit 1 (the TIMEOUT fails a regression).
+  hcsm_cli(run_busy_halts 1 STDERR_REGEX "busy_livelock_resend.scxml: halted: 1000000 microsteps at t=0.000 s .*state\\(s\\) \\[out\\], event 'baco'"
+           ARGS run security/busy_livelock_resend.scxml --max-time 1)
+  set_tests_properties(hcsm_cli_run_busy_halts PROPERTIES TIMEOUT 60)
   hcsm_cli(run_bad_arity 2 STDERR_REGEX "takeoff\\(\\) takes 1 argument, not 2"
            ARGS run cli/bad_arity.scxml --bindings ${CMAKE_SOURCE_DIR}/kernel/charts/flight_modes.bindings.json)
   hcsm_cli(run_undeclared_event 2 STDERR_REGEX "sends 'ufo.sighted', which the host does not declare"

@@ -12,6 +12,7 @@
 
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/interpreter.hpp"
+#include "kestrel/hcsm/script.hpp"
 
 using namespace kestrel::hcsm;
 namespace fs = std::filesystem;
@@ -246,3 +247,85 @@ TEST(ChartScale, AFlatChartOf200kStatesLoadsAndLintsInLinearTime) {
   EXPECT_EQ(chart->state_ids().size(), 200000u);
   EXPECT_TRUE(chart->lint().empty());
 }
+
+// Charts that keep the interpreter busy at one virtual instant (issue 19; found by
+// hcsm_loader_fuzzer in the 620 s campaign of 2026-12-25): the per-step() limits bound each call,
+// not the run, so `hcsm run --max-time 1` never ended. The work of one instant is now bounded
+// (InterpreterOptions::instant_microstep_limit): the interpreter halts and says where.
+namespace {
+
+std::shared_ptr<const Chart> text_chart(const std::string& body) {
+  return load_chart_text(R"(<scxml xmlns="http://www.w3.org/2005/07/scxml" version="1.0" datamodel="kestrel">)" + body +
+                             "</scxml>",
+                         "busy.scxml");
+}
+
+}  // namespace
+
+TEST(BusyCharts, TheFuzzersChartHaltsNamingItsStateAndEvent) {
+  // A parallel state with an eventless way out to `out`, whose eventless way back (through a deep
+  // history) closes the cycle; `out` sends itself an event on every entry. The original input, kept
+  // as the fuzzer wrote it (two attributes garbled, which is what makes both transitions eventless).
+  RunOptions o;
+  o.max_time = std::chrono::seconds(1);
+  const RunResult r = run_script(load_chart(kDir / "busy_livelock_resend.scxml"), {}, o);
+  EXPECT_FALSE(r.finished);
+  EXPECT_NE(r.halted.find("1000000 microsteps at t=0.000 s without virtual time advancing"), std::string::npos) << r.halted;
+  EXPECT_NE(r.halted.find("state(s) [out], event 'baco'"), std::string::npos) << r.halted;
+  EXPECT_EQ(r.t, Time{0});
+}
+
+TEST(BusyCharts, ASelfSendingLoopHaltsAndLaterStepsDoNothing) {
+  InterpreterOptions o;
+  o.instant_microstep_limit = 5000;
+  Interpreter it(text_chart(R"(<state id="a"><onentry><send event="tick"/></onentry><transition event="tick" target="a"/></state>)"), o);
+  it.start(Time{0});
+  for (int k = 0; k < 10 && it.halted().empty(); ++k) it.step(Time{0});
+  ASSERT_FALSE(it.halted().empty());
+  EXPECT_NE(it.halted().find("5000 microsteps at t=0.000 s"), std::string::npos) << it.halted();
+  EXPECT_NE(it.halted().find("[a], event 'tick'"), std::string::npos) << it.halted();
+  EXPECT_FALSE(it.busy());
+  it.enqueue({"tick", {}});
+  it.step(std::chrono::seconds(5));  // halted: time passing does not restart it
+  EXPECT_FALSE(it.halted().empty());
+}
+
+TEST(BusyCharts, MuchWorkAtOneInstantThatEndsIsNotHalted) {
+  // 150,000 self-sent events at t = 0 (more than one step()'s macrostep budget, 100,000): the run goes
+  // on at the same instant until the chart finishes, instead of ending with events still queued.
+  RunOptions o;
+  const RunResult r = run_script(text_chart(R"(<datamodel><data id="n" expr="0"/></datamodel>
+      <state id="a"><onentry><assign location="n" expr="n + 1"/><send event="tick"/></onentry>
+        <transition event="tick" cond="n &lt; 150000" target="a"/><transition event="tick" target="done"/></state>
+      <final id="done"/>)"),
+                                 {}, o);
+  EXPECT_TRUE(r.finished);
+  EXPECT_TRUE(r.halted.empty()) << r.halted;
+}
+
+TEST(BusyCharts, AnEventQueueAndTheDelayedSendsAreBounded) {
+  std::ostringstream trace;
+  JsonlTraceSink sink(trace);
+  InterpreterOptions o;
+  o.trace = &sink;
+  o.instant_microstep_limit = 400'000;
+  // Every event sends two: the queue grows by one per macrostep until it is full.
+  Interpreter it(text_chart(R"(<state id="a"><onentry><send event="t"/></onentry>
+      <transition event="t"><send event="t"/><send event="t"/></transition></state>)"),
+                 o);
+  it.start(Time{0});
+  for (int k = 0; k < 40 && it.halted().empty(); ++k) it.step(Time{0});
+  EXPECT_NE(trace.str().find("its event queue is full (100000 events)"), std::string::npos);
+  EXPECT_FALSE(it.halted().empty());
+
+  std::ostringstream trace2;
+  JsonlTraceSink sink2(trace2);
+  o.trace = &sink2;
+  Interpreter later(text_chart(R"(<state id="a"><onentry><send event="later" delay="10s"/><send event="again"/></onentry>
+      <transition event="again" target="a"/></state>)"),
+                    o);
+  later.start(Time{0});
+  for (int k = 0; k < 40 && later.halted().empty(); ++k) later.step(Time{0});
+  EXPECT_NE(trace2.str().find("too many delayed sends pending (100000)"), std::string::npos);
+}
+

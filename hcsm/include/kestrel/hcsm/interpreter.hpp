@@ -31,6 +31,13 @@ struct InterpreterOptions {
   /// Macrosteps one step() call may run; beyond it the remaining events stay queued for the next
   /// call (guards against charts that keep sending themselves events through the external queue).
   int macrostep_limit = 100000;
+  /// Microsteps (of all sessions) allowed at one virtual instant, across step() calls: a chart that
+  /// keeps itself busy without letting time advance (an eventless cycle cut by the microstep limit
+  /// that re-sends itself an event, events sent to itself for ever) halts the interpreter beyond
+  /// it: halted() says where, and step() does nothing more. Delayed sends pending in the tree and
+  /// events queued per session are bounded too (100,000: a send beyond is error.execution /
+  /// error.communication).
+  uint64_t instant_microstep_limit = 1'000'000;
   /// ECMAScript datamodel: loop iterations plus function calls one evaluation (an expression, a
   /// <script>, an <assign>) may run; beyond it the evaluation is stopped and error.execution raised
   /// (a counted budget, not a time limit: deterministic). Heap allocations and Duktape's native
@@ -76,6 +83,11 @@ class Interpreter {
   std::vector<std::string> configuration() const;  // active atomic states, sorted
   bool is_active(std::string_view state_id) const;
   std::optional<Time> next_timer() const;           // earliest pending delayed send (any session)
+  /// Empty while running; once the instant's work budget (instant_microstep_limit) is spent, why the
+  /// interpreter halted (the limit, the time, the session, its states and the event).
+  const std::string& halted() const;
+  /// Events are queued that a step() at the same time would process (left by a spent budget).
+  bool busy() const;
   /// Current value of a datamodel variable (native datamodel: <data> id; ecmascript: global name).
   std::optional<Value> variable(std::string_view name) const;
   const Chart& chart() const;

@@ -57,6 +57,7 @@ struct RunOptions {
   TraceSink* trace = nullptr;                // every record, child sessions included
   std::ostream* log = nullptr;
   int microstep_limit = 10000;
+  uint64_t instant_microstep_limit = 1'000'000;  // see InterpreterOptions
   HttpEventProcessor* http = nullptr;        // BasicHTTP processor (see InterpreterOptions::http)
   /// The host of a chart loaded with declared bindings: the script's signals go to it (a script that
   /// sets signals without one, or sends an event it does not declare, is a LoadError), and each
@@ -66,6 +67,7 @@ struct RunOptions {
 
 struct RunResult {
   bool finished = false;
+  std::string halted;  // non-empty: the interpreter halted (Interpreter::halted), the run stopped there
   std::optional<std::string> done_state;
   Time t{0};
   int steps = 0;

@@ -101,6 +101,7 @@ class FlightNode {
   /// Queues any event for the chart (e.g. from a node link).
   void inject(const std::string& event);
 
+  /// The chart reached a top-level final state, or halted (hcsm::Interpreter::halted).
   bool finished() const;
   /// Where the vehicle really is (the simulator's truth; the estimate for a real vehicle).
   const VehicleState& state() const;
