@@ -20,6 +20,13 @@ if(KESTREL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The fuzz build instruments everything it compiles (libFuzzer's coverage, ASan, UBSan), not only the
+# fuzzers' own files: a fuzzer is guided by, and checked in, the library code it calls. (Until
+# 2026-12-25 only the fuzzers' files were: the libraries ran uninstrumented - see docs/SECURITY.md.)
+if(KESTREL_BUILD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # kestrel_module(NAME <name> SRCS <files...> DEPS <targets...> [PRIVATE_DEPS <targets...>])
 # Declares library kestrel_<name> with aliases kestrel::<name> and Kestrel::<name>; public headers in

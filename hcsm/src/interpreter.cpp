@@ -64,9 +64,8 @@ void Interpreter::step(Time now) {
     if (t.budget <= 0) break;  // the rest stays queued for the next step()
     if (r.session->drive()) continue;
     if (!t.halted.empty()) break;
-    if (!t.timers.empty() && t.timers.begin()->second.due <= now) {
-      detail::Timer timer = std::move(t.timers.begin()->second);
-      t.timers.erase(t.timers.begin());
+    if (!t.timers.empty() && t.first_timer().due <= now) {
+      detail::Timer timer = t.pop_timer();
       t.advance(timer.due);
       detail::Session* owner = timer.owner;
       if (!owner->deliver(timer.target, timer.target_name, std::move(timer.event), StepCause::Timer)) {
@@ -93,7 +92,7 @@ std::vector<std::string> Interpreter::configuration() const { return root_->sess
 bool Interpreter::is_active(std::string_view id) const { return root_->session->is_active(id); }
 std::optional<Time> Interpreter::next_timer() const {
   if (root_->tree.timers.empty()) return std::nullopt;
-  return root_->tree.timers.begin()->second.due;
+  return root_->tree.first_timer().due;
 }
 const std::string& Interpreter::halted() const { return root_->tree.halted; }
 bool Interpreter::busy() const { return root_->tree.halted.empty() && root_->session->pending(); }

@@ -36,7 +36,7 @@ bool Tree::drain_inbox() {
 }
 
 void Tree::remove_timers(const Session* owner) {
-  std::erase_if(timers, [&](const auto& kv) { return kv.second.owner == owner; });
+  erase_timers_if([&](const Timer& t) { return t.owner == owner; });
 }
 
 Session::Session(std::shared_ptr<const Chart> chart, Tree* tree, Session* parent, std::string sessionid,

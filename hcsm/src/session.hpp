@@ -3,6 +3,7 @@
 // clock, the timer list (so delayed sends of all sessions fire in time order), and the session table.
 #pragma once
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -35,7 +36,25 @@ struct Timer {
 
 struct Tree {
   Time now{0};
-  std::map<std::pair<Time, uint64_t>, Timer> timers;  // by (due, seq): fired in that order
+  // Delayed sends, a binary min-heap on (due, seq) in a vector: O(log n) to add or fire, and no
+  // allocation per send once the vector has grown (a sorted vector made every insertion linear).
+  std::vector<Timer> timers;
+  static bool later(const Timer& a, const Timer& b) { return a.due > b.due || (a.due == b.due && a.seq > b.seq); }
+  void push_timer(Timer&& t) {
+    timers.push_back(std::move(t));
+    std::push_heap(timers.begin(), timers.end(), later);
+  }
+  const Timer& first_timer() const { return timers.front(); }
+  Timer pop_timer() {
+    std::pop_heap(timers.begin(), timers.end(), later);
+    Timer t = std::move(timers.back());
+    timers.pop_back();
+    return t;
+  }
+  template <class Pred>
+  void erase_timers_if(Pred pred) {
+    if (std::erase_if(timers, pred) > 0) std::make_heap(timers.begin(), timers.end(), later);
+  }
   uint64_t seq = 0;
   std::map<std::string, Session*, std::less<>> sessions;
   TraceSink* trace = nullptr;

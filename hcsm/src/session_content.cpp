@@ -191,7 +191,7 @@ void Session::exec_action_inner(const Action& a) {
     case ActionKind::Foreach: exec_foreach(a); return;
     case ActionKind::Cancel: {
       std::string id = a.expr ? dm_->evaluate(a.expr).to_display() : a.name;
-      std::erase_if(tree_->timers, [&](const auto& kv) { return kv.second.owner == this && kv.second.sendid == id; });
+      tree_->erase_timers_if([&](const Timer& t) { return t.owner == this && t.sendid == id; });
       return;
     }
     case ActionKind::Send: exec_send(a); return;
@@ -285,7 +285,7 @@ void Session::exec_send(const Action& a) {
     t.target = kind;
     t.target_name = std::move(name);
     t.event = std::move(e);
-    tree_->timers.emplace(std::make_pair(t.due, t.seq), std::move(t));
+    tree_->push_timer(std::move(t));
     return;
   }
   deliver_error_.clear();
