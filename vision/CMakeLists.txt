@@ -9,6 +9,12 @@ kestrel_require(OpenCV_FOUND "OpenCV (core, imgproc, imgcodecs, calib3d, aruco, 
 pkg_check_modules(APRILTAG QUIET IMPORTED_TARGET apriltag)
 kestrel_require(APRILTAG_FOUND "AprilTag 3" "libapriltag-dev")
 set(KESTREL_HAAR_DIR "/usr/share/opencv4/haarcascades" CACHE PATH "Haar cascades of Debian's opencv-data")
+# pugixml: the SUMO FCD reader (src/fcd.cpp).
+if(TARGET pugixml::pugixml)
+  set(KESTREL_PUGIXML pugixml::pugixml)
+else()
+  set(KESTREL_PUGIXML pugixml)
+endif()
 kestrel_module(NAME vision
   SRCS src/image_io.cpp
        src/image_header.cpp
@@ -33,8 +39,12 @@ kestrel_module(NAME vision
        src/marker_map.cpp
        src/marker_map_io.cpp
        src/markers_io.cpp
+       src/fcd.cpp
+       src/traffic_scene.cpp
+       src/tracker.cpp
+       src/tracker_measure.cpp
   DEPS kestrel::gis kestrel::core opencv_core opencv_imgproc opencv_calib3d
-  PRIVATE_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen opencv_imgcodecs opencv_aruco opencv_dnn opencv_objdetect opencv_videoio PkgConfig::APRILTAG)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json ${KESTREL_PUGIXML} Eigen3::Eigen opencv_imgcodecs opencv_aruco opencv_dnn opencv_objdetect opencv_videoio PkgConfig::APRILTAG)
 target_include_directories(kestrel_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(kestrel_vision PRIVATE KESTREL_HAAR_DIR="${KESTREL_HAAR_DIR}")
 # The learned detector's model (models/*.onnx + *.json) is data, found at run time by the caller

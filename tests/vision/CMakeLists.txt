@@ -5,6 +5,8 @@ kestrel_test(NAME vision_camera_test SRCS camera_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_saliency_test SRCS saliency_test.cpp DEPS kestrel::vision nlohmann_json::nlohmann_json)
 kestrel_test(NAME vision_render_test SRCS render_test.cpp DEPS kestrel::vision opencv_aruco)
 kestrel_test(NAME vision_calibration_test SRCS calibration_test.cpp DEPS kestrel::vision)
+kestrel_test(NAME vision_tracker_test SRCS tracker_test.cpp DEPS kestrel::vision)
+kestrel_test(NAME vision_fcd_test SRCS fcd_test.cpp DEPS kestrel::vision)
 
 # CLI tests of the geometry verbs (label cli): render a scene and calibration views, calibrate on
 # the rendered views, geolocate; bad files exit 2 naming the file and what was expected.

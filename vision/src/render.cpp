@@ -126,6 +126,12 @@ struct Renderer::Impl {
     n = static_cast<int>(std::ceil(2 * scene.half_extent_m / scene.ground_res_m));
     if (n > 8000) throw std::invalid_argument("scene ground raster over 8000 x 8000 cells: raise ground_res_m");
     bake();
+    build_parts();
+  }
+
+  void build_parts() {
+    parts.clear();
+    markers.clear();
     for (size_t i = 0; i < scene.objects.size(); ++i) {
       parts.push_back(detail::object_parts(scene, i));
       if (scene.objects[i].kind == ObjectKind::LandingPad) markers.push_back(detail::marker_texture(scene.objects[i].marker_id));
@@ -172,6 +178,10 @@ Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
 const Scene& Renderer::scene() const { return impl_->scene; }
+void Renderer::set_objects(std::vector<SceneObject> objects) {
+  impl_->scene.objects = std::move(objects);
+  impl_->build_parts();
+}
 const CameraModel& Renderer::camera(int i) const { return impl_->cams.at(static_cast<size_t>(i))->cam; }
 
 gis::LatLonAlt Renderer::to_wgs84(double e_m, double n_m, double u_m) const {

@@ -97,6 +97,8 @@ class Renderer {
   int add_camera(const CameraModel& cam, Band band, const SensorEffects& effects = {});
   const CameraModel& camera(int index) const;
   const Scene& scene() const;
+  /// Replaces the scene's objects (moving vehicles: once per frame time); the baked ground is kept.
+  void set_objects(std::vector<SceneObject> objects);
 
   /// A frame (CV_8UC3 colour, CV_8UC1 thermal) seen from `vehicle` with `ptu`; `t_s` seeds the
   /// frame's noise. `out` is reused when it has the right size and type.

@@ -1,0 +1,330 @@
+// The vehicle tracker (tracker.hpp): tracks on the ground, measured in whichever view sees them.
+#include "kestrel/vision/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kestrel/gis/road_network.hpp"
+#include "tracker_internal.hpp"
+
+namespace kestrel::vision {
+namespace {
+
+struct Track {
+  std::uint32_t id = 0;
+  detail::GroundFilter filter;
+  std::optional<cv::Vec3f> colour;  ///< the colour model (cone colour)
+  int misses = 0;
+  bool lost = false;
+  double last_seen_s = 0;
+};
+
+// One view's camera poses for this frame.
+struct ViewPose {
+  CameraPose thermal, colour;
+};
+
+}  // namespace
+
+struct VehicleTracker::Impl {
+  const gis::RoadNetwork* roads;
+  gis::LocalFrame frame;
+  TrackerConfig cfg;
+  gis::FlatGround ground;
+  std::vector<Track> tracks;
+  std::uint32_t next_id = 1;
+  TrackerStats stats;
+  std::vector<ViewPose> poses;
+
+  Impl(const gis::RoadNetwork* r, const gis::LatLonAlt& origin, TrackerConfig c)
+      : roads(r), frame(origin), cfg(std::move(c)), ground(cfg.ground_alt_m) {}
+
+  cv::Point2d enu_of(const gis::LatLonAlt& p) const {
+    const gis::Enu e = frame.to_enu(p);
+    return {e.e_m, e.n_m};
+  }
+  gis::LatLonAlt wgs_of(cv::Point2d en) const { return frame.to_geodetic(gis::Enu{en.x, en.y, 0}); }
+  gis::LatLonAlt ground_at(cv::Point2d en) const {
+    gis::LatLonAlt p = wgs_of(en);
+    p.alt_m = cfg.ground_alt_m;
+    return p;
+  }
+
+  void compute_poses(const std::vector<TrackerView>& views) {
+    poses.clear();
+    for (const auto& v : views) {
+      ViewPose vp;
+      vp.thermal = camera_pose(*v.thermal_camera, v.vehicle, v.ptu);
+      if (v.colour_camera) vp.colour = camera_pose(*v.colour_camera, v.vehicle, v.ptu);
+      poses.push_back(vp);
+    }
+  }
+
+  // Pixels per metre on the ground around `en` in `cam` (from the projection of a 1 m step east).
+  double px_per_m(const CameraModel& cam, const CameraPose& pose, cv::Point2d en) const {
+    const auto a = world_to_pixel(cam, pose, ground_at(en));
+    const auto b = world_to_pixel(cam, pose, ground_at(en + cv::Point2d(1, 0)));
+    const auto c = world_to_pixel(cam, pose, ground_at(en + cv::Point2d(0, 1)));
+    if (!a || !b || !c) return 0;
+    return 0.5 * (cv::norm(*b - *a) + cv::norm(*c - *a));
+  }
+
+  std::optional<cv::Point2d> ground_of(const CameraModel& cam, const CameraPose& pose, cv::Point2d px) const {
+    const auto g = geolocate(cam, pose, px, ground);
+    if (!g) return std::nullopt;
+    return enu_of(*g);
+  }
+
+  // The colour blob of the car whose warm spot is at ground `en`; `model` is the car's colour model
+  // (nullopt: take it from the pixels there). Returns the blob when its area is car-sized.
+  std::optional<detail::ColourBlob> colour_measure(const TrackerView& v, const ViewPose& vp, cv::Point2d en,
+                                                   const std::optional<cv::Vec3f>& model) const {
+    if (!v.colour_camera || v.colour.empty()) return std::nullopt;
+    const auto px = world_to_pixel(*v.colour_camera, vp.colour, ground_at(en));
+    if (!px || !v.colour_camera->inside(*px)) return std::nullopt;
+    const double k = px_per_m(*v.colour_camera, vp.colour, en);
+    if (k <= 0) return std::nullopt;
+    const std::optional<cv::Vec3f> m = model ? model : detail::patch_colour(v.colour, *px, std::max(1, static_cast<int>(0.4 * k)));
+    if (!m) return std::nullopt;
+    const int half = static_cast<int>(std::ceil(0.5 * cfg.colour_window_m * k));
+    const cv::Rect window(static_cast<int>(std::lround(px->x)) - half, static_cast<int>(std::lround(px->y)) - half, 2 * half + 1,
+                          2 * half + 1);
+    auto blob = detail::colour_blob(v.colour, window, *px, *m, cfg.colour_min_threshold, cfg.colour_max_threshold, 2.5 * k,
+                                    {cfg.car_max_length_m * k, cfg.car_max_width_m * k});
+    if (!blob) return std::nullopt;
+    const double area_m2 = blob->rect_area_px / (k * k);
+    if (area_m2 < cfg.colour_min_area_m2 || area_m2 > cfg.colour_max_area_m2) return std::nullopt;
+    return blob;
+  }
+
+  // Geolocates the measurement (colour centre, else the warm spot moved back by the engine's lead).
+  std::optional<TrackPoint> locate(const TrackerView& v, int view, const detail::WarmBlob& warm,
+                                   const std::optional<detail::ColourBlob>& colour, cv::Point2d velocity) const {
+    std::optional<GeolocatedPoint> g;
+    if (colour) g = geolocate_with_covariance(*v.colour_camera, v.vehicle, v.ptu, colour->centroid, ground, cfg.sigmas);
+    else g = geolocate_with_covariance(*v.thermal_camera, v.vehicle, v.ptu, warm.centroid, ground, cfg.sigmas);
+    if (!g) return std::nullopt;
+    TrackPoint p;
+    p.position = g->position;
+    p.cov_ne_m2 = g->cov_ne_m2();
+    p.view = view;
+    p.thermal_px = warm.centroid;
+    p.colour = colour.has_value();
+    const double speed = cv::norm(velocity);
+    if (!colour && speed > 1.0) {
+      const cv::Point2d en = enu_of(p.position) - velocity * (cfg.thermal_lead_m / speed);
+      const double alt = p.position.alt_m;
+      p.position = wgs_of(en);
+      p.position.alt_m = alt;
+    }
+    return p;
+  }
+
+  bool near_live(cv::Point2d en, double t, const Track* except) const {
+    for (const auto& tr : tracks)
+      if (&tr != except && !tr.lost && cv::norm(tr.filter.predict_at(t) - en) < cfg.min_separation_m) return true;
+    return false;
+  }
+
+  // Measures one track; true when found.
+  bool measure(Track& tr, double t, const std::vector<TrackerView>& views, std::vector<cv::Point2d>& claimed,
+               std::vector<TrackPoint>& out) {
+    const cv::Point2d pred = tr.filter.predict_at(t);
+    const double gate_m = cfg.gate_m + cfg.gate_growth_mps * std::max(0.0, t - tr.last_seen_s - 0.1);
+    for (size_t vi = 0; vi < views.size(); ++vi) {
+      const TrackerView& v = views[vi];
+      const CameraModel& cam = *v.thermal_camera;
+      const auto px = world_to_pixel(cam, poses[vi].thermal, ground_at(pred));
+      if (!px || !cam.inside(*px)) continue;
+      const double k = px_per_m(cam, poses[vi].thermal, pred);
+      if (k <= 0) continue;
+      const cv::Size s = cam.image_size();
+      const int half = static_cast<int>(std::ceil(std::max(0.5 * std::sqrt(cfg.window_fraction * s.area()), gate_m * k)));
+      const cv::Rect window(static_cast<int>(std::lround(px->x)) - half, static_cast<int>(std::lround(px->y)) - half, 2 * half + 1,
+                            2 * half + 1);
+      const auto blobs = detail::window_blobs(v.thermal, window, cfg.min_contrast, cfg.blob_delta);
+      const detail::WarmBlob* best = nullptr;
+      double best_d = gate_m;
+      for (const auto& b : blobs) {
+        const double area_m2 = b.area_px / (k * k);
+        if (area_m2 < 0.3 * cfg.warm_min_area_m2 || area_m2 > 2 * cfg.warm_max_area_m2) continue;
+        const auto g = ground_of(cam, poses[vi].thermal, b.centroid);
+        if (!g) continue;
+        bool taken = false;
+        for (const auto& c : claimed) taken = taken || cv::norm(*g - c) < 1.0;
+        if (taken) continue;
+        const double d = cv::norm(*g - pred);
+        if (d < best_d) best = &b, best_d = d;
+      }
+      if (!best) continue;
+      const auto g = ground_of(cam, poses[vi].thermal, best->centroid);
+      const cv::Point2d vel(tr.filter.v[0], tr.filter.v[1]);
+      auto colour = colour_measure(v, poses[vi], *g, tr.colour);
+      // A lost track comes back only on its own colour: a car of another colour is not it.
+      if (tr.lost && tr.colour && !colour) continue;
+      auto p = locate(v, static_cast<int>(vi), *best, colour, vel);
+      if (!p) continue;
+      claimed.push_back(*g);
+      if (colour) {
+        const float a = static_cast<float>(cfg.colour_model_rate);
+        tr.colour = tr.colour ? (1 - a) * *tr.colour + a * colour->mean : colour->mean;
+      }
+      const cv::Point2d en = enu_of(p->position);
+      tr.filter.update(t, en.x, en.y, cfg.position_sigma_m, cfg.accel_sigma_mps2);
+      if (tr.lost) ++stats.reacquired;
+      tr.lost = false;
+      tr.misses = 0;
+      tr.last_seen_s = t;
+      p->t_s = t;
+      p->track_id = tr.id;
+      out.push_back(*p);
+      return true;
+    }
+    return false;
+  }
+
+  std::optional<std::uint32_t> start(const std::vector<TrackerView>& views, size_t vi, const detail::WarmBlob& b, double t,
+                                     bool check, std::vector<cv::Point2d>& claimed, std::vector<TrackPoint>* out) {
+    const TrackerView& v = views[vi];
+    const CameraModel& cam = *v.thermal_camera;
+    const auto g = ground_of(cam, poses[vi].thermal, b.centroid);
+    if (!g) return std::nullopt;
+    for (const auto& c : claimed)
+      if (cv::norm(*g - c) < cfg.min_separation_m) return std::nullopt;
+    const auto colour = colour_measure(v, poses[vi], *g, std::nullopt);
+    if (check) {
+      const double k = px_per_m(cam, poses[vi].thermal, *g);
+      if (k <= 0) return std::nullopt;
+      const double area_m2 = b.area_px / (k * k);
+      if (area_m2 < cfg.warm_min_area_m2 || area_m2 > cfg.warm_max_area_m2) return std::nullopt;
+      const gis::LatLonAlt w = wgs_of(*g);
+      const cv::Point2d cam_en = enu_of(poses[vi].thermal.centre);
+      const double range = std::hypot(cv::norm(*g - cam_en), poses[vi].thermal.centre.alt_m - cfg.ground_alt_m);
+      if (range > cfg.max_range_m) return std::nullopt;
+      if (roads) {
+        const gis::Enu local = roads->to_local(w);
+        const auto hit = roads->nearest_road(local, 30.0);
+        if (!hit) return std::nullopt;
+        const double half = 0.5 * roads->roads()[hit->road].width_m + cfg.road_margin_m;
+        bool in_crossing = false;
+        for (const auto& x : roads->crossings()) in_crossing = in_crossing || std::hypot(x.centre.e_m - local.e_m, x.centre.n_m - local.n_m) < 15;
+        if (hit->distance_m > half && !in_crossing) return std::nullopt;
+      }
+      if (near_live(*g, t, nullptr)) return std::nullopt;
+      if (v.colour_camera && !v.colour.empty() && !colour) return std::nullopt;  // not homogeneous: not a car
+    }
+    Track tr;
+    tr.id = next_id++;
+    auto p = locate(v, static_cast<int>(vi), b, colour, {0, 0});
+    if (!p) return std::nullopt;
+    const cv::Point2d en = enu_of(p->position);
+    tr.filter.init(t, en.x, en.y, cfg.position_sigma_m, 15.0);
+    tr.colour = colour ? std::optional<cv::Vec3f>(colour->mean) : std::nullopt;
+    tr.last_seen_s = t;
+    claimed.push_back(*g);
+    tracks.push_back(tr);
+    ++stats.started;
+    if (out) {
+      p->t_s = t;
+      p->track_id = tr.id;
+      out->push_back(*p);
+    }
+    return tr.id;
+  }
+
+  void initialise(double t, const std::vector<TrackerView>& views, std::vector<cv::Point2d>& claimed, std::vector<TrackPoint>& out) {
+    for (size_t vi = 0; vi < views.size(); ++vi) {
+      const cv::Mat& th = views[vi].thermal;
+      const int level = std::min(254, static_cast<int>(cv::mean(th)[0]) + 2 * cfg.min_contrast);
+      for (const auto& b : detail::frame_blobs(th, level)) {
+        // A warm blob near a lost track's prediction is that track found again (measure() had its chance
+        // with the track's own gate this frame): leave it.
+        bool lost_near = false;
+        const auto g = ground_of(*views[vi].thermal_camera, poses[vi].thermal, b.centroid);
+        if (!g) continue;
+        for (const auto& tr : tracks)
+          lost_near = lost_near || (tr.lost && cv::norm(tr.filter.predict_at(t) - *g) < cfg.gate_m);
+        if (!lost_near) start(views, vi, b, t, true, claimed, &out);
+      }
+    }
+  }
+
+  // Tracks closer than a car's half length are one car: the younger goes.
+  void merge(double t) {
+    for (size_t i = 0; i < tracks.size(); ++i)
+      for (size_t j = i + 1; j < tracks.size(); ++j) {
+        if (tracks[i].lost || tracks[j].lost) continue;
+        if (cv::norm(tracks[i].filter.predict_at(t) - tracks[j].filter.predict_at(t)) < 1.5) {
+          tracks[j].lost = true;
+          tracks[j].last_seen_s = -1e9;  // dropped below
+          ++stats.merged;
+        }
+      }
+  }
+};
+
+VehicleTracker::VehicleTracker(const gis::RoadNetwork* roads, const gis::LatLonAlt& origin, TrackerConfig config)
+    : impl_(std::make_unique<Impl>(roads, origin, std::move(config))) {}
+VehicleTracker::~VehicleTracker() = default;
+VehicleTracker::VehicleTracker(VehicleTracker&&) noexcept = default;
+VehicleTracker& VehicleTracker::operator=(VehicleTracker&&) noexcept = default;
+
+std::vector<TrackPoint> VehicleTracker::step(double t_s, const std::vector<TrackerView>& views) {
+  Impl& m = *impl_;
+  m.compute_poses(views);
+  std::vector<TrackPoint> out;
+  std::vector<cv::Point2d> claimed;
+  // Live tracks first (oldest first), then lost ones: a live track keeps its car.
+  for (int pass = 0; pass < 2; ++pass)
+    for (auto& tr : m.tracks) {
+      if (tr.lost != (pass == 1)) continue;
+      if (m.measure(tr, t_s, views, claimed, out)) continue;
+      if (!tr.lost && ++tr.misses >= m.cfg.max_misses) {
+        tr.lost = true;
+        ++m.stats.lost;
+      }
+    }
+  if (m.cfg.init_every > 0 && m.stats.frames % static_cast<std::uint64_t>(m.cfg.init_every) == 0) m.initialise(t_s, views, claimed, out);
+  m.merge(t_s);
+  const auto before = m.tracks.size();
+  std::erase_if(m.tracks, [&](const Track& tr) { return tr.lost && t_s - tr.last_seen_s > m.cfg.reacquire_s; });
+  m.stats.dropped += before - m.tracks.size();
+  ++m.stats.frames;
+  return out;
+}
+
+std::optional<std::uint32_t> VehicleTracker::start_track(const std::vector<TrackerView>& views, int view, cv::Point2d px, double t_s) {
+  Impl& m = *impl_;
+  if (view < 0 || static_cast<size_t>(view) >= views.size()) return std::nullopt;
+  m.compute_poses(views);
+  const TrackerView& v = views[static_cast<size_t>(view)];
+  const cv::Size s = v.thermal_camera->image_size();
+  const int half = static_cast<int>(0.5 * std::sqrt(m.cfg.window_fraction * s.area()));
+  const cv::Rect window(static_cast<int>(std::lround(px.x)) - half, static_cast<int>(std::lround(px.y)) - half, 2 * half + 1, 2 * half + 1);
+  const auto blobs = detail::window_blobs(v.thermal, window, m.cfg.min_contrast, m.cfg.blob_delta);
+  const detail::WarmBlob* best = nullptr;
+  double best_d = 1e300;
+  for (const auto& b : blobs)
+    if (cv::norm(b.centroid - px) < best_d) best = &b, best_d = cv::norm(b.centroid - px);
+  if (!best) return std::nullopt;
+  std::vector<cv::Point2d> claimed;
+  return m.start(views, static_cast<size_t>(view), *best, t_s, false, claimed, nullptr);
+}
+
+std::vector<VehicleTracker::Live> VehicleTracker::live() const {
+  std::vector<Live> out;
+  for (const auto& tr : impl_->tracks)
+    if (!tr.lost) out.push_back({tr.id, impl_->wgs_of({tr.filter.x[0], tr.filter.x[1]}), tr.filter.v[0], tr.filter.v[1]});
+  return out;
+}
+
+std::optional<gis::LatLonAlt> VehicleTracker::position_of(std::uint32_t id) const {
+  for (const auto& tr : impl_->tracks)
+    if (tr.id == id) return impl_->wgs_of({tr.filter.x[0], tr.filter.x[1]});
+  return std::nullopt;
+}
+
+const TrackerStats& VehicleTracker::stats() const { return impl_->stats; }
+const TrackerConfig& VehicleTracker::config() const { return impl_->cfg; }
+
+}  // namespace kestrel::vision
