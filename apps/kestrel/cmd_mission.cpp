@@ -31,6 +31,7 @@
 namespace kestrel::cli {
 
 int mission_plan(const Words& words);  // cmd_mission_plan.cpp
+int mission_traffic(const Words& words);  // cmd_mission_traffic.cpp
 
 namespace {
 
@@ -374,7 +375,8 @@ int cmd_mission(const Words& words) {
   }
   if (words[0] == "run") return mission_run(Words(words.begin() + 1, words.end()));
   if (words[0] == "plan") return mission_plan(Words(words.begin() + 1, words.end()));
-  throw UsageError("unknown verb '" + words[0] + "' (expected: run, plan)");
+  if (words[0] == "traffic") return mission_traffic(Words(words.begin() + 1, words.end()));
+  throw UsageError("unknown verb '" + words[0] + "' (expected: run, plan, traffic)");
 }
 
 }  // namespace kestrel::cli

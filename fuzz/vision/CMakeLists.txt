@@ -6,3 +6,5 @@ kestrel_fuzzer(NAME vision_image_fuzzer SRCS image_fuzzer.cpp DEPS kestrel::visi
 kestrel_fuzzer(NAME vision_camera_fuzzer SRCS camera_fuzzer.cpp DEPS kestrel::vision)
 # The marker map file reader (marker_map_io.cpp): JSON with every field checked, round trip exact.
 kestrel_fuzzer(NAME vision_marker_map_fuzzer SRCS marker_map_fuzzer.cpp DEPS kestrel::vision)
+# The SUMO FCD reader (fcd.cpp): bounded, every attribute checked, InputError with the line.
+kestrel_fuzzer(NAME vision_fcd_fuzzer SRCS fcd_fuzzer.cpp DEPS kestrel::vision)

@@ -15,6 +15,7 @@ struct Track {
   detail::GroundFilter filter;
   std::optional<cv::Vec3f> colour;  ///< the colour model (cone colour)
   int misses = 0;
+  int view = -1;  ///< the view that measured it last
   bool lost = false;
   double last_seen_s = 0;
 };
@@ -37,7 +38,7 @@ struct VehicleTracker::Impl {
   std::vector<ViewPose> poses;
 
   Impl(const gis::RoadNetwork* r, const gis::LatLonAlt& origin, TrackerConfig c)
-      : roads(r), frame(origin), cfg(std::move(c)), ground(cfg.ground_alt_m) {}
+      : roads(r), frame(origin), cfg(std::move(c)), ground(cfg.ground_alt_m + cfg.target_height_m) {}
 
   cv::Point2d enu_of(const gis::LatLonAlt& p) const {
     const gis::Enu e = frame.to_enu(p);
@@ -46,7 +47,7 @@ struct VehicleTracker::Impl {
   gis::LatLonAlt wgs_of(cv::Point2d en) const { return frame.to_geodetic(gis::Enu{en.x, en.y, 0}); }
   gis::LatLonAlt ground_at(cv::Point2d en) const {
     gis::LatLonAlt p = wgs_of(en);
-    p.alt_m = cfg.ground_alt_m;
+    p.alt_m = cfg.ground_alt_m + cfg.target_height_m;
     return p;
   }
 
@@ -130,12 +131,28 @@ struct VehicleTracker::Impl {
   bool measure(Track& tr, double t, const std::vector<TrackerView>& views, std::vector<cv::Point2d>& claimed,
                std::vector<TrackPoint>& out) {
     const cv::Point2d pred = tr.filter.predict_at(t);
-    const double gate_m = cfg.gate_m + cfg.gate_growth_mps * std::max(0.0, t - tr.last_seen_s - 0.1);
+    // The gate: the blob's own spread, the velocity's uncertainty over the prediction (large for a new
+    // track) and the growth while unseen.
+    const double sigma_v = std::sqrt(std::max(tr.filter.p[0][2], tr.filter.p[1][2]));
+    const double gate_m = cfg.gate_m + 3 * sigma_v * std::max(0.0, t - tr.filter.t_s) +
+                          cfg.gate_growth_mps * std::max(0.0, t - tr.last_seen_s - 0.1);
+    // The views that see the prediction: the track's own view first while it is well inside, then by
+    // the distance from the image centre.
+    std::vector<std::pair<double, size_t>> order;
     for (size_t vi = 0; vi < views.size(); ++vi) {
+      const CameraModel& cam = *views[vi].thermal_camera;
+      const auto px = world_to_pixel(cam, poses[vi].thermal, ground_at(pred));
+      if (!px || !cam.inside(*px)) continue;
+      const cv::Size s = cam.image_size();
+      const double m = std::min({px->x, px->y, s.width - 1 - px->x, s.height - 1 - px->y});
+      const double from_centre = std::hypot(px->x - 0.5 * (s.width - 1), px->y - 0.5 * (s.height - 1));
+      order.emplace_back(static_cast<int>(vi) == tr.view && m >= cfg.view_margin_px ? -1.0 : from_centre, vi);
+    }
+    std::sort(order.begin(), order.end());
+    for (const auto& [rank, vi] : order) {
       const TrackerView& v = views[vi];
       const CameraModel& cam = *v.thermal_camera;
       const auto px = world_to_pixel(cam, poses[vi].thermal, ground_at(pred));
-      if (!px || !cam.inside(*px)) continue;
       const double k = px_per_m(cam, poses[vi].thermal, pred);
       if (k <= 0) continue;
       const cv::Size s = cam.image_size();
@@ -151,7 +168,7 @@ struct VehicleTracker::Impl {
         const auto g = ground_of(cam, poses[vi].thermal, b.centroid);
         if (!g) continue;
         bool taken = false;
-        for (const auto& c : claimed) taken = taken || cv::norm(*g - c) < 1.0;
+        for (const auto& c : claimed) taken = taken || cv::norm(*g - c) < cfg.claim_m;
         if (taken) continue;
         const double d = cv::norm(*g - pred);
         if (d < best_d) best = &b, best_d = d;
@@ -173,6 +190,7 @@ struct VehicleTracker::Impl {
       tr.filter.update(t, en.x, en.y, cfg.position_sigma_m, cfg.accel_sigma_mps2);
       if (tr.lost) ++stats.reacquired;
       tr.lost = false;
+      tr.view = static_cast<int>(vi);
       tr.misses = 0;
       tr.last_seen_s = t;
       p->t_s = t;
@@ -210,14 +228,15 @@ struct VehicleTracker::Impl {
         for (const auto& x : roads->crossings()) in_crossing = in_crossing || std::hypot(x.centre.e_m - local.e_m, x.centre.n_m - local.n_m) < 15;
         if (hit->distance_m > half && !in_crossing) return std::nullopt;
       }
-      if (near_live(*g, t, nullptr)) return std::nullopt;
       if (v.colour_camera && !v.colour.empty() && !colour) return std::nullopt;  // not homogeneous: not a car
     }
-    Track tr;
-    tr.id = next_id++;
     auto p = locate(v, static_cast<int>(vi), b, colour, {0, 0});
     if (!p) return std::nullopt;
     const cv::Point2d en = enu_of(p->position);
+    if (check && (near_live(en, t, nullptr) || near_live(*g, t, nullptr))) return std::nullopt;
+    Track tr;
+    tr.id = next_id++;
+    tr.view = static_cast<int>(vi);
     tr.filter.init(t, en.x, en.y, cfg.position_sigma_m, 15.0);
     tr.colour = colour ? std::optional<cv::Vec3f>(colour->mean) : std::nullopt;
     tr.last_seen_s = t;
@@ -249,12 +268,12 @@ struct VehicleTracker::Impl {
     }
   }
 
-  // Tracks closer than a car's half length are one car: the younger goes.
+  // Tracks closer than merge_m (less than a lane's width) are one car: the younger goes.
   void merge(double t) {
     for (size_t i = 0; i < tracks.size(); ++i)
       for (size_t j = i + 1; j < tracks.size(); ++j) {
         if (tracks[i].lost || tracks[j].lost) continue;
-        if (cv::norm(tracks[i].filter.predict_at(t) - tracks[j].filter.predict_at(t)) < 1.5) {
+        if (cv::norm(tracks[i].filter.predict_at(t) - tracks[j].filter.predict_at(t)) < cfg.merge_m) {
           tracks[j].lost = true;
           tracks[j].last_seen_s = -1e9;  // dropped below
           ++stats.merged;

@@ -54,7 +54,9 @@ struct TrackerConfig {
   int min_contrast = 40;            ///< 8-bit levels: the extreme above the window's mean by this
   int blob_delta = 40;              ///< the blob: pixels within this of the extreme
   double gate_m = 3.5;              ///< a blob's distance from the prediction (grows while lost)
-  double gate_growth_mps = 4;       ///< gate growth per second unseen
+  double gate_growth_mps = 4;       ///< gate growth per second unseen (plus 3 sigma of the velocity times the step)
+  double claim_m = 2;               ///< a blob measured by one track is not another's within this
+  double merge_m = 2.5;             ///< two live tracks this close are one car (the younger is dropped)
   int max_misses = 2;               ///< lost after this many consecutive missed frames
   double reacquire_s = 3;           ///< a lost track searches this long before it is dropped
   double thermal_lead_m = 1.5;      ///< the engine's distance ahead of the car's centre
@@ -75,6 +77,10 @@ struct TrackerConfig {
   /// Uncertainties of the geolocation (for each position's covariance).
   GeolocationSigmas sigmas;
   double ground_alt_m = 0;          ///< flat ground at this altitude (metres above the ellipsoid)
+  /// Blobs are geolocated on the plane this high above the ground (a car's roof and bonnet): seen
+  /// obliquely a roof on the ground plane would be off by its height times the ray's slope.
+  double target_height_m = 0.9;
+  int view_margin_px = 24;          ///< a track stays with its view while this far inside the image
 };
 
 /// One tracked position (the `t,track_id,lat,lon` stream plus its covariance).
@@ -83,7 +89,8 @@ struct TrackPoint {
   std::uint32_t track_id = 0;
   gis::LatLonAlt position;
   cv::Matx22d cov_ne_m2 = cv::Matx22d::zeros();  ///< north, east
-  int view = 0;                 ///< the view that measured it
+  int view = 0;                 ///< the view that measured it (the one that measured it before while it
+                                ///< is view_margin_px inside, else the one seeing it nearest its centre)
   cv::Point2d thermal_px;       ///< where its thermal blob is in that view
   bool colour = false;          ///< true when the colour blob gave the centre
 };

@@ -1,0 +1,74 @@
+// The traffic-watch mission's parts: the UAVs placed so their footprints cover the area, too many refused;
+// the mission chart following the overtaker of a reckless overtake for a minute, then watching again.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "kestrel/hcsm/chart.hpp"
+#include "kestrel/hcsm/interpreter.hpp"
+#include "kestrel/tasks/traffic_mission.hpp"
+
+namespace kestrel::tasks {
+namespace {
+
+Area square(double half_m) {
+  const gis::LocalFrame f({58.4108, 15.6214, 0});
+  Area a;
+  a.source = "square";
+  for (auto [e, n] : {std::pair{-half_m, -half_m}, {half_m, -half_m}, {half_m, half_m}, {-half_m, half_m}})
+    a.vertices.push_back(f.to_geodetic(gis::Enu{e, n, 0}));
+  return a;
+}
+
+TEST(TrafficMission, UavFootprintsCoverTheArea) {
+  TrafficMissionConfig c;
+  c.area = square(120);
+  const auto uavs = place_traffic_uavs(c);
+  // 640x480 at 90 degrees from 80 m: 160 m x 120 m, 10 % overlap -> 2 x 3.
+  ASSERT_EQ(uavs.size(), 6u);
+  for (const auto& u : uavs) {
+    EXPECT_NEAR(u.footprint_w_m, 160, 1e-6);
+    EXPECT_NEAR(u.footprint_h_m, 120, 1e-6);
+    EXPECT_NEAR(u.position.alt_m, 80, 1e-9);
+  }
+  // Every point of the area is under some footprint.
+  for (double e = -120; e <= 120; e += 10)
+    for (double n = -120; n <= 120; n += 10) {
+      bool covered = false;
+      for (const auto& u : uavs)
+        covered = covered || (std::abs(e - u.centre_e_m) <= u.footprint_w_m / 2 && std::abs(n - u.centre_n_m) <= u.footprint_h_m / 2);
+      EXPECT_TRUE(covered) << e << ", " << n;
+    }
+  c.area = square(40);
+  EXPECT_EQ(place_traffic_uavs(c).size(), 1u);
+  c.area = square(1000);
+  EXPECT_THROW(place_traffic_uavs(c), AreaError);
+}
+
+TEST(TrafficMission, ChartFollowsTheRecklessOvertakerForAMinute) {
+  auto chart = hcsm::load_chart(std::filesystem::path(KESTREL_SOURCE_DIR) / "tasks/charts/traffic_watch.scxml");
+  hcsm::Interpreter run(chart);
+  using std::chrono::seconds;
+  run.start(hcsm::Time(0));
+  EXPECT_TRUE(run.is_active("watch"));
+  run.enqueue({"traffic.overtake", hcsm::Value(hcsm::ValueMap{{"car", hcsm::Value("3")}})});
+  run.step(seconds(1));
+  EXPECT_TRUE(run.is_active("watch")) << "an ordinary overtake is not followed";
+  run.enqueue({"traffic.reckless_overtake", hcsm::Value(hcsm::ValueMap{{"car", hcsm::Value("7")}, {"overtaker", hcsm::Value("7")}})});
+  run.step(seconds(2));
+  EXPECT_TRUE(run.is_active("follow"));
+  ASSERT_TRUE(run.variable("target").has_value());
+  EXPECT_EQ(run.variable("target")->as_string(), "7");
+  run.step(seconds(61));
+  EXPECT_TRUE(run.is_active("follow"));
+  run.step(seconds(62));
+  EXPECT_TRUE(run.is_active("watch")) << "back after a minute";
+  run.enqueue({"traffic.reckless_overtake", hcsm::Value(hcsm::ValueMap{{"car", hcsm::Value("9")}})});
+  run.step(seconds(70));
+  run.enqueue({"target.lost", hcsm::Value()});
+  run.step(seconds(71));
+  EXPECT_TRUE(run.is_active("watch")) << "a lost target ends the follow";
+}
+
+}  // namespace
+}  // namespace kestrel::tasks
