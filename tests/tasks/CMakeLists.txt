@@ -33,7 +33,6 @@ kestrel_test(NAME tasks_resume_test SRCS resume_test.cpp DEPS kestrel::tasks LAB
 add_test(NAME cli.mission_failsafe COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/failsafe_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli.mission_failsafe PROPERTIES LABELS "cli" TIMEOUT 300)
 kestrel_test(NAME tasks_traffic_mission_test SRCS traffic_mission_test.cpp DEPS kestrel::tasks kestrel::hcsm)
-target_compile_definitions(tasks_traffic_mission_test PRIVATE KESTREL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # `kestrel mission traffic` end to end on a small SUMO scene made at test time (skipped, exit 77, without
 # SUMO): the outputs, the tracks read by `kestrel traffic`, bad input exits 2.
 add_test(NAME cli.mission_traffic COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/traffic_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})

@@ -66,6 +66,7 @@ set(KESTREL_VISION_THESIS_PERSON_F1_FLOOR 0.015)  # measured 0.026
 kestrel_test(NAME vision_image_io_test SRCS image_io_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_thermal_test SRCS thermal_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_detect_test SRCS detect_test.cpp DEPS kestrel::vision)
+kestrel_test(NAME vision_hituav_tracking_test SRCS hituav_tracking_test.cpp DEPS kestrel::vision)
 
 if(TARGET kestrel)
   set(V ${CMAKE_CURRENT_BINARY_DIR}/cli)

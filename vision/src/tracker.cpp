@@ -15,6 +15,7 @@ struct Track {
   detail::GroundFilter filter;
   std::optional<cv::Vec3f> colour;  ///< the colour model (cone colour)
   int misses = 0;
+  int hits = 0;   ///< consecutive frames measured
   int view = -1;  ///< the view that measured it last
   bool lost = false;
   double last_seen_s = 0;
@@ -160,8 +161,8 @@ struct VehicleTracker::Impl {
       const cv::Rect window(static_cast<int>(std::lround(px->x)) - half, static_cast<int>(std::lround(px->y)) - half, 2 * half + 1,
                             2 * half + 1);
       const auto blobs = detail::window_blobs(v.thermal, window, cfg.min_contrast, cfg.blob_delta);
-      const detail::WarmBlob* best = nullptr;
-      double best_d = gate_m;
+      // Candidates in the gate, nearest first; the first whose colour agrees with the track's model.
+      std::vector<std::pair<double, const detail::WarmBlob*>> cands;
       for (const auto& b : blobs) {
         const double area_m2 = b.area_px / (k * k);
         if (area_m2 < 0.3 * cfg.warm_min_area_m2 || area_m2 > 2 * cfg.warm_max_area_m2) continue;
@@ -169,16 +170,27 @@ struct VehicleTracker::Impl {
         if (!g) continue;
         bool taken = false;
         for (const auto& c : claimed) taken = taken || cv::norm(*g - c) < cfg.claim_m;
-        if (taken) continue;
         const double d = cv::norm(*g - pred);
-        if (d < best_d) best = &b, best_d = d;
+        // A blob nearer another live track's prediction is that track's car.
+        for (const auto& o : tracks)
+          taken = taken || (&o != &tr && !o.lost && cv::norm(*g - o.filter.predict_at(t)) < std::min(d, cfg.claim_m + 1.5));
+        if (!taken && d < gate_m) cands.emplace_back(d, &b);
+      }
+      std::sort(cands.begin(), cands.end());
+      const detail::WarmBlob* best = nullptr;
+      std::optional<detail::ColourBlob> colour;
+      std::optional<cv::Point2d> g;
+      for (const auto& [d, b] : cands) {
+        g = ground_of(cam, poses[vi].thermal, b->centroid);
+        colour = colour_measure(v, poses[vi], *g, tr.colour);
+        // A car of another colour is not this one: with a colour model and a colour camera, the model
+        // must find its blob there.
+        if (tr.colour && v.colour_camera && !v.colour.empty() && !colour) continue;
+        best = b;
+        break;
       }
       if (!best) continue;
-      const auto g = ground_of(cam, poses[vi].thermal, best->centroid);
       const cv::Point2d vel(tr.filter.v[0], tr.filter.v[1]);
-      auto colour = colour_measure(v, poses[vi], *g, tr.colour);
-      // A lost track comes back only on its own colour: a car of another colour is not it.
-      if (tr.lost && tr.colour && !colour) continue;
       auto p = locate(v, static_cast<int>(vi), *best, colour, vel);
       if (!p) continue;
       claimed.push_back(*g);
@@ -190,6 +202,7 @@ struct VehicleTracker::Impl {
       tr.filter.update(t, en.x, en.y, cfg.position_sigma_m, cfg.accel_sigma_mps2);
       if (tr.lost) ++stats.reacquired;
       tr.lost = false;
+      ++tr.hits;
       tr.view = static_cast<int>(vi);
       tr.misses = 0;
       tr.last_seen_s = t;
@@ -268,14 +281,16 @@ struct VehicleTracker::Impl {
     }
   }
 
-  // Tracks closer than merge_m (less than a lane's width) are one car: the younger goes.
+  // Tracks closer than merge_m (less than a lane's width) are one car: the one measured in fewer
+  // consecutive frames goes (the younger on a tie).
   void merge(double t) {
     for (size_t i = 0; i < tracks.size(); ++i)
       for (size_t j = i + 1; j < tracks.size(); ++j) {
         if (tracks[i].lost || tracks[j].lost) continue;
         if (cv::norm(tracks[i].filter.predict_at(t) - tracks[j].filter.predict_at(t)) < cfg.merge_m) {
-          tracks[j].lost = true;
-          tracks[j].last_seen_s = -1e9;  // dropped below
+          Track& gone = tracks[j].hits > tracks[i].hits ? tracks[i] : tracks[j];
+          gone.lost = true;
+          gone.last_seen_s = -1e9;  // dropped below
           ++stats.merged;
         }
       }
@@ -298,6 +313,7 @@ std::vector<TrackPoint> VehicleTracker::step(double t_s, const std::vector<Track
     for (auto& tr : m.tracks) {
       if (tr.lost != (pass == 1)) continue;
       if (m.measure(tr, t_s, views, claimed, out)) continue;
+      tr.hits = 0;
       if (!tr.lost && ++tr.misses >= m.cfg.max_misses) {
         tr.lost = true;
         ++m.stats.lost;
