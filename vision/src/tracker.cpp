@@ -160,7 +160,12 @@ struct VehicleTracker::Impl {
       const int half = static_cast<int>(std::ceil(std::max(0.5 * std::sqrt(cfg.window_fraction * s.area()), gate_m * k)));
       const cv::Rect window(static_cast<int>(std::lround(px->x)) - half, static_cast<int>(std::lround(px->y)) - half, 2 * half + 1,
                             2 * half + 1);
-      const auto blobs = detail::window_blobs(v.thermal, window, cfg.min_contrast, cfg.blob_delta);
+      // The extreme value over the window; its blobs only where a blob in the gate can be (the gate
+      // plus a car's length around the prediction).
+      const int reach = static_cast<int>(std::ceil((gate_m + 3) * k));
+      const cv::Rect gate_box(static_cast<int>(std::lround(px->x)) - reach, static_cast<int>(std::lround(px->y)) - reach, 2 * reach + 1,
+                              2 * reach + 1);
+      const auto blobs = detail::window_blobs(v.thermal, window, cfg.min_contrast, cfg.blob_delta, gate_box);
       // Candidates in the gate, nearest first; the first whose colour agrees with the track's model.
       std::vector<std::pair<double, const detail::WarmBlob*>> cands;
       for (const auto& b : blobs) {

@@ -18,8 +18,10 @@ struct WarmBlob {
 };
 
 /// The warm blobs of `thermal` inside `window` (clipped to the image): the window's extreme value must
-/// exceed its mean by `min_contrast`; blobs are the connected pixels within `delta` of it.
-std::vector<WarmBlob> window_blobs(const cv::Mat& thermal, cv::Rect window, int min_contrast, int delta);
+/// exceed its mean by `min_contrast`; blobs are the connected pixels within `delta` of it, looked for in
+/// `blob_window` (clipped to the window; empty: the whole window).
+std::vector<WarmBlob> window_blobs(const cv::Mat& thermal, cv::Rect window, int min_contrast, int delta,
+                                   cv::Rect blob_window = {});
 /// The warm blobs of a whole frame: connected pixels at least `level`.
 std::vector<WarmBlob> frame_blobs(const cv::Mat& thermal, int level);
 

@@ -29,16 +29,19 @@ std::vector<WarmBlob> blobs_of(const cv::Mat& mask, const cv::Mat& grey, cv::Poi
 
 }  // namespace
 
-std::vector<WarmBlob> window_blobs(const cv::Mat& thermal, cv::Rect window, int min_contrast, int delta) {
-  window &= cv::Rect(0, 0, thermal.cols, thermal.rows);
+std::vector<WarmBlob> window_blobs(const cv::Mat& thermal, cv::Rect window, int min_contrast, int delta, cv::Rect blob_window) {
+  const cv::Rect image(0, 0, thermal.cols, thermal.rows);
+  window &= image;
   if (window.area() <= 0) return {};
   const cv::Mat w = thermal(window);
   double peak = 0;
   cv::minMaxLoc(w, nullptr, &peak);
   if (peak < cv::mean(w)[0] + min_contrast) return {};
+  const cv::Rect bw = blob_window.area() > 0 ? (blob_window & window) : window;
+  if (bw.area() <= 0) return {};
   cv::Mat mask;
-  cv::threshold(w, mask, std::max(0.0, peak - delta - 1), 255, cv::THRESH_BINARY);
-  return blobs_of(mask, w, window.tl());
+  cv::threshold(thermal(bw), mask, std::max(0.0, peak - delta - 1), 255, cv::THRESH_BINARY);
+  return blobs_of(mask, thermal(bw), bw.tl());
 }
 
 std::vector<WarmBlob> frame_blobs(const cv::Mat& thermal, int level) {
