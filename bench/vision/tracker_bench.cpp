@@ -8,9 +8,11 @@
 
 #include <map>
 #include <memory>
+#include <string>
 
 #include <opencv2/core.hpp>
 
+#include "kestrel/gis/import.hpp"
 #include "kestrel/gis/road_network_builder.hpp"
 #include "kestrel/vision/render.hpp"
 #include "kestrel/vision/tracker.hpp"
@@ -30,16 +32,17 @@ struct Clip {
   std::vector<std::vector<TrackerView>> frames;
 
   explicit Clip(int cars) {
+    // The road as a user's GeoJSON: 2+2 lanes east-west through the centre, 300 m.
     const gis::LocalFrame frame(kCentre);
-    gis::RoadNetworkBuilder b;
-    gis::RawRoad r;
-    r.id = "main";
-    r.width_m = 12.8;
-    r.lanes_forward = r.lanes_backward = 2;
-    r.points = {frame.to_geodetic(gis::Enu{-150, 0, 0}), frame.to_geodetic(gis::Enu{150, 0, 0})};
-    b.add_road(r);
+    const gis::LatLonAlt w = frame.to_geodetic(gis::Enu{-150, 0, 0}), e = frame.to_geodetic(gis::Enu{150, 0, 0});
+    const std::string geojson = R"({"type":"FeatureCollection","features":[{"type":"Feature","properties":{"id":"main",)"
+                                R"("lanes_forward":2,"lanes_backward":2,"width_m":12.8},"geometry":{"type":"LineString","coordinates":[[)" +
+                                std::to_string(w.lon_deg) + "," + std::to_string(w.lat_deg) + "],[" + std::to_string(e.lon_deg) + "," +
+                                std::to_string(e.lat_deg) + "]]}}]}";
+    gis::RoadNetworkBuilder builder;
     gis::ImportReport report;
-    roads = std::move(b).build(report);
+    gis::read_geojson_text(geojson, "bench road", builder, report);
+    roads = std::move(builder).build(report);
     Scene s;
     s.origin = kCentre;
     s.half_extent_m = 160;

@@ -64,7 +64,7 @@ if(TARGET kestrel)
   # The shipped charts: each validates with its declared bindings, has a golden trace of a scripted
   # run (host calls recorded as "calls"), and a mission's trace can be drawn on its chart.
   foreach(chart kernel/charts/flight_modes kernel/charts/deliberative_node kernel/charts/vision_node
-                tasks/charts/push_button_mission)
+                tasks/charts/push_button_mission tasks/charts/traffic_watch)
     get_filename_component(name ${chart} NAME)
     hcsm_cli(check_shipped_${name} 0 ARGS check ${CMAKE_SOURCE_DIR}/${chart}.scxml)
   endforeach()
