@@ -26,6 +26,8 @@ PACKAGES=(
   qt6-scxml-dev
   # traffic simulator for the reasoning and map-matching scenarios (tests/gis, tests/reasoning)
   sumo sumo-tools
+  libjs-leaflet  # kestrel station: Leaflet served locally to its page (apps/kestrel/station)
+  chromium nodejs  # tests/station/browser: the page in headless Chromium, driven by puppeteer-core (npm)
 )
 # `scripts/setup.sh --train` adds what retraining the thermal detector needs
 # (scripts/vision/train_detector.py); neither the build nor the tests use these.
@@ -40,15 +42,28 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "setup: all ${#PACKAGES[@]} packages present"
-  exit 0
-fi
+# npm ships with some nodejs builds and separately in Debian's: add Debian's only when it is absent.
+if ! command -v npm >/dev/null 2>&1; then missing+=(npm); fi
 
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "setup: installing ${#missing[@]} missing packages: ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#PACKAGES[@]} packages present"
+else
+  echo "setup: installing ${#missing[@]} missing packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# npm packages of the tests, from their committed package-lock.json (node_modules is git-ignored).
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+for dir in tests/station/browser; do
+  lock="$root/$dir/package-lock.json"
+  stamp="$root/$dir/node_modules/.package-lock.json"
+  if [ ! -f "$stamp" ] || [ "$lock" -nt "$stamp" ]; then
+    echo "setup: npm ci in $dir"
+    npm ci --prefix "$root/$dir" --no-audit --no-fund --loglevel=error >/dev/null
+  fi
+done
 echo "setup: done"

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <random>
 #include <system_error>
 
 #ifndef KESTREL_SOURCE_DIR
@@ -62,6 +63,13 @@ std::filesystem::path model_dir() {
 }
 
 const char* version() { return KESTREL_VERSION; }
+
+std::string random_token() {
+  std::random_device rd;
+  char buf[33];
+  for (int i = 0; i < 32; i += 8) std::snprintf(buf + i, 9, "%08x", rd());
+  return buf;
+}
 
 Args::Args(const std::vector<std::string>& argv, std::vector<std::string> value_options,
            std::vector<std::string> flag_options) {

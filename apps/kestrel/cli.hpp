@@ -67,6 +67,8 @@ std::filesystem::path chart_path(std::string_view name);
 /// The folder of the vision models (the learned detector's STEM.onnx + STEM.json):
 /// `<share>/models` installed; vision/models in the source tree.
 std::filesystem::path model_dir();
+/// A random token of 32 hex digits (from std::random_device), for servers that need one.
+std::string random_token();
 /// Kestrel's version (the project version of the top-level CMakeLists.txt).
 const char* version();
 

@@ -70,13 +70,6 @@ class LineLogTraceSink final : public hcsm::TraceSink {
   core::LineLog log_;
 };
 
-std::string random_token() {
-  std::random_device rd;
-  char buf[33];
-  for (int i = 0; i < 32; i += 8) std::snprintf(buf + i, 9, "%08x", rd());
-  return buf;
-}
-
 int sim_serve(const Words& words) {
   Args args(words, {"port", "bind", "token", "speed", "vehicle", "home", "geofence", "chart", "trace", "monitor", "monitors",
                     "heartbeat-timeout"},

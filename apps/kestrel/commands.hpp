@@ -16,6 +16,7 @@ int cmd_traffic(const Words& words);    // traffic
 int cmd_chronicle(const Words& words);  // chronicle check
 int cmd_sim(const Words& words);        // sim serve
 int cmd_kernel(const Words& words);     // kernel run
+int cmd_station(const Words& words);    // station (cmd_station.cpp: the web ground station)
 int cmd_vision(const Words& words);     // vision detect|calibrate|geolocate|render|markers
 int vision_calibrate(const Words& words);  // vision calibrate (cmd_vision_geo.cpp)
 int vision_geolocate(const Words& words);  // vision geolocate (cmd_vision_geo.cpp)

@@ -40,6 +40,8 @@ class SarEyes {
   int frame(double t_s, double dt_s, const vision::VehiclePose& truth, const vision::VehiclePose& believed,
             vision::SaliencyMap& map);
   const vision::CameraModel& camera() const;
+  /// The camera's footprint on the ground seen straight down from `pose` (4 corners).
+  std::vector<gis::LatLonAlt> footprint(const vision::VehiclePose& pose) const;
   const vision::Renderer& renderer() const { return renderer_; }
 
  private:

@@ -125,6 +125,37 @@ SarResult run_sar_mission(const SarConfig& c, kernel::VirtualClock& clock, const
   res.min_separation_m = INFINITY;
 
   long tick = 0;
+  // The per-step state for a ground station (SarObserver::step): failsafes and violations since the last step.
+  const long ticks_per_step = std::max(1L, std::lround(obs.step_period_s * rate));
+  std::vector<size_t> failsafes_seen(n, 0), violations_seen(n, 0);
+  auto step_out = [&](double ts) {
+    SarStep st;
+    st.t_s = ts;
+    for (int i = 0; i < n; ++i) {
+      auto& node = flights[i]->node();
+      const auto& s = node.state();
+      SarUavStep u;
+      u.id = i;
+      u.sample.t_s = ts;
+      u.sample.pos_ned_m = s.pos_ned_m, u.sample.vel_ned_mps = s.vel_ned_mps;
+      u.sample.position = flights[i]->frame().to_geodetic(s.pos_ned_m);
+      u.sample.position.alt_m = s.alt_m();
+      u.sample.yaw_deg = s.yaw_rad * kDeg;
+      u.sample.mode = node.mode();
+      u.sample.on_ground = s.on_ground;
+      u.battery_pct = node.vehicle().status().battery_pct;
+      if (u.sample.mode == "scan") u.footprint = eyes.footprint(pose_of(s, flights[i]->frame(), c.scene.origin.alt_m));
+      const auto& fs = node.failsafes().history();
+      u.failsafes.assign(fs.begin() + static_cast<std::ptrdiff_t>(std::min(failsafes_seen[i], fs.size())), fs.end());
+      failsafes_seen[i] = fs.size();
+      const auto& vs = node.violations();
+      u.violations.assign(vs.begin() + static_cast<std::ptrdiff_t>(std::min(violations_seen[i], vs.size())), vs.end());
+      violations_seen[i] = vs.size();
+      u.violation_count = node.violation_count();
+      st.uavs.push_back(std::move(u));
+    }
+    obs.step(st);
+  };
   std::atomic<bool> done{false};
   kernel::Executive exec;
   exec.add_loop({"sar.flight", rate, [&](kernel::Time, double dt) {
@@ -163,6 +194,7 @@ SarResult run_sar_mission(const SarConfig& c, kernel::VirtualClock& clock, const
                      ++res.uavs[i].frames;
                      res.uavs[i].detections += eyes.frame(ts, frame_dt, truth, believed, *maps[i]);
                    }
+                   if (obs.step && tick % ticks_per_step == 0) step_out(ts);
                    if (obs.progress && tick % std::lround(rate) == 0) {
                      std::string modes;
                      for (int i = 0; i < n; ++i) modes += (i ? " " : "") + flights[i]->node().mode();
@@ -171,7 +203,9 @@ SarResult run_sar_mission(const SarConfig& c, kernel::VirtualClock& clock, const
                    if (all || tick >= max_ticks) done = true;
                  }});
   for (auto& f : flights) f->start();
+  if (obs.step) step_out(0);
   exec.run_lockstep(clock, clock.now() + period * max_ticks, [&] { return done.load(); });
+  if (obs.step && tick % ticks_per_step != 0) step_out(kernel::to_seconds(period * tick));  // the last state
 
   const kernel::Time end = period * tick;
   res.sim_time_s = kernel::to_seconds(end);

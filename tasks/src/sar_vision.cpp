@@ -90,6 +90,10 @@ SarEyes::~SarEyes() = default;
 
 const vision::CameraModel& SarEyes::camera() const { return renderer_.camera(camera_); }
 
+std::vector<gis::LatLonAlt> SarEyes::footprint(const vision::VehiclePose& pose) const {
+  return vision::camera_footprint(camera(), vision::camera_pose(camera(), pose, vision::PtuAngles{0, 90}), ground_, 1);
+}
+
 int SarEyes::frame(double t_s, double dt_s, const vision::VehiclePose& truth, const vision::VehiclePose& believed,
                    vision::SaliencyMap& map) {
   const vision::PtuAngles nadir{0, 90};

@@ -34,6 +34,16 @@ TEST(SarMission, TwoUavsFindTheBodiesAndLandOnTheirPads) {
   obs.trace = [&](int i) { return static_cast<hcsm::TraceSink*>(&sinks[i]); };
   std::vector<int> samples(2, 0);
   obs.telemetry = [&](int i, const TelemetrySample&) { ++samples[i]; };
+  // The per-step hook (a ground station's feed): every 0.5 s, both UAVs, footprints while scanning.
+  obs.step_period_s = 0.5;
+  int steps = 0, footprints = 0, late_steps = 0;
+  SarStep last;
+  obs.step = [&](const SarStep& s) {
+    if (steps > 0 && s.t_s <= last.t_s) ++late_steps;
+    ++steps;
+    for (const auto& u : s.uavs) footprints += u.footprint.size() == 4 && u.sample.mode == "scan";
+    last = s;
+  };
   kernel::VirtualClock clock;
   const SarResult r = run_sar_mission(c, clock, obs);
 
@@ -45,6 +55,16 @@ TEST(SarMission, TwoUavsFindTheBodiesAndLandOnTheirPads) {
     EXPECT_GT(u.frames, 50) << u.id;
     EXPECT_EQ(samples[u.id], static_cast<int>(u.flight.telemetry.size())) << "streamed as flown";
     EXPECT_EQ(u.flight.violation_count, 0u) << u.id;
+  }
+  EXPECT_EQ(late_steps, 0) << "steps in time order";
+  EXPECT_NEAR(steps, r.sim_time_s / 0.5 + 1, 2);
+  EXPECT_GT(footprints, 100);
+  ASSERT_EQ(last.uavs.size(), 2u);
+  EXPECT_DOUBLE_EQ(last.t_s, r.sim_time_s) << "the last step is the end";
+  for (const auto& u : last.uavs) {
+    EXPECT_TRUE(u.sample.on_ground) << u.id;
+    EXPECT_TRUE(u.footprint.empty()) << u.id;
+    EXPECT_EQ(u.violation_count, 0u);
   }
   EXPECT_GE(r.min_separation_m, 10.0);
   EXPECT_EQ(r.separation_violations, 0u);

@@ -14,6 +14,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -115,12 +117,32 @@ struct SarResult {
   bool all_landed = false;
 };
 
+/// One UAV at one step of the flight (SarObserver::step): what a ground station shows live.
+struct SarUavStep {
+  int id = 0;
+  TelemetrySample sample;                   ///< true position (alt_m: height above its pad), yaw, chart state
+  std::optional<double> battery_pct;        ///< absent without a battery model
+  std::vector<gis::LatLonAlt> footprint;    ///< the camera's ground footprint while scanning (else empty)
+  std::vector<std::pair<double, std::string>> failsafes;  ///< failsafe events raised since the previous step
+  std::vector<kernel::MonitorViolation> violations;       ///< monitoring violations since the previous step
+  std::uint64_t violation_count = 0;        ///< all so far
+};
+
+/// Every UAV at one step (simulated time t_s), taken every SarObserver::step_period_s.
+struct SarStep {
+  double t_s = 0;
+  std::vector<SarUavStep> uavs;
+};
+
 /// Everything a run streams while it flies: each UAV's chart trace and telemetry samples, the map's
-/// events. Any may be left empty.
+/// events, the per-step state of every UAV. Any may be left empty. They are called on the flight's
+/// own thread, in the lockstep loop: a slow callback slows the flight.
 struct SarObserver {
   std::function<hcsm::TraceSink*(int uav)> trace;
   std::function<void(int uav, const TelemetrySample&)> telemetry;
   std::function<void(const SarEventRecord&)> event;
+  std::function<void(const SarStep&)> step;
+  double step_period_s = 0.1;               ///< simulated seconds between steps (at least one tick)
   MissionProgress progress;
 };
 

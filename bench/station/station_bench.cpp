@@ -1,0 +1,116 @@
+// How much viewers slow a flight: the default two-UAV search-and-rescue mission flown by the station
+// in lockstep, as fast as the machine goes (speed 0), with N WebSocket viewers on loopback reading
+// everything (one client thread, as a browser's would), or N viewers that never read (the slow ones,
+// whose telemetry is dropped). The bare mission (no station) is the reference. Wall time per flight.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "kestrel/kernel/clock.hpp"
+#include "kestrel/tasks/sar.hpp"
+#include "server.hpp"
+#include "station.hpp"
+
+namespace {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+using tcp = asio::ip::tcp;
+using namespace kestrel;
+
+station::StationConfig config() {
+  station::StationConfig c;
+  c.chart = std::string(KESTREL_SOURCE_DIR) + "/tasks/charts/push_button_mission.scxml";
+  c.web_dir = std::string(KESTREL_SOURCE_DIR) + "/apps/kestrel/station/web";
+  c.token = "bench";
+  c.speed = 0;
+  c.wall_ms = [] {
+    return std::chrono::duration<double, std::milli>(std::chrono::system_clock::now().time_since_epoch()).count();
+  };
+  c.steady_s = [] { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); };
+  c.sleep_s = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
+  return c;
+}
+
+/// N viewers on one client thread: each reads every message as it comes (or never, when `read` is false).
+class Viewers {
+ public:
+  Viewers(unsigned short port, int n, bool read) {
+    for (int i = 0; i < n; ++i) {
+      auto ws = std::make_unique<websocket::stream<beast::tcp_stream>>(ioc_);
+      beast::get_lowest_layer(*ws).connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+      ws->handshake("127.0.0.1", "/ws");
+      socks_.push_back(std::move(ws));
+      bufs_.emplace_back();
+    }
+    if (read)
+      for (size_t i = 0; i < socks_.size(); ++i) pump(i);
+    thread_ = std::thread([this] { ioc_.run(); });
+  }
+  ~Viewers() {
+    ioc_.stop();
+    thread_.join();
+  }
+  long messages() const { return messages_; }
+
+ private:
+  void pump(size_t i) {
+    socks_[i]->async_read(bufs_[i], [this, i](beast::error_code ec, std::size_t) {
+      if (ec) return;
+      bufs_[i].consume(bufs_[i].size());
+      ++messages_;
+      pump(i);
+    });
+  }
+  asio::io_context ioc_;
+  asio::executor_work_guard<asio::io_context::executor_type> work_{ioc_.get_executor()};
+  std::vector<std::unique_ptr<websocket::stream<beast::tcp_stream>>> socks_;
+  std::vector<beast::flat_buffer> bufs_;
+  long messages_ = 0;
+  std::thread thread_;
+};
+
+void BM_StationFlight(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const bool read = state.range(1) != 0;
+  station::Station st(config());
+  station::Server server(st, "127.0.0.1", 0);
+  server.start();
+  Viewers viewers(server.port(), n, read);
+  while (st.viewers() < static_cast<size_t>(n)) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  for (auto _ : state) {
+    st.start_mission("{}");
+    st.wait();
+  }
+  state.counters["viewers"] = n;
+  state.counters["messages_out"] = static_cast<double>(st.published()) / state.iterations();
+  state.counters["messages_read"] = static_cast<double>(viewers.messages()) / state.iterations();
+}
+BENCHMARK(BM_StationFlight)->ArgNames({"viewers", "reading"})
+    ->Args({0, 1})->Args({1, 1})->Args({5, 1})->Args({20, 1})->Args({20, 0})
+    ->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SarMissionBare(benchmark::State& state) {
+  tasks::SarConfig c;
+  c.mission.chart = std::string(KESTREL_SOURCE_DIR) + "/tasks/charts/push_button_mission.scxml";
+  c.scene = tasks::default_sar_scene();
+  c.mission.area = tasks::default_area();
+  for (auto _ : state) {
+    kernel::VirtualClock clock;
+    benchmark::DoNotOptimize(tasks::run_sar_mission(c, clock));
+  }
+}
+BENCHMARK(BM_SarMissionBare)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,4 @@
+# station fuzz target: the run folder's telemetry CSV reader of the replay (apps/kestrel/station/replay.cpp).
+# The HTTP requests are parsed by Beast and their bodies by nlohmann, not by the station's own code.
+target_compile_options(kestrel_station PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+kestrel_fuzzer(NAME station_telemetry_csv_fuzzer SRCS telemetry_csv_fuzzer.cpp DEPS kestrel_station)
