@@ -31,12 +31,12 @@ TEST(StationHttp, ServesThePageAndLeafletLocally) {
   const auto page = request(s.port(), http::verb::get, "/");
   EXPECT_EQ(page.status, 200);
   EXPECT_NE(page.header("Content-Type").find("text/html"), std::string::npos);
-  EXPECT_NE(page.body.find("/leaflet/leaflet.js"), std::string::npos);
+  EXPECT_NE(page.body.find("/leaflet/leaflet.min.js"), std::string::npos);
   EXPECT_EQ(page.body.find("http://"), std::string::npos) << "nothing from the internet";
   EXPECT_NE(page.header("Content-Security-Policy").find("default-src 'self'"), std::string::npos);
-  for (const char* f : {"/station.js", "/station.css", "/leaflet/leaflet.js", "/leaflet/leaflet.css"})
+  for (const char* f : {"/station.js", "/station.css", "/leaflet/leaflet.min.js", "/leaflet/leaflet.css"})
     EXPECT_EQ(request(s.port(), http::verb::get, f).status, 200) << f;
-  EXPECT_GT(request(s.port(), http::verb::get, "/leaflet/leaflet.js").body.size(), 100000u);
+  EXPECT_GT(request(s.port(), http::verb::get, "/leaflet/leaflet.min.js").body.size(), 100000u);
   for (const char* f : {"/nope", "/../../etc/passwd", "/leaflet/../station.cpp", "/web/index.html"})
     EXPECT_EQ(request(s.port(), http::verb::get, f).status, 404) << f;
   EXPECT_EQ(request(s.port(), http::verb::post, "/").status, 405);

@@ -33,6 +33,7 @@ inline StationConfig test_config() {
   c.chart = std::string(KESTREL_SOURCE_DIR) + "/tasks/charts/push_button_mission.scxml";
   c.web_dir = std::string(KESTREL_SOURCE_DIR) + "/apps/kestrel/station/web";
   c.token = "s3cret-token";
+  c.publish_interval_s = 0;  // a message every step: the most the viewers can be sent
   c.speed = 0;  // as fast as the machine goes
   c.wall_ms = [] {
     return std::chrono::duration<double, std::milli>(std::chrono::system_clock::now().time_since_epoch()).count();

@@ -82,6 +82,11 @@ void Station::fly(int run, std::shared_ptr<const void> holder) {
   tasks::SarObserver obs;
   obs.step_period_s = cfg_.step_period_s;
   const double wall0 = cfg_.steady_s();
+  auto pace = [&](double t_s) {  // simulated time runs `speed` times the wall's
+    if (speed <= 0) return;
+    const double ahead = wall0 + t_s / speed - cfg_.steady_s();
+    if (ahead > 0) cfg_.sleep_s(std::min(ahead, 1.0));
+  };
   obs.event = [&](const tasks::SarEventRecord& r) {
     json e = json::parse(r.json);
     e["kind"] = e["event"];
@@ -89,11 +94,19 @@ void Station::fly(int run, std::shared_ptr<const void> holder) {
     e["uav"] = r.uav;
     event(std::move(e));
   };
+  // Between two messages: each UAV's trail points, and a footprint about every simulated second.
+  std::vector<json> trail(c.uavs, json::array()), swath(c.uavs, json::array());
+  double last_publish = -1e18;
+  const long steps_per_swath = std::max(1L, std::lround(1.0 / cfg_.step_period_s));
+  long step_no = 0;
   obs.step = [&](const tasks::SarStep& s) {
     if (stop_.load()) throw Stopped{};
+    const bool swath_step = step_no++ % steps_per_swath == 0;
     json uavs = json::array();
     for (const auto& u : s.uavs) {
       coverage.mark(u.footprint);
+      trail[u.id].push_back({u.sample.position.lat_deg, u.sample.position.lon_deg});
+      if (swath_step && u.footprint.size() >= 3) swath[u.id].push_back(latlon_array(u.footprint));
       json e = {{"id", u.id},
                 {"lat", u.sample.position.lat_deg},
                 {"lon", u.sample.position.lon_deg},
@@ -109,6 +122,21 @@ void Station::fly(int run, std::shared_ptr<const void> holder) {
       for (const auto& v : u.violations) event({{"kind", "violation"}, {"t", v.t_s}, {"uav", u.id}, {"rule", v.rule}});
       uavs.push_back(std::move(e));
     }
+    const double wall = cfg_.steady_s();
+    const bool last_step = s.uavs.size() && s.uavs[0].sample.on_ground && s.uavs.back().sample.on_ground && s.t_s > 1;
+    if (wall - last_publish < cfg_.publish_interval_s && !last_step) {
+      std::lock_guard lock(live_m_);
+      for (size_t i = 0; i < s.uavs.size() && i < live_->uavs.size(); ++i) {  // kept for the snapshot
+        live_->uavs[i].trail.push_back({s.uavs[i].sample.position.lat_deg, s.uavs[i].sample.position.lon_deg});
+        for (const auto& [t, name] : s.uavs[i].failsafes) live_->uavs[i].failsafes.push_back(name);
+      }
+      return pace(s.t_s);
+    }
+    last_publish = wall;
+    for (size_t i = 0; i < uavs.size(); ++i) {
+      uavs[i]["trail"] = std::exchange(trail[i], json::array());
+      uavs[i]["swath"] = std::exchange(swath[i], json::array());
+    }
     json m = {{"type", "telemetry"}, {"t", s.t_s}, {"coverage", coverage.fraction()}, {"uavs", uavs}};
     {
       std::lock_guard lock(live_m_);
@@ -118,16 +146,15 @@ void Station::fly(int run, std::shared_ptr<const void> holder) {
       for (size_t i = 0; i < s.uavs.size() && i < live_->uavs.size(); ++i) {
         auto& u = live_->uavs[i];
         u.last = m["uavs"][i];
+        u.last.erase("trail");
+        u.last.erase("swath");
         u.trail.push_back({s.uavs[i].sample.position.lat_deg, s.uavs[i].sample.position.lon_deg});
         for (const auto& [t, name] : s.uavs[i].failsafes) u.failsafes.push_back(name);
         u.violations = s.uavs[i].violation_count;
       }
     }
     send(std::move(m), true);
-    if (speed > 0) {  // pace: simulated time runs `speed` times the wall's
-      const double ahead = wall0 + s.t_s / speed - cfg_.steady_s();
-      if (ahead > 0) cfg_.sleep_s(std::min(ahead, 1.0));
-    }
+    pace(s.t_s);
   };
 
   json result;

@@ -57,7 +57,7 @@ std::map<std::string, File> page_files(const StationConfig& c) {
   for (const char* n : {"index.html", "station.js", "station.css"})
     f[std::string("/") + n] = {content_type(n), slurp(c.web_dir / n)};
   f["/"] = f["/index.html"];
-  for (const char* n : {"leaflet.js", "leaflet.css"}) f[std::string("/leaflet/") + n] = {content_type(n), slurp(c.leaflet_dir / n)};
+  for (const char* n : {"leaflet.min.js", "leaflet.css"}) f[std::string("/leaflet/") + n] = {content_type(n), slurp(c.leaflet_dir / n)};
   for (const char* n : {"layers.png", "layers-2x.png", "marker-icon.png", "marker-icon-2x.png", "marker-shadow.png"})
     if (std::filesystem::exists(c.leaflet_dir / "images" / n))
       f[std::string("/leaflet/images/") + n] = {content_type(n), slurp(c.leaflet_dir / "images" / n)};

@@ -33,7 +33,10 @@ struct StationConfig {
   std::optional<std::filesystem::path> run_dir;  ///< a finished run folder to replay
   std::optional<std::filesystem::path> roads;    ///< GeoJSON drawn as the base map (else a grid)
   double speed = 10;                ///< simulated seconds per wall second; 0: as fast as the machine goes
-  double step_period_s = 0.1;       ///< simulated seconds between telemetry messages
+  double step_period_s = 0.1;       ///< simulated seconds between steps (trail points, footprints)
+  /// Wall seconds between telemetry messages at most (0: one per step). The steps in between are not
+  /// lost: a message carries every trail point and a footprint per simulated second since the last one.
+  double publish_interval_s = 0.05;
   std::size_t max_telemetry_queued = 4, max_queued = 4096;  ///< per viewer (outbox.hpp)
   std::function<double()> wall_ms;  ///< Unix time in ms (stamps: the page measures latency against it)
   std::function<double()> steady_s; ///< a monotonic clock in seconds (pacing at `speed`)

@@ -20,10 +20,11 @@
 
   // What the browser test and a curious operator can read: readiness, latencies, counts.
   const stats = {
-    ready_ms: null, latencies: [], telemetry: 0, events: 0, bodies: 0, last_seq: 0, run: 0, finished: null,
-    p99() {
-      if (!this.latencies.length) return null;
-      const s = [...this.latencies].sort((a, b) => a - b);
+    ready_ms: null, latencies: [], arrivals: [], telemetry: 0, events: 0, bodies: 0, last_seq: 0, run: 0, finished: null,
+    p99(which) {
+      const v = this[which || 'latencies'];
+      if (!v.length) return null;
+      const s = [...v].sort((a, b) => a - b);
       return s[Math.min(s.length - 1, Math.floor(0.99 * s.length))];
     },
   };
@@ -180,6 +181,7 @@
       marker: L.circleMarker([0, 0], { radius: 7, color: '#000', weight: 1.5, fillColor: col, fillOpacity: 1 }),
       trail: L.polyline([], { color: col, weight: 2 }).addTo(layers.trails),
       footprint: L.polygon([], { color: col, weight: 1, fillOpacity: 0.15 }).addTo(layers.uavs),
+      points: [],
       label: text('span', 'UAV ' + id),
       row: document.createElement('tr'),
       cells: [],
@@ -195,6 +197,7 @@
   function resetLive() {
     for (const k of ['coverage', 'trails', 'bodies', 'uavs']) layers[k].clearLayers();
     uavs.clear();
+    pending = [];
     $('uavs').tBodies[0].replaceChildren();
     $('events').replaceChildren();
     stats.bodies = 0;
@@ -206,12 +209,8 @@
     const ll = [e.lat, e.lon];
     if (!layers.uavs.hasLayer(u.marker)) u.marker.addTo(layers.uavs);
     u.marker.setLatLng(ll);
-    if (appendTrail) u.trail.addLatLng(ll);
-    const fp = e.footprint || [];
-    u.footprint.setLatLngs(fp);
-    // The swath seen: a footprint laid down about every second of flight, so coverage grows on the map.
-    if (fp.length >= 3 && appendTrail && ++u.added % 8 === 1)
-      L.polygon(fp, { stroke: false, fillColor: COLOURS[e.id % COLOURS.length], fillOpacity: 0.12 }).addTo(layers.coverage);
+    if (appendTrail) u.trail.setLatLngs(u.points);
+    u.footprint.setLatLngs(e.footprint || []);
     u.label.textContent = 'UAV ' + e.id + ': ' + e.mode;
     const c = u.cells;
     c[1].textContent = e.mode;
@@ -258,13 +257,35 @@
     stats.events++;
   }
 
+  // Telemetry is drawn in batches: the messages that arrived since the last draw add their trail
+  // points and swath footprints, the newest sets each vehicle's position, state and footprint. A
+  // message's latency is from its producing step (wall_ms, the station's clock) to the end of the draw.
+  let pending = [], drawTimer = null;
   function onTelemetry(m) {
+    stats.arrivals.push(now() - m.wall_ms);  // in the page, before drawing
+    pending.push(m);
+    if (!drawTimer) drawTimer = setTimeout(drawTelemetry, 0);
+  }
+  function drawTelemetry() {
+    drawTimer = null;
+    const batch = pending;
+    pending = [];
+    if (!batch.length) return;
+    for (const m of batch)
+      for (const e of m.uavs) {
+        const u = uavOf(e.id);
+        for (const p of e.trail || []) u.points.push(p);
+        for (const fp of e.swath || [])  // the swath seen grows on the map: a footprint per simulated second
+          L.polygon(fp, { stroke: false, fillColor: COLOURS[e.id % COLOURS.length], fillOpacity: 0.12 }).addTo(layers.coverage);
+      }
+    const m = batch[batch.length - 1];
     for (const e of m.uavs) showUav(e, true);
     $('clock').textContent = 't=' + fixed(m.t, 1) + ' s';
     $('coverage').textContent = fixed(100 * m.coverage, 1);
-    stats.telemetry++;
+    stats.telemetry += batch.length;
     stats.last_seq = m.seq;
-    stats.latencies.push(now() - m.wall_ms);  // after it is on the map
+    const t = now();
+    for (const b of batch) stats.latencies.push(t - b.wall_ms);
   }
 
   function onSnapshot(s) {
@@ -272,7 +293,7 @@
     running = s.running;
     stats.run = s.run;
     if (s.plan) { area = s.plan.area; showArea(area); drawPlan(s.plan); }
-    (s.trails || []).forEach((t, i) => uavOf(i).trail.setLatLngs(t));
+    (s.trails || []).forEach((t, i) => { const u = uavOf(i); u.points = t.slice(); u.trail.setLatLngs(u.points); });
     for (const e of s.uavs || []) if (e.id !== undefined) showUav(e, false);
     for (const e of s.events || []) showEvent(e);
     if (s.roads) fetch('/api/roads').then((r) => r.json()).then((g) =>
@@ -361,6 +382,7 @@
       const trail = u.samples.slice(0, lo).map((s) => [s[1], s[2]]);
       const s = u.samples[lo - 1];
       const v = uavOf(u.id);
+      v.points = trail;
       v.trail.setLatLngs(trail);
       showUav({ id: u.id, lat: s[1], lon: s[2], alt: s[3], yaw: s[4], mode: s[5], on_ground: s[6] }, false);
     }
@@ -369,6 +391,7 @@
     $('clock').textContent = 't=' + fixed(t, 1) + ' s';
   }
 
+  connect();  // first: the live feed is what makes the page ready
   // The default area as a suggestion, until the operator draws or loads one.
   post('/api/plan', {}, false).then((p) => {
     if (area) return;
@@ -376,5 +399,4 @@
     if (!replaying) map.fitBounds(L.latLngBounds(p.area).pad(0.3));
   }).catch(() => {});
   updateFly();
-  connect();
 })();
