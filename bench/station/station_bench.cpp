@@ -4,6 +4,8 @@
 // whose telemetry is dropped). The bare mission (no station) is the reference. Wall time per flight.
 #include <benchmark/benchmark.h>
 
+#include <time.h>
+
 #include <chrono>
 #include <memory>
 #include <thread>
@@ -27,6 +29,12 @@ namespace websocket = beast::websocket;
 using tcp = asio::ip::tcp;
 using namespace kestrel;
 
+double thread_cpu() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
 station::StationConfig config() {
   station::StationConfig c;
   c.chart = std::string(KESTREL_SOURCE_DIR) + "/tasks/charts/push_button_mission.scxml";
@@ -39,6 +47,7 @@ station::StationConfig config() {
   };
   c.steady_s = [] { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); };
   c.sleep_s = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
+  c.thread_cpu_s = thread_cpu;
   return c;
 }
 
@@ -88,10 +97,15 @@ void BM_StationFlight(benchmark::State& state) {
   server.start();
   Viewers viewers(server.port(), n, read);
   while (st.viewers() < static_cast<size_t>(n)) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  double cpu = 0;
   for (auto _ : state) {
     st.start_mission("{}");
     st.wait();
+    cpu += st.last_flight_cpu_s();
   }
+  // The flight thread's own CPU time: what the lockstep loop and its publishing cost, apart from
+  // the other agents' load on the machine (the wall time above includes that).
+  state.counters["flight_cpu_s"] = cpu / state.iterations();
   state.counters["viewers"] = n;
   state.counters["messages_out"] = static_cast<double>(st.published()) / state.iterations();
   state.counters["messages_read"] = static_cast<double>(viewers.messages()) / state.iterations();
@@ -105,10 +119,14 @@ void BM_SarMissionBare(benchmark::State& state) {
   c.mission.chart = std::string(KESTREL_SOURCE_DIR) + "/tasks/charts/push_button_mission.scxml";
   c.scene = tasks::default_sar_scene();
   c.mission.area = tasks::default_area();
+  double cpu = 0;
   for (auto _ : state) {
     kernel::VirtualClock clock;
+    const double c0 = thread_cpu();
     benchmark::DoNotOptimize(tasks::run_sar_mission(c, clock));
+    cpu += thread_cpu() - c0;
   }
+  state.counters["flight_cpu_s"] = cpu / state.iterations();
 }
 BENCHMARK(BM_SarMissionBare)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -61,6 +61,7 @@ void CoverageGrid::mark(const std::vector<gis::LatLonAlt>& footprint) {
 
 void Station::fly(int run, std::shared_ptr<const void> holder) {
   const auto& [c, speed] = *std::static_pointer_cast<const std::pair<tasks::SarConfig, double>>(holder);
+  const double cpu0 = cfg_.thread_cpu_s ? cfg_.thread_cpu_s() : 0;
   auto send = [&](json j, bool telemetry) {
     j["run"] = run;
     j["wall_ms"] = cfg_.wall_ms();
@@ -179,6 +180,7 @@ void Station::fly(int run, std::shared_ptr<const void> holder) {
     t_end = live_->t_s;
   }
   event({{"kind", "run_finished"}, {"t", t_end}, {"uav", nullptr}, {"result", result}});
+  if (cfg_.thread_cpu_s) flight_cpu_s_ = cfg_.thread_cpu_s() - cpu0;
   running_ = false;
 }
 

@@ -375,12 +375,15 @@ Server::~Server() { stop(); }
 unsigned short Server::port() const { return impl_->acceptor.local_endpoint().port(); }
 
 void Server::start() {
+  // The flight thread hands each message over once; this thread copies it into the viewers' outboxes.
+  impl_->station.set_fan_out_waker([impl = impl_.get()] { asio::post(impl->ioc, [impl] { impl->station.fan_out(); }); });
   impl_->accept();
   impl_->io = std::thread([this] { impl_->ioc.run(); });
 }
 
 void Server::stop() {
   if (!impl_->io.joinable()) return;
+  impl_->station.set_fan_out_waker(nullptr);
   impl_->ioc.stop();
   impl_->io.join();
   impl_->station.detach_all();

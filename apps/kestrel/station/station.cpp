@@ -2,6 +2,7 @@
 // snapshot a new viewer gets, planning an area and starting the flight.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <fstream>
 #include <sstream>
@@ -167,16 +168,52 @@ std::size_t Station::viewers() const {
   return viewers_.size();
 }
 
+namespace {
+constexpr std::size_t kMaxPending = 16384;  // an I/O thread this far behind loses old telemetry first
+}
+
 void Station::publish(const Text& m, bool telemetry) {
+  std::function<void()> wake;
+  {
+    std::lock_guard lock(pending_m_);
+    if (pending_.size() >= kMaxPending) {
+      auto t = std::find_if(pending_.begin(), pending_.end(), [](const Pending& p) { return p.telemetry; });
+      pending_.erase(t == pending_.end() ? pending_.begin() : t);
+    }
+    pending_.push_back({m, telemetry});
+    if (waker_ && !fan_pending_.exchange(true)) wake = waker_;
+  }
+  ++published_;
+  if (wake) {
+    wake();
+  } else if (!fan_pending_.load()) {
+    fan_out();
+  }
+}
+
+void Station::set_fan_out_waker(std::function<void()> wake) {
+  std::lock_guard lock(pending_m_);
+  waker_ = std::move(wake);
+  fan_pending_ = false;
+}
+
+void Station::fan_out() {
+  std::vector<Pending> batch;
+  {
+    std::lock_guard lock(pending_m_);
+    fan_pending_ = false;
+    batch.swap(pending_);
+  }
   std::vector<std::shared_ptr<Viewer>> over;
   {
     std::lock_guard lock(viewers_m_);
     for (const auto& v : viewers_) {
-      if (!v->outbox.push(m, telemetry)) over.push_back(v);
-      v->wake();
+      bool ok = true;
+      for (const auto& p : batch) ok = v->outbox.push(p.text, p.telemetry) && ok;
+      if (!ok) over.push_back(v);
+      if (!batch.empty()) v->wake();
     }
   }
-  ++published_;
   for (const auto& v : over) v->overflow();
 }
 

@@ -41,6 +41,8 @@ struct StationConfig {
   std::function<double()> wall_ms;  ///< Unix time in ms (stamps: the page measures latency against it)
   std::function<double()> steady_s; ///< a monotonic clock in seconds (pacing at `speed`)
   std::function<void(double)> sleep_s;  ///< sleeps that long (pacing)
+  /// Optional: the calling thread's CPU time in seconds (what a flight's own thread used: the benchmark).
+  std::function<double()> thread_cpu_s;
 };
 
 /// A viewer's end of the station: its outbox, and a way to wake its socket (called from any thread;
@@ -97,9 +99,17 @@ class Station {
   /// Runs started so far, messages published, telemetry dropped for slow viewers (over all viewers).
   int runs() const { return runs_.load(); }
   std::size_t published() const { return published_.load(); }
+  /// CPU seconds the last finished flight's thread used (0 without StationConfig::thread_cpu_s).
+  double last_flight_cpu_s() const { return flight_cpu_s_.load(); }
 
-  /// Sends `m` to every viewer (any thread; never blocks on a socket).
+  /// Sends `m` to every viewer (any thread; never blocks on a socket). With a fan-out waker set (the
+  /// server's), it only queues `m` and wakes the I/O thread, whatever the number of viewers.
   void publish(const Text& m, bool telemetry);
+  /// The server's hook: called from a publishing thread when messages wait; it must arrange, without
+  /// blocking, for fan_out() to run soon on its own thread. Null: publish() fans out itself.
+  void set_fan_out_waker(std::function<void()> wake);
+  /// Moves the waiting messages into every viewer's outbox (the server's I/O thread).
+  void fan_out();
 
  private:
   struct Live;
@@ -108,11 +118,20 @@ class Station {
   std::string replay_, roads_;
   mutable std::mutex viewers_m_;
   std::set<std::shared_ptr<Viewer>> viewers_;
+  struct Pending {
+    Text text;
+    bool telemetry;
+  };
+  std::mutex pending_m_;
+  std::vector<Pending> pending_;         ///< published, not yet in the outboxes (at most kMaxPending)
+  std::function<void()> waker_;
+  std::atomic<bool> fan_pending_{false};
   mutable std::mutex live_m_;
   std::unique_ptr<Live> live_;
   std::atomic<bool> running_{false}, stop_{false};
   std::atomic<int> runs_{0};
   std::atomic<std::size_t> published_{0};
+  std::atomic<double> flight_cpu_s_{0};
   std::thread flight_;
 };
 
