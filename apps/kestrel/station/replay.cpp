@@ -17,17 +17,9 @@ using nlohmann::json;
 
 namespace {
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw core::InputError(p.string(), "a readable file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 json parse_json_file(const std::filesystem::path& p) {
   try {
-    return json::parse(slurp(p));
+    return json::parse(read_text(p));
   } catch (const json::parse_error& e) {
     throw core::InputError(p.string(), std::string("JSON (") + e.what() + ")");
   }
@@ -45,6 +37,14 @@ std::vector<std::string_view> split(std::string_view line) {
 }
 
 }  // namespace
+
+std::string read_text(const std::filesystem::path& p, const std::string& expected) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw core::InputError(p.string(), expected);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 json parse_telemetry_csv(const std::string& text, const std::string& source) {
   static const char* kColumns[] = {"t", "utc", "lat", "lon", "alt_m", "vn", "ve", "vd", "yaw_deg", "mode", "on_ground"};
@@ -98,12 +98,12 @@ std::string load_replay(const std::filesystem::path& dir) {
   for (int i = 0; i < 64; ++i) {
     const auto p = dir / ("telemetry_uav" + std::to_string(i) + ".csv");
     if (!std::filesystem::is_regular_file(p)) break;
-    j["uavs"].push_back({{"id", i}, {"samples", parse_telemetry_csv(slurp(p), p.string())}});
+    j["uavs"].push_back({{"id", i}, {"samples", parse_telemetry_csv(read_text(p), p.string())}});
   }
   if (j["uavs"].empty()) throw core::InputError(dir.string(), "telemetry_uav0.csv (a search-and-rescue run folder)");
   j["events"] = json::array();
   if (const auto p = dir / "events.jsonl"; std::filesystem::is_regular_file(p)) {
-    std::istringstream in(slurp(p));
+    std::istringstream in(read_text(p));
     int n = 0;
     for (std::string line; std::getline(in, line);) {
       ++n;

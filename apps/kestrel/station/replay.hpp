@@ -14,6 +14,9 @@ namespace kestrel::station {
 /// instead of an exception.
 inline std::string json_text(const nlohmann::json& j) { return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
 
+/// A whole file; throws core::InputError(file, `expected`) when it cannot be read.
+std::string read_text(const std::filesystem::path& file, const std::string& expected = "a readable file");
+
 /// A telemetry_uavN.csv (tasks::telemetry_header() columns) as [[t, lat, lon, alt, yaw, mode,
 /// on_ground], ...]. Throws core::InputError naming `source`, the line and what was expected.
 nlohmann::json parse_telemetry_csv(const std::string& text, const std::string& source);

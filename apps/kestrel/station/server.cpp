@@ -35,11 +35,7 @@ struct File {
 };
 
 std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw core::InputError(p.string(), "a readable file (the station's page; is libjs-leaflet installed?)");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return read_text(p, "a readable file (the station's page; is libjs-leaflet installed?)");
 }
 
 std::string content_type(const std::filesystem::path& p) {

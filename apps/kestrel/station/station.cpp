@@ -15,18 +15,6 @@ namespace kestrel::station {
 
 using nlohmann::json;
 
-namespace {
-
-std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw core::InputError(p.string(), "a readable file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-}  // namespace
-
 json latlon_array(const std::vector<gis::LatLonAlt>& ps) {
   json a = json::array();
   for (const auto& p : ps) a.push_back({p.lat_deg, p.lon_deg});
