@@ -1,7 +1,7 @@
 # Kestrel — an autonomy stack for unmanned aircraft.
 # Top level: options, dependencies, then one subdirectory per module. The module graph is a DAG:
 #   core <- hcsm, gis, reasoning;  gis <- flight <- sim;  reasoning, gis <- traffic;  gis <- vision;
-#   flight, sim, hcsm, gis, reasoning <- kernel <- tasks
+#   flight, sim, hcsm, gis, reasoning <- kernel <- tasks;  core <- fleet (the MQTT fleet bus)
 # (the kernel never links traffic or vision), and the `kestrel` CLI in apps/ links them all.
 # docs/ARCHITECTURE.md draws it; check it with `cmake --graphviz=deps.dot build`.
 # `cmake --install build --prefix P` installs the CLI, libraries, headers, charts and the
@@ -31,6 +31,7 @@ add_subdirectory(reasoning)
 add_subdirectory(traffic)
 add_subdirectory(kernel)
 add_subdirectory(tasks)
+add_subdirectory(fleet)
 add_subdirectory(apps/kestrel)
 
 include(KestrelInstall)  # after every module: installs and exports what kestrel_module() declared

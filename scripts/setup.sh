@@ -26,6 +26,8 @@ PACKAGES=(
   qt6-scxml-dev
   # traffic simulator for the reasoning and map-matching scenarios (tests/gis, tests/reasoning)
   sumo sumo-tools
+  libmosquitto-dev  # fleet/: the MQTT client of the fleet bus (docs/FLEET.md)
+  mosquitto  # tests/fleet: the MQTT broker the fleet-bus tests start on loopback
 )
 # `scripts/setup.sh --train` adds what retraining the thermal detector needs
 # (scripts/vision/train_detector.py); neither the build nor the tests use these.

@@ -4,7 +4,7 @@
 file(GLOB KESTREL_CLI_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(kestrel ${KESTREL_CLI_SRCS})
 target_link_libraries(kestrel PRIVATE kestrel::core kestrel::hcsm kestrel::gis kestrel::reasoning kestrel::traffic kestrel::kernel
-  kestrel::tasks kestrel::vision nlohmann_json::nlohmann_json opencv_imgcodecs kestrel_warnings)
+  kestrel::tasks kestrel::vision kestrel::fleet nlohmann_json::nlohmann_json opencv_imgcodecs kestrel_warnings)
 target_compile_definitions(kestrel PRIVATE
   KESTREL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   KESTREL_VERSION="${PROJECT_VERSION}")

@@ -9,6 +9,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "fleet_reporter.hpp"
 #include "mission_cli.hpp"
 #include "mission_building.hpp"
 #include "monitor_rules.hpp"
@@ -82,6 +83,10 @@ options:
                      on the 1 m pad's ArUco marker at home; landing_error_m is then the true
                      distance from the pad's centre)
   --realtime         fly in real time instead of as fast as the machine allows
+  --mqtt HOST:PORT   publish telemetry, chart transitions and (with --scene) confirmed bodies on the
+                     fleet bus (docs/FLEET.md) while flying; the flight never waits for the broker
+  --fleet F          the fleet's name in the topics (default: default)
+  --vehicle V        the vehicle's name (default: uav; the search-and-rescue UAVs are V-0, V-1, ...)
   --monitor 'NAME: FORMULA'
                      an execution-monitoring rule (metric temporal logic, docs/REASONING.md) over the
                      flight node's signals, e.g. 'low: always (in.scan -> state.alt_m > 10)';
@@ -226,9 +231,11 @@ tasks::PlanFlight config_from_plan(tasks::MissionConfig& cfg, const std::string&
 namespace {
 
 int mission_run(const Words& words) {
-  Args args(words, {"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors",
-                    "scene", "uavs", "detector", "utc-start", "fault", "resume", "building", "osm", "facade-distance", "landing"},
-            {"realtime", "no-default-monitors"});
+  std::vector<std::string> values{"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor",
+                                  "monitors", "scene", "uavs", "detector", "utc-start", "fault", "resume", "building",
+                                  "osm", "facade-distance", "landing"};
+  values.insert(values.end(), fleet_options().begin(), fleet_options().end());
+  Args args(words, values, {"realtime", "no-default-monitors"});
   if (args.help()) {
     std::fputs(kHelp, stdout);
     return kExitOk;
@@ -293,6 +300,10 @@ int mission_run(const Words& words) {
 
   std::filesystem::path out = args.get("out") ? std::filesystem::path(*args.get("out")) : default_out_dir();
   LineTraceSink trace(out);
+  const auto fleet = fleet_reporters(args, {args.get_or("vehicle", "uav")});
+  FleetReporter* bus = fleet.empty() ? nullptr : fleet.front().get();
+  tasks::TelemetryObserver on_sample;
+  if (bus) on_sample = [bus](const tasks::TelemetrySample& s) { bus->telemetry(s); };
 
   std::unique_ptr<kernel::Clock> clock;
   if (args.flag("realtime")) clock = std::make_unique<kernel::SteadyClock>();
@@ -300,13 +311,17 @@ int mission_run(const Words& words) {
 
   Progress bar("mission");
   const tasks::MissionResult r = flying([&] {
-    return tasks::run_mission(cfg, *clock, &trace, [&](double t, const std::string& mode, double f) {
-      char status[96];
-      std::snprintf(status, sizeof status, "t=%6.1fs  %s", t, mode.c_str());
-      bar.update(f, status);
-    });
+    return tasks::run_mission(
+        cfg, *clock, bus ? bus->trace(&trace) : &trace,
+        [&](double t, const std::string& mode, double f) {
+          char status[96];
+          std::snprintf(status, sizeof status, "t=%6.1fs  %s", t, mode.c_str());
+          bar.update(f, status);
+        },
+        on_sample);
   });
   bar.finish();
+  if (bus) bus->finish();
   tasks::write_telemetry_csv(r, out / "telemetry.csv");
   tasks::render_flight_png(r, out / "flight.png");
   tasks::write_resume_json(tasks::resume_state(cfg, r, resumed ? &*resumed : nullptr), out / "resume.json");

@@ -10,6 +10,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "fleet_reporter.hpp"
 #include "mission_cli.hpp"
 #include "monitor_rules.hpp"
 #include "kestrel/core/atomic_file.hpp"
@@ -165,10 +166,19 @@ int mission_sar(const Args& args) {
   }
 
   SarOutputs out(args.get("out") ? std::filesystem::path(*args.get("out")) : default_out_dir(), cfg.utc_start_s);
+  std::vector<std::string> names;
+  for (int i = 0; i < cfg.uavs; ++i) names.push_back(args.get_or("vehicle", "uav") + "-" + std::to_string(i));
+  const auto bus = fleet_reporters(args, names);  // empty without --mqtt
   tasks::SarObserver obs;
-  obs.trace = [&](int i) { return out.trace(i); };
-  obs.telemetry = [&](int i, const tasks::TelemetrySample& s) { out.telemetry(i, s); };
-  obs.event = [&](const tasks::SarEventRecord& e) { out.event(e); };
+  obs.trace = [&](int i) { return bus.empty() ? out.trace(i) : bus[i]->trace(out.trace(i)); };
+  obs.telemetry = [&](int i, const tasks::TelemetrySample& s) {
+    out.telemetry(i, s);
+    if (!bus.empty()) bus[i]->telemetry(s);
+  };
+  obs.event = [&](const tasks::SarEventRecord& e) {
+    out.event(e);
+    if (!bus.empty() && e.uav >= 0 && e.uav < static_cast<int>(bus.size())) bus[e.uav]->saliency(e.t_s, e.json);
+  };
   Progress bar("search and rescue");
   obs.progress = [&](double t, const std::string& modes, double f) {
     char status[96];
@@ -179,6 +189,7 @@ int mission_sar(const Args& args) {
   const auto wall0 = std::chrono::steady_clock::now();  // wall time, for the printed summary only
   const tasks::SarResult r = flying([&] { return tasks::run_sar_mission(cfg, clock, obs); });
   bar.finish();
+  for (const auto& b : bus) b->finish();
   out.ensure();
   core::write_file_atomic(out.dir() / "scene.json", tasks::sar_scene_json(cfg.scene));
   tasks::write_path_files(r, cfg, out.dir());

@@ -1,6 +1,7 @@
 // kestrel sim serve: one simulated vehicle (rigid body, EKF, flight-mode chart, failsafes) behind the
 // flight command server (JSON lines over TCP, kernel/include/kestrel/kernel/server/protocol.hpp).
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -10,6 +11,8 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "fleet_reporter.hpp"
+#include "kestrel/kernel/home_frame.hpp"
 #include "monitor_rules.hpp"
 #include "kestrel/core/atomic_file.hpp"
 #include "kestrel/core/latlon.hpp"
@@ -46,6 +49,8 @@ options:
                     while its heartbeats come at least every S real seconds (default 3)
   --realtime-priority  run the control loop under SCHED_FIFO (root or CAP_SYS_NICE; the way to
                     keep loop jitter p99 under 1 ms when the other cores are busy)
+  --mqtt HOST:PORT  publish telemetry (10 Hz), state and chart transitions on the fleet bus
+                    (docs/FLEET.md); --fleet F (default: default), --name V (default: sim)
   --no-link-failsafe  do not treat a lost ground link (no client connected, or heartbeats
                     stopped) as a failsafe trigger
 )";
@@ -79,7 +84,7 @@ std::string random_token() {
 
 int sim_serve(const Words& words) {
   Args args(words, {"port", "bind", "token", "speed", "vehicle", "home", "geofence", "chart", "trace", "monitor", "monitors",
-                    "heartbeat-timeout"},
+                    "heartbeat-timeout", "mqtt", "fleet", "name"},
             {"lockstep", "no-link-failsafe", "realtime-priority"});
   if (args.help()) {
     std::fputs(kHelp, stdout);
@@ -113,13 +118,41 @@ int sim_serve(const Words& words) {
 
   std::unique_ptr<LineLogTraceSink> trace;
   if (auto t = args.get("trace")) trace = std::make_unique<LineLogTraceSink>(*t);
+  // --vehicle is the vehicle file here, so the fleet bus takes the vehicle's name from --name.
+  std::unique_ptr<FleetReporter> bus;
+  if (auto m = args.get("mqtt")) {
+    const std::string fleet = args.get_or("fleet", "default"), name = args.get_or("name", "sim");
+    if (!fleet::valid_name(fleet) || !fleet::valid_name(name))
+      throw UsageError("--fleet and --name expect 1-64 of [A-Za-z0-9_.-]");
+    bus = std::make_unique<FleetReporter>(fleet::parse_broker(*m, "--mqtt"), fleet, name);
+  } else if (args.get("fleet") || args.get("name")) {
+    throw UsageError("--fleet and --name go with --mqtt HOST:PORT");
+  }
   std::unique_ptr<kernel::SimServer> server;
   try {
-    server = std::make_unique<kernel::SimServer>(o, trace.get());
+    server = std::make_unique<kernel::SimServer>(o, bus ? bus->trace(trace.get()) : trace.get());
   } catch (const hcsm::LoadError& e) {
     throw InputError(e.what());
   } catch (const kernel::MonitorRuleError& e) {
     throw InputError(e.what());
+  }
+  if (bus) {  // telemetry at 10 Hz of virtual time, from the control loop (publishing only queues)
+    const long every = std::max(1L, std::lround(o.control_rate_hz / 10));
+    auto ticks = std::make_shared<long>(0);
+    auto frame = std::make_shared<kernel::HomeFrame>(o.home);
+    server->on_tick([&bus, every, ticks, frame](kernel::Time t, const kernel::FlightNode& node) {
+      if ((*ticks)++ % every != 0) return;
+      const auto& st = node.state();
+      tasks::TelemetrySample s;
+      s.t_s = kernel::to_seconds(t);
+      s.pos_ned_m = st.pos_ned_m;
+      s.vel_ned_mps = st.vel_ned_mps;
+      s.position = frame->to_geodetic(st.pos_ned_m);
+      s.yaw_deg = st.yaw_rad * 180.0 / M_PI;
+      s.mode = node.mode();
+      s.on_ground = st.on_ground;
+      bus->telemetry(s);
+    });
   }
   std::signal(SIGINT, on_sim_signal);
   std::signal(SIGTERM, on_sim_signal);
@@ -132,6 +165,7 @@ int sim_serve(const Words& words) {
   std::printf("%s\n", ready.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
   std::fflush(stdout);
   server->run(g_stop);
+  if (bus) bus->finish();
   const auto& st = server->loop_stats();
   std::fprintf(stderr, "kestrel sim: stopped; control loop %llu periods, jitter p50 %.0f us p99 %.0f us max %.0f us, %llu overruns\n",
                static_cast<unsigned long long>(st.count()), st.quantile_us(0.5), st.quantile_us(0.99), st.max_us(),

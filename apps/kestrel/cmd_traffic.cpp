@@ -13,6 +13,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "fleet_reporter.hpp"
 #include "kestrel/core/atomic_file.hpp"
 #include "kestrel/traffic/run.hpp"
 
@@ -30,6 +31,7 @@ constexpr const char* kUsage =
     "            --explain: add \"because\" to each event\n"
     "  a malformed CSV row stops the run (file:line:column on stderr, exit 2); --skip-bad-rows leaves\n"
     "  such rows out instead, reports each with its line and counts them (\"skipped_rows\")\n"
+    "  --mqtt HOST:PORT [--fleet F] [--vehicle V]: also publish each event on the fleet bus (docs/FLEET.md)\n"
     "exit status: 0 ok, 1 failed, 2 bad usage or input\n";
 
 constexpr std::size_t kSkippedShown = 20;
@@ -37,7 +39,8 @@ constexpr std::size_t kSkippedShown = 20;
 }  // namespace
 
 int cmd_traffic(const Words& words) {
-  Args a(words, {"roads", "tracks", "matched", "chronicles", "events"}, {"explain", "skip-bad-rows", "strict"});
+  Args a(words, {"roads", "tracks", "matched", "chronicles", "events", "mqtt", "fleet", "vehicle"},
+         {"explain", "skip-bad-rows", "strict"});
   if (a.help()) {
     std::fputs(kUsage, stdout);
     return kExitOk;
@@ -86,7 +89,10 @@ int cmd_traffic(const Words& words) {
       throw InputError(*events_path + ": cannot open for writing");
     }
   };
+  // --mqtt: every event also goes to the fleet bus (docs/FLEET.md), as vehicle --vehicle (default traffic).
+  auto bus = fleet_reporters(a, {a.get_or("vehicle", "traffic")});
   sinks.event = [&](const std::string& json) {
+    if (!bus.empty()) bus.front()->event(event_time_s(json), json);
     if (log) {
       log->line(json);
     } else {
@@ -103,6 +109,7 @@ int cmd_traffic(const Words& words) {
 
   const traffic::TrafficRunReport report = traffic::run(o, sinks);
   progress.finish();
+  for (auto& b : bus) b->finish();
   if (log) {
     log.reset();
     std::filesystem::rename(partial, *events_path);

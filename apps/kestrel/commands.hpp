@@ -15,6 +15,7 @@ int cmd_gis(const Words& words);        // gis import|info|export|match
 int cmd_traffic(const Words& words);    // traffic
 int cmd_chronicle(const Words& words);  // chronicle check
 int cmd_sim(const Words& words);        // sim serve
+int cmd_fleet(const Words& words);      // fleet watch
 int cmd_kernel(const Words& words);     // kernel run
 int cmd_vision(const Words& words);     // vision detect|calibrate|geolocate|render|markers
 int vision_calibrate(const Words& words);  // vision calibrate (cmd_vision_geo.cpp)

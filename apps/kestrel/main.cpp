@@ -22,6 +22,7 @@ constexpr Area kAreas[] = {
     {"traffic", kestrel::cli::cmd_traffic, "recognise traffic events from geolocated tracks"},
     {"chronicle", kestrel::cli::cmd_chronicle, "check chronicle definition files"},
     {"sim", kestrel::cli::cmd_sim, "serve a simulated vehicle over the flight command protocol"},
+    {"fleet", kestrel::cli::cmd_fleet, "watch the MQTT fleet bus the vehicles publish on"},
     {"kernel", kestrel::cli::cmd_kernel, "start the control kernel's node processes"},
     {"vision", kestrel::cli::cmd_vision, "detect people and vehicles, calibrate cameras, geolocate pixels, render frames"},
 };

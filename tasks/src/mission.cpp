@@ -216,8 +216,9 @@ std::vector<kernel::MonitorRule> default_mission_monitors() {
 }
 
 MissionResult run_mission(const MissionConfig& cfg, kernel::Clock& clock, hcsm::TraceSink* trace,
-                          const MissionProgress& progress) {
+                          const MissionProgress& progress, const TelemetryObserver& telemetry) {
   detail::VehicleFlight flight(cfg, trace);
+  if (telemetry) flight.on_sample = telemetry;
   const double estimate = flight.estimate_s();
   const auto period = kernel::from_seconds(1.0 / cfg.control_rate_hz);
   const long ticks_per_progress = std::max(1L, std::lround(cfg.control_rate_hz));

@@ -116,10 +116,15 @@ struct MissionResult {
 /// Called about once per simulated second: time, current mode, estimated fraction done.
 using MissionProgress = std::function<void(double t_s, const std::string& mode, double fraction)>;
 
+/// Called with every telemetry sample as it is taken (MissionConfig::telemetry_rate_hz), on the flight
+/// loop's thread, before it goes into MissionResult::telemetry: what a live observer (the fleet bus, a
+/// ground station) streams. It must return quickly; the flight waits for it.
+using TelemetryObserver = std::function<void(const TelemetrySample&)>;
+
 /// Plans and flies the mission: one simulated UAV (config.vehicle) at home under a flight node running
 /// the chart, on a kernel Executive — lockstep when `clock` is a VirtualClock (as fast as the machine
 /// allows, deterministic), real time otherwise. Throws AreaError / hcsm::LoadError on bad input.
 MissionResult run_mission(const MissionConfig& config, kernel::Clock& clock, hcsm::TraceSink* trace,
-                          const MissionProgress& progress = {});
+                          const MissionProgress& progress = {}, const TelemetryObserver& telemetry = {});
 
 }  // namespace kestrel::tasks

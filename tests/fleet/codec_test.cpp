@@ -1,0 +1,155 @@
+// Topics, broker addresses, the payload codec and the dedup set (fleet/src/topics.cpp, message.cpp,
+// subscriber.cpp's SeenSet): no broker needed.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "kestrel/fleet/message.hpp"
+#include "kestrel/fleet/subscriber.hpp"
+#include "kestrel/fleet/topics.hpp"
+
+namespace kestrel::fleet {
+namespace {
+
+TEST(FleetTopics, KindsHaveTheDocumentedQosAndRetention) {
+  EXPECT_EQ(qos_of(Kind::telemetry), 0);
+  EXPECT_EQ(qos_of(Kind::state), 1);
+  EXPECT_EQ(qos_of(Kind::status), 1);
+  for (Kind k : {Kind::transition, Kind::saliency, Kind::event}) {
+    EXPECT_EQ(qos_of(k), 2);
+    EXPECT_TRUE(exactly_once(k));
+    EXPECT_FALSE(retained(k));
+  }
+  EXPECT_TRUE(retained(Kind::state));
+  EXPECT_TRUE(retained(Kind::status));
+  EXPECT_FALSE(exactly_once(Kind::telemetry));
+}
+
+TEST(FleetTopics, TopicStringsRoundTrip) {
+  for (Kind k : kAllKinds) {
+    const std::string t = topic_string({"sar-1", "uav.3", k});
+    EXPECT_EQ(t, "kestrel/v1/sar-1/uav.3/" + std::string(kind_name(k)));
+    const auto back = parse_topic(t);
+    ASSERT_TRUE(back);
+    EXPECT_EQ(back->fleet, "sar-1");
+    EXPECT_EQ(back->vehicle, "uav.3");
+    EXPECT_EQ(back->kind, k);
+  }
+  EXPECT_EQ(fleet_filter("+"), "kestrel/v1/+/+/+");
+  EXPECT_EQ(fleet_filter("a"), "kestrel/v1/a/+/+");
+}
+
+TEST(FleetTopics, RejectsWildcardsAndStrangeTopics) {
+  EXPECT_THROW(topic_string({"a/b", "v", Kind::state}), std::invalid_argument);
+  EXPECT_THROW(topic_string({"a", "+", Kind::state}), std::invalid_argument);
+  EXPECT_THROW(topic_string({"a", "", Kind::state}), std::invalid_argument);
+  EXPECT_THROW(fleet_filter("#"), std::invalid_argument);
+  for (const char* t : {"", "kestrel/v1", "kestrel/v1/a/b", "kestrel/v1/a/b/c", "kestrel/v2/a/b/state",
+                        "kestrel/v1/a/b/state/x", "kestrel/v1//b/state", "kestrel/v1/a/b c/state"})
+    EXPECT_FALSE(parse_topic(t)) << t;
+}
+
+TEST(FleetTopics, ParsesBrokerAddresses) {
+  const auto b = parse_broker("127.0.0.1:1883");
+  EXPECT_EQ(b.host, "127.0.0.1");
+  EXPECT_EQ(b.port, 1883);
+  EXPECT_EQ(parse_broker("broker.local:65535").port, 65535);
+  for (const char* bad : {"", "host", ":1883", "host:", "host:0", "host:65536", "host:12x", "host:-1"}) {
+    try {
+      parse_broker(bad, "--mqtt");
+      ADD_FAILURE() << bad;
+    } catch (const core::InputError& e) {
+      EXPECT_EQ(e.source, "--mqtt");
+      EXPECT_NE(std::string(e.what()).find("HOST:PORT"), std::string::npos);
+    }
+  }
+}
+
+Message sample() {
+  Message m;
+  m.kind = Kind::transition;
+  m.fleet = "f";
+  m.vehicle = "uav1";
+  m.session = "s1";
+  m.seq = 7;
+  m.t_s = 12.25;
+  m.data = R"({"entered":["scan"],"exited":["transit"]})";
+  return m;
+}
+
+TEST(FleetCodec, EncodeDecodeRoundTrip) {
+  const Message m = sample();
+  const std::string p = encode(m);
+  EXPECT_EQ(p.rfind(R"({"schema":1,"kind":"transition","fleet":"f","vehicle":"uav1","session":"s1","seq":7,"t_s":12.25,)", 0), 0u) << p;
+  const Message d = decode(topic_string({"f", "uav1", Kind::transition}), p);
+  EXPECT_EQ(d.kind, Kind::transition);
+  EXPECT_EQ(d.vehicle, "uav1");
+  EXPECT_EQ(d.session, "s1");
+  EXPECT_EQ(d.seq, 7u);
+  EXPECT_DOUBLE_EQ(d.t_s, 12.25);
+  EXPECT_EQ(d.data, R"({"entered":["scan"],"exited":["transit"]})");
+  Message bad = m;
+  bad.data = "[1,2]";
+  EXPECT_THROW(encode(bad), std::invalid_argument);
+}
+
+/// decode() must throw PayloadError naming the topic and what was expected, for every way a payload
+/// can be wrong.
+TEST(FleetCodec, MalformedPayloadsAreReportedWithWhatWasExpected) {
+  const std::string topic = topic_string({"f", "uav1", Kind::transition});
+  const std::string good = encode(sample());
+  auto replace = [&](const std::string& from, const std::string& to) {
+    std::string s = good;
+    const auto at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return s.replace(at, from.size(), to);
+  };
+  const std::pair<std::string, std::string> cases[] = {
+      {"", "JSON payload"},
+      {"{", "JSON payload"},
+      {"[1]", "JSON object"},
+      {"\xff\xfe", "JSON payload"},
+      {replace(R"("schema":1)", R"("schema":2)"), "\"schema\""},
+      {replace(R"("schema":1,)", ""), "\"schema\""},
+      {replace(R"("kind":"transition")", R"("kind":"state")"), "\"kind\""},
+      {replace(R"("vehicle":"uav1")", R"("vehicle":"uav2")"), "\"vehicle\""},
+      {replace(R"("fleet":"f")", R"("fleet":7)"), "\"fleet\""},
+      {replace(R"("session":"s1")", R"("session":"a/b")"), "\"session\""},
+      {replace(R"("seq":7)", R"("seq":0)"), "\"seq\""},
+      {replace(R"("seq":7)", R"("seq":-3)"), "\"seq\""},
+      {replace(R"("seq":7)", R"("seq":1.5)"), "\"seq\""},
+      {replace(R"("t_s":12.25)", R"("t_s":"x")"), "\"t_s\""},
+      {replace(R"("data":{"entered":["scan"],"exited":["transit"]})", R"("data":[1])"), "\"data\""},
+      {replace(R"(,"data":{"entered":["scan"],"exited":["transit"]})", ""), "\"data\""},
+      {std::string(40, '[') + std::string(40, ']'), "nested"},
+      {std::string(kMaxPayloadBytes + 1, ' '), "256 KiB"},
+  };
+  for (const auto& [payload, expected] : cases) {
+    try {
+      decode(topic, payload);
+      ADD_FAILURE() << "accepted: " << payload.substr(0, 80);
+    } catch (const PayloadError& e) {
+      EXPECT_EQ(e.source, topic);
+      EXPECT_NE(e.expected.find(expected), std::string::npos) << e.what() << " for " << payload.substr(0, 80);
+    }
+  }
+  EXPECT_THROW(decode("kestrel/v1/f/uav1/nonsense", good), PayloadError);
+  EXPECT_THROW(decode("elsewhere", good), PayloadError);
+}
+
+TEST(FleetSeenSet, DeliversEachSequenceNumberOnce) {
+  SeenSet s(4);
+  EXPECT_TRUE(s.insert(3));
+  EXPECT_TRUE(s.insert(1));
+  EXPECT_FALSE(s.insert(3));
+  EXPECT_TRUE(s.insert(2));
+  EXPECT_TRUE(s.insert(10));
+  EXPECT_TRUE(s.insert(11));  // window of 4: 1 falls out, and everything <= 1 counts as seen
+  EXPECT_FALSE(s.insert(1));
+  EXPECT_FALSE(s.insert(0));
+  EXPECT_FALSE(s.insert(2));
+  EXPECT_TRUE(s.insert(5));
+}
+
+}  // namespace
+}  // namespace kestrel::fleet
