@@ -3,3 +3,6 @@
 # broker that is killed and restarted mid-flight, watched by `kestrel fleet watch`.
 kestrel_test(NAME fleet_codec_test SRCS codec_test.cpp DEPS kestrel::fleet)
 kestrel_test(NAME fleet_bus_test SRCS bus_test.cpp DEPS kestrel::fleet PkgConfig::MOSQUITTO)
+add_test(NAME fleet.scenario_broker_restart
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fleet_scenario_test.py $<TARGET_FILE:kestrel>)
+set_tests_properties(fleet.scenario_broker_restart PROPERTIES LABELS "cli;scenario" TIMEOUT 600)

@@ -1,6 +1,7 @@
 // A real mosquitto broker for the fleet-bus tests: on a loopback port found free at run time, with
 // its configuration and persistence in a fresh temporary folder; killed (SIGKILL, as a crash) and
-// restarted on the same port. Skips nothing: a missing /usr/sbin/mosquitto fails the test.
+// restarted on the same port. `user root` keeps a broker started as root from switching to user
+// mosquitto, who could not write the folder (for any other user the line has no effect). Skips nothing: a missing /usr/sbin/mosquitto fails the test.
 #pragma once
 
 #include <signal.h>
@@ -61,7 +62,7 @@ class Broker {
     dir_ = std::filesystem::temp_directory_path() / ("kestrel-fleet-" + std::to_string(::getpid()) + "-" + std::to_string(port_));
     std::filesystem::create_directories(dir_);
     std::ofstream(dir_ / "mosquitto.conf") << "listener " << port_ << " 127.0.0.1\n"
-                                           << "allow_anonymous true\npersistence true\npersistence_location "
+                                           << "allow_anonymous true\nuser root\npersistence true\npersistence_location "
                                            << dir_.string() << "/\nautosave_interval 1\nmax_queued_messages 100000\n"
                                            << "log_dest file " << dir_.string() << "/mosquitto.log\n";
     start();
@@ -72,6 +73,8 @@ class Broker {
     std::filesystem::remove_all(dir_, ec);
   }
   std::uint16_t port() const { return port_; }
+  /// The broker's saved sessions (written every second while it runs).
+  std::filesystem::path db() const { return dir_ / "mosquitto.db"; }
   void start() {
     pid_ = ::fork();
     if (pid_ == 0) {

@@ -149,7 +149,8 @@ TEST(FleetBus, MessagesPublishedWhileTheBrokerIsDownArriveAfterItRestarts) {
   Publisher pub(pub_options(broker.port()));
   for (int i = 0; i < 5; ++i) pub.publish(Kind::transition, i, R"({"n":)" + std::to_string(i) + "}");
   ASSERT_TRUE(eventually([&] { return inbox.count(Kind::transition) == 5; }));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the session is in the broker's file
+  ASSERT_TRUE(eventually([&] { return std::filesystem::exists(broker.db()); }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));  // the session is in the broker's file
   broker.kill();
   ASSERT_TRUE(eventually([&] { return !pub.stats().connected; }));
   for (int i = 5; i < 25; ++i) {
