@@ -6,3 +6,6 @@ kestrel_test(NAME fleet_bus_test SRCS bus_test.cpp DEPS kestrel::fleet PkgConfig
 add_test(NAME fleet.scenario_broker_restart
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fleet_scenario_test.py $<TARGET_FILE:kestrel>)
 set_tests_properties(fleet.scenario_broker_restart PROPERTIES LABELS "cli;scenario" TIMEOUT 600)
+add_test(NAME fleet.lockstep_broker_restart
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fleet_lockstep_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+set_tests_properties(fleet.lockstep_broker_restart PROPERTIES LABELS "cli;scenario" TIMEOUT 600)
