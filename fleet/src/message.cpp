@@ -80,6 +80,8 @@ Message decode(std::string_view topic, std::string_view payload) {
     j = json::parse(payload.begin(), payload.end());
   } catch (const json::parse_error& e) {
     fail(topic, "expected a JSON payload (byte " + std::to_string(e.byte) + ")");
+  } catch (const json::exception&) {  // e.g. a number too large for a double (fuzz/fleet found it)
+    fail(topic, "expected a JSON payload with numbers a double can hold");
   }
   if (!j.is_object()) fail(topic, "expected a JSON object");
   const json& schema = field(topic, j, "schema");

@@ -57,6 +57,9 @@ struct Subscriber::Impl {
     } catch (const PayloadError& e) {
       malformed(e);
       return;
+    } catch (const std::exception& e) {  // decode() promises PayloadError; nothing else may escape a callback
+      malformed(PayloadError(std::string(topic.substr(0, 200)), std::string("undecodable: ") + e.what()));
+      return;
     }
     m.retained = msg.retain;
     if (exactly_once(m.kind)) {

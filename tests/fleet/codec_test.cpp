@@ -122,6 +122,7 @@ TEST(FleetCodec, MalformedPayloadsAreReportedWithWhatWasExpected) {
       {replace(R"("data":{"entered":["scan"],"exited":["transit"]})", R"("data":[1])"), "\"data\""},
       {replace(R"(,"data":{"entered":["scan"],"exited":["transit"]})", ""), "\"data\""},
       {std::string(40, '[') + std::string(40, ']'), "nested"},
+      {replace(R"("t_s":12.25)", R"("t_s":2e308)"), "double"},  // found by fuzz/fleet: out_of_range escaped
       {std::string(kMaxPayloadBytes + 1, ' '), "256 KiB"},
   };
   for (const auto& [payload, expected] : cases) {
