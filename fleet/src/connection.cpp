@@ -72,6 +72,8 @@ void Connection::run() {
       continue;
     }
     mosquitto_int_option(m, MOSQ_OPT_PROTOCOL_VERSION, MQTT_PROTOCOL_V311);
+    // Small acknowledgements must not wait for Nagle's algorithm (acknowledgements stall behind delayed ACKs).
+    mosquitto_int_option(m, MOSQ_OPT_TCP_NODELAY, 1);
     mosquitto_max_inflight_messages_set(m, static_cast<unsigned>(cfg_.max_inflight));
     mosquitto_connect_callback_set(m, [](mosquitto*, void* obj, int rc) {
       auto* c = self(obj);

@@ -119,7 +119,7 @@ Subscriber::Subscriber(SubscriberOptions options, SubscriberCallbacks callbacks)
   cc.reconnect_max_s = d.o.reconnect_max_s;
   detail::ConnectionHooks h;
   h.connected = [&d](mosquitto* m) {
-    mosquitto_subscribe(m, nullptr, d.filter.c_str(), 2);
+    mosquitto_subscribe(m, nullptr, d.filter.c_str(), 1);  // every kind is published at QoS <= 1
     d.connection(true);
   };
   h.lost = [&d] { d.connection(false); };

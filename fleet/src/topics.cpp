@@ -26,17 +26,10 @@ std::optional<Kind> kind_of(std::string_view name) {
   return std::nullopt;
 }
 
-int qos_of(Kind k) {
-  switch (k) {
-    case Kind::telemetry: return 0;
-    case Kind::state:
-    case Kind::status: return 1;
-    default: return 2;
-  }
-}
+int qos_of(Kind k) { return k == Kind::telemetry ? 0 : 1; }
 
 bool retained(Kind k) { return k == Kind::state || k == Kind::status; }
-bool exactly_once(Kind k) { return qos_of(k) == 2; }
+bool exactly_once(Kind k) { return k == Kind::transition || k == Kind::saliency || k == Kind::event; }
 
 bool valid_name(std::string_view name) {
   if (name.empty() || name.size() > 64) return false;

@@ -63,7 +63,7 @@ class Broker {
     std::filesystem::create_directories(dir_);
     std::ofstream(dir_ / "mosquitto.conf") << "listener " << port_ << " 127.0.0.1\n"
                                            << "allow_anonymous true\nuser root\npersistence true\npersistence_location "
-                                           << dir_.string() << "/\nautosave_interval 1\nmax_queued_messages 100000\n"
+                                           << dir_.string() << "/\nautosave_interval 1\nmax_queued_messages 100000\nset_tcp_nodelay true\n"
                                            << "log_dest file " << dir_.string() << "/mosquitto.log\n";
     start();
   }

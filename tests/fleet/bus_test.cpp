@@ -118,6 +118,19 @@ TEST(FleetBus, EveryKindArrivesWithItsEnvelope) {
   EXPECT_TRUE(inbox.errors.empty());
 }
 
+/// A burst far beyond the broker's in-flight window (mosquitto's default max_inflight_messages 20)
+/// arrives whole: with QoS 2, Debian's mosquitto 2.0.11 held most of such a burst for ever.
+TEST(FleetBus, ABurstOfEventsArrivesWhole) {
+  Broker broker;
+  Inbox inbox;
+  Subscriber sub(sub_options(broker), inbox.callbacks());
+  ASSERT_TRUE(eventually([&] { return sub.stats().connected; }));
+  Publisher pub(pub_options(broker.port()));
+  for (int i = 0; i < 3000; ++i) pub.publish(Kind::event, i, R"({"type":"burst"})");
+  ASSERT_TRUE(eventually([&] { return inbox.count(Kind::event) == 3000; }, 60)) << inbox.count(Kind::event);
+  EXPECT_EQ(sub.stats().duplicates, 0u);
+}
+
 TEST(FleetBus, LateSubscriberSeesRetainedStateAndOfflineStatus) {
   Broker broker;
   {
@@ -251,9 +264,9 @@ TEST(FleetBus, PublishNeverWaitsForABrokerThatDoesNotAnswer) {
     EXPECT_EQ(st.queued, 100u);
     EXPECT_FALSE(st.connected);
     EXPECT_EQ(st.published, static_cast<std::uint64_t>(accepted));
-    EXPECT_EQ(st.dropped + st.refused + st.queued, 20000u);  // QoS 0 made room for QoS 2 first
+    EXPECT_EQ(st.dropped + st.refused + st.queued, 20000u);  // QoS 0 made room for QoS 1 first
     EXPECT_GT(st.refused, 0u);
-    for (const Kind k : {Kind::state, Kind::event}) EXPECT_FALSE(pub.publish(k, 300, "{}"));  // full of QoS 2
+    for (const Kind k : {Kind::state, Kind::event}) EXPECT_FALSE(pub.publish(k, 300, "{}"));  // full of QoS 1
     pub.close();
     EXPECT_FALSE(pub.publish(Kind::telemetry, 301, "{}"));
   }

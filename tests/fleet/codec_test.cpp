@@ -16,13 +16,15 @@ TEST(FleetTopics, KindsHaveTheDocumentedQosAndRetention) {
   EXPECT_EQ(qos_of(Kind::state), 1);
   EXPECT_EQ(qos_of(Kind::status), 1);
   for (Kind k : {Kind::transition, Kind::saliency, Kind::event}) {
-    EXPECT_EQ(qos_of(k), 2);
+    EXPECT_EQ(qos_of(k), 1);  // at least once; the subscriber's dedup makes it exactly once
     EXPECT_TRUE(exactly_once(k));
     EXPECT_FALSE(retained(k));
   }
   EXPECT_TRUE(retained(Kind::state));
   EXPECT_TRUE(retained(Kind::status));
   EXPECT_FALSE(exactly_once(Kind::telemetry));
+  EXPECT_FALSE(exactly_once(Kind::state));
+  EXPECT_FALSE(exactly_once(Kind::status));
 }
 
 TEST(FleetTopics, TopicStringsRoundTrip) {

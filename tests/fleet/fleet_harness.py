@@ -60,7 +60,7 @@ class Broker:
         # write the session file here (as any other user, the line has no effect).
         with open(self.conf, "w") as f:
             f.write(f"listener {self.port} 127.0.0.1\nallow_anonymous true\nuser root\npersistence true\n"
-                    f"persistence_location {tmp}/\nautosave_interval 1\nmax_queued_messages 100000\n")
+                    f"persistence_location {tmp}/\nautosave_interval 1\nmax_queued_messages 100000\nset_tcp_nodelay true\n")
         self.proc = None
         self.start()
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Issue 18's fleet-bus figure with whole missions: ten vehicle processes (`kestrel mission run
 --mqtt`) on one real mosquitto broker, watched by `kestrel fleet watch` with a persistent session;
-the broker is killed (SIGKILL) mid-flight and restarted. Checks that every chart transition (QoS 2,
+the broker is killed (SIGKILL) mid-flight and restarted. Checks that every chart transition (QoS 1,
 exactly once) of every vehicle arrives exactly once — those published while the broker was down and
 after it restarted included — that every vehicle reconnected and published after the restart, and
 that the flights did not notice: each vehicle's trace, telemetry and summary are byte-identical to a

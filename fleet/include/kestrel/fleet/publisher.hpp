@@ -43,7 +43,7 @@ struct PublisherStats {
   std::size_t queued = 0;          ///< waiting now
   bool connected = false;
   /// For each connection, the sequence number of the first message handed to the broker on it (0:
-  /// none): every QoS 2 message with seq >= first_seq[k] was acknowledged on connection k or later.
+  /// none): every exactly-once message with seq >= first_seq[k] was acknowledged on connection k or later.
   std::vector<std::uint64_t> first_seq;
 };
 

@@ -1,7 +1,9 @@
 // The fleet bus's topic tree and what each topic promises (docs/FLEET.md). Every vehicle publishes
 // under kestrel/v1/<fleet>/<vehicle>/<kind>; the kind fixes the MQTT QoS, whether the broker retains
-// the last message, and whether a subscriber delivers it exactly once (dedup by session and sequence
-// number on top of QoS 2, because a broker that dies mid-handshake makes QoS 2 alone at-least-once).
+// the last message, and whether a subscriber delivers it exactly once. Exactly once is QoS 1 (at least
+// once, resent until acknowledged) plus the subscriber's dedup by session and sequence number: MQTT's
+// QoS 2 alone is not exactly once across a broker that crashes mid-handshake, and Debian 12's mosquitto
+// 2.0.11 holds QoS 2 messages queued for an online subscriber (docs/FLEET.md, "Why not QoS 2").
 #pragma once
 
 #include <cstdint>
@@ -18,9 +20,9 @@ inline constexpr int kSchemaVersion = 1;
 enum class Kind : std::uint8_t {
   telemetry,   ///< every telemetry sample (position, velocity, mode): QoS 0, latest wins, may be lost
   state,       ///< last-known state, about 1 Hz: QoS 1, retained (a late subscriber sees it at once)
-  transition,  ///< a chart macrostep that entered or exited states: QoS 2, exactly once
-  saliency,    ///< a body confirmed or withdrawn in the saliency map: QoS 2, exactly once
-  event,       ///< a traffic (or other reasoning) event: QoS 2, exactly once
+  transition,  ///< a chart macrostep that entered or exited states: QoS 1, exactly once
+  saliency,    ///< a body confirmed or withdrawn in the saliency map: QoS 1, exactly once
+  event,       ///< a traffic (or other reasoning) event: QoS 1, exactly once
   status,      ///< online / offline (the last will): QoS 1, retained
 };
 inline constexpr Kind kAllKinds[] = {Kind::telemetry, Kind::state, Kind::transition,
