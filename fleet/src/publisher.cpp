@@ -232,15 +232,17 @@ Publisher::~Publisher() { close(); }
 
 bool Publisher::publish(Kind kind, double t_s, std::string data_json) {
   auto& d = *impl_;
-  bool ok;
+  bool ok, was_empty;
   {
     std::lock_guard lock(d.mu);
     if (d.closed) return false;
     d.last_t_s = t_s;
+    was_empty = d.queue.empty();
     ok = d.push(Entry{kind, d.next_seq++, t_s, std::move(data_json)});
     if (ok) ++d.st.published;
   }
-  d.conn->wake();
+  // One wake-up per batch: a queue that was not empty has a wake-up pending or a pump under way.
+  if (was_empty) d.conn->wake();
   return ok;
 }
 
