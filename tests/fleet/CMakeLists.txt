@@ -9,3 +9,5 @@ set_tests_properties(fleet.scenario_broker_restart PROPERTIES LABELS "cli;scenar
 add_test(NAME fleet.lockstep_broker_restart
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fleet_lockstep_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
 set_tests_properties(fleet.lockstep_broker_restart PROPERTIES LABELS "cli;scenario" TIMEOUT 600)
+add_test(NAME cli.fleet_options COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fleet_cli_test.py $<TARGET_FILE:kestrel>)
+set_tests_properties(cli.fleet_options PROPERTIES LABELS "cli" TIMEOUT 180)
