@@ -137,13 +137,17 @@ struct Publisher::Impl {
 
   void lost() {
     std::vector<Entry> back;
-    for (auto& [mid, e] : inflight)
+    std::uint64_t gone = 0;  // QoS 0 messages the dead connection had not written
+    for (auto& [mid, e] : inflight) {
       if (qos_of(e.kind) > 0) back.push_back(std::move(e));
+      else ++gone;
+    }
     inflight.clear();
     early.clear();
     std::sort(back.begin(), back.end(), [](const Entry& a, const Entry& b) { return a.seq < b.seq; });
     std::lock_guard lock(mu);
     st.connected = false;
+    st.dropped += gone;
     for (auto it = back.rbegin(); it != back.rend(); ++it) {
       it->resend = true;
       queue.push_front(std::move(*it));

@@ -2,6 +2,7 @@
 // back, all on the connection's thread.
 #include "kestrel/fleet/subscriber.hpp"
 
+#include <algorithm>
 #include <map>
 #include <mutex>
 #include <random>
@@ -63,8 +64,17 @@ struct Subscriber::Impl {
     }
     m.retained = msg.retain;
     if (exactly_once(m.kind)) {
-      auto it = seen.find(m.fleet + "/" + m.vehicle + "/" + m.session);
-      if (it == seen.end()) it = seen.emplace(m.fleet + "/" + m.vehicle + "/" + m.session, SeenSet(o.dedup_window)).first;
+      const std::string key = m.fleet + "/" + m.vehicle + "/" + m.session;
+      auto it = seen.find(key);
+      if (it == seen.end()) {
+        // Bounded: whoever can publish to the broker could otherwise grow this without end.
+        if (seen.size() >= std::max<std::size_t>(1, o.max_sessions)) {
+          seen.erase(seen.begin());
+          std::lock_guard lock(mu);
+          ++st.sessions_forgotten;
+        }
+        it = seen.emplace(key, SeenSet(o.dedup_window)).first;
+      }
       if (!it->second.insert(m.seq)) {
         std::lock_guard lock(mu);
         ++st.duplicates;

@@ -213,6 +213,31 @@ TEST(FleetBus, ExactlyOnceKindsAreDeduplicatedOthersAreNot) {
   EXPECT_EQ(sub.stats().duplicates, 1u);
 }
 
+TEST(FleetBus, DedupStateStaysBoundedInSessions) {
+  Broker broker;
+  Inbox inbox;
+  SubscriberOptions o = sub_options(broker);
+  o.max_sessions = 2;
+  Subscriber sub(o, inbox.callbacks());
+  ASSERT_TRUE(eventually([&] { return sub.stats().connected; }));
+  std::vector<std::pair<std::string, std::string>> msgs;
+  for (const char* session : {"a", "b", "c", "a"}) {
+    Message m;
+    m.kind = Kind::event;
+    m.fleet = "f";
+    m.vehicle = "v";
+    m.session = session;
+    m.seq = 1;
+    m.data = "{}";
+    msgs.emplace_back("kestrel/v1/f/v/event", encode(m));
+  }
+  raw_publish(broker.port(), msgs, 1);
+  ASSERT_TRUE(eventually([&] { return sub.stats().received == 4; }));
+  // "c" made room by forgetting "a", so a's message counts as new again (and forgets "b").
+  EXPECT_EQ(inbox.count(Kind::event), 4u);
+  EXPECT_EQ(sub.stats().sessions_forgotten, 2u);
+}
+
 TEST(FleetBus, MalformedMessagesAreReportedAndTheSubscriberCarriesOn) {
   Broker broker;
   Inbox inbox;

@@ -3,7 +3,8 @@
 vehicles, each flown through the flight command protocol (take off, go to a point, come back, land),
 on one real mosquitto broker watched by `kestrel fleet watch`. Between the go-to and the return the
 broker is killed (SIGKILL); the return is flown while it is down — every lockstep step completes (the
-flight loop never waits for the network) — and the broker restarts before the landing. Checks: each
+flight loop never waits for the network) — and the broker restarts (and every vehicle reconnects)
+before the landing. Checks: each
 vehicle's chart trace is byte-identical to the same script flown without a broker; every transition
 arrives exactly once (those of the outage and after the restart included); and an eleventh vehicle
 killed with SIGKILL leaves its last will, status offline, retained on the broker.
@@ -91,6 +92,10 @@ def main():
         for v, c in clients.items():  # flown while the broker is down: every step completes
             back(c, v)
         broker.start()
+        # Every vehicle back on the broker (its second status online) before the landing is flown, so
+        # the landing's transitions are published after the restart in the strictest sense.
+        wait_for(lambda: all(sum(1 for m in watch.of(v, "status") if m["data"].get("online")) >= 2 for v in procs),
+                 30, "every vehicle reconnected")
         for v, c in clients.items():
             land(c, v)
         for v, p in procs.items():

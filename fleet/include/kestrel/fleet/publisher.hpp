@@ -35,7 +35,7 @@ struct PublisherOptions {
 struct PublisherStats {
   std::uint64_t published = 0;     ///< accepted by publish()
   std::uint64_t sent = 0;          ///< handed to the broker (QoS 0) or acknowledged by it (QoS >= 1)
-  std::uint64_t dropped = 0;       ///< QoS 0 messages dropped because the queue was full
+  std::uint64_t dropped = 0;       ///< QoS 0 messages dropped: the queue was full, or the connection died under them
   std::uint64_t refused = 0;       ///< QoS >= 1 messages refused because the queue was full of them
   std::uint64_t resent = 0;        ///< messages sent again after a lost connection
   std::uint64_t connects = 0;      ///< successful connections (CONNACK accepted)

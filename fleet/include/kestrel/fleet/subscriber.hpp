@@ -25,7 +25,8 @@ struct SubscriberOptions {
   std::string client_id;
   int keepalive_s = 5;
   double reconnect_min_s = 0.05, reconnect_max_s = 1.0;
-  std::size_t dedup_window = 1 << 16;  ///< sequence numbers remembered per vehicle session
+  std::size_t dedup_window = 4096;  ///< exactly-once sequence numbers remembered per vehicle session ...
+  std::size_t max_sessions = 1024;  ///< ... for this many sessions (beyond, one is forgotten per new one)
 };
 
 struct SubscriberCallbacks {
@@ -39,6 +40,7 @@ struct SubscriberStats {
   std::uint64_t delivered = 0;   ///< handed to the message callback
   std::uint64_t duplicates = 0;  ///< exactly-once messages seen before, dropped
   std::uint64_t malformed = 0;
+  std::uint64_t sessions_forgotten = 0;  ///< dedup state dropped to stay within max_sessions
   std::uint64_t connects = 0;
   bool connected = false;
 };
@@ -47,7 +49,7 @@ struct SubscriberStats {
 /// everything older than that counts as seen.
 class SeenSet {
  public:
-  explicit SeenSet(std::size_t window = 1 << 16) : window_(window) {}
+  explicit SeenSet(std::size_t window = 4096) : window_(window) {}
   /// True the first time `seq` is offered, false after (or when it is older than the window).
   bool insert(std::uint64_t seq);
 
