@@ -94,7 +94,8 @@ def main():
         broker.start()
         # Every vehicle back on the broker (its second status online) before the landing is flown, so
         # the landing's transitions are published after the restart in the strictest sense.
-        wait_for(lambda: all(sum(1 for m in watch.of(v, "status") if m["data"].get("online")) >= 2 for v in procs),
+        # Distinct seqs: the watcher's own reconnection brings the retained copy of the first one again.
+        wait_for(lambda: all(len({m["seq"] for m in watch.of(v, "status") if m["data"].get("online")}) >= 2 for v in procs),
                  30, "every vehicle reconnected")
         for v, c in clients.items():
             land(c, v)
