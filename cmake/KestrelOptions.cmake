@@ -23,8 +23,10 @@ endif()
 # The fuzz build instruments everything it compiles (libFuzzer's coverage, ASan, UBSan), not only the
 # fuzzers' own files: a fuzzer is guided by, and checked in, the library code it calls. (Until
 # 2026-12-25 only the fuzzers' files were: the libraries ran uninstrumented - see docs/SECURITY.md.)
+# -O1 and line tables only (after the build type's -O2 -g, so they win): the instrumented build takes
+# about as long as the uninstrumented one did, and stack traces keep their lines.
 if(KESTREL_BUILD_FUZZ)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -O1 -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

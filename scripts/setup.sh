@@ -28,6 +28,8 @@ PACKAGES=(
   sumo sumo-tools
   libjs-leaflet  # kestrel station: Leaflet served locally to its page (apps/kestrel/station)
   chromium nodejs  # tests/station/browser: the page in headless Chromium, driven by puppeteer-core (npm)
+  libmosquitto-dev  # fleet/: the MQTT client of the fleet bus (docs/FLEET.md)
+  mosquitto  # tests/fleet: the MQTT broker the fleet-bus tests start on loopback
 )
 # `scripts/setup.sh --train` adds what retraining the thermal detector needs
 # (scripts/vision/train_detector.py); neither the build nor the tests use these.
