@@ -1,7 +1,7 @@
 # Kestrel — an autonomy stack for unmanned aircraft.
 # Top level: options, dependencies, then one subdirectory per module. The module graph is a DAG:
-#   core <- hcsm, gis, reasoning;  gis <- flight <- sim;  reasoning, gis <- traffic;  gis <- vision;
-#   flight, sim, hcsm, gis, reasoning <- kernel <- tasks
+#   core <- hcsm, gis, reasoning, mavlink;  gis <- flight <- sim;  reasoning, gis <- traffic;  gis <- vision;
+#   flight, sim, hcsm, gis, reasoning, mavlink <- kernel <- tasks
 # (the kernel never links traffic or vision), and the `kestrel` CLI in apps/ links them all.
 # docs/ARCHITECTURE.md draws it; check it with `cmake --graphviz=deps.dot build`.
 # `cmake --install build --prefix P` installs the CLI, libraries, headers, charts and the
@@ -24,6 +24,7 @@ include(KestrelDeps)
 enable_testing()
 
 add_subdirectory(core)
+add_subdirectory(mavlink)
 add_subdirectory(hcsm)
 add_subdirectory(gis)
 add_subdirectory(vision)

@@ -31,6 +31,10 @@ kestrel_require(pugixml_FOUND "pugixml" "libpugixml-dev")
 find_package(nlohmann_json 3.10 QUIET)
 kestrel_require(nlohmann_json_FOUND "nlohmann-json" "nlohmann-json3-dev")
 
+# mavlink/: SHA-256 of MAVLink v2 message signing (libcrypto only)
+find_package(OpenSSL QUIET COMPONENTS Crypto)
+kestrel_require(OpenSSL_FOUND "OpenSSL's libcrypto" "libssl-dev")
+
 find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
 kestrel_require(OpenCV_FOUND "OpenCV (core, imgproc, imgcodecs)" "libopencv-dev")
 

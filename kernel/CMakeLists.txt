@@ -46,7 +46,7 @@ kestrel_module(NAME kernel
     src/link/frame.cpp src/link/link.cpp src/link/tcp.cpp src/link/udp.cpp
     src/server/protocol.cpp src/server/command_server.cpp src/server/auth_limiter.cpp src/server/inbox.cpp
     src/server/command_ids.cpp
-  DEPS kestrel::flight kestrel::sim kestrel::hcsm kestrel::gis kestrel::reasoning Eigen3::Eigen
+  DEPS kestrel::flight kestrel::sim kestrel::hcsm kestrel::gis kestrel::reasoning kestrel::mavlink Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
 
 # The include check: at configure time, and again whenever the flight stack or the kernel (which holds

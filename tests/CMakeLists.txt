@@ -24,7 +24,7 @@ function(kestrel_test)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()
 
-foreach(dir core hcsm gis reasoning traffic vision kernel tasks apps)
+foreach(dir core mavlink hcsm gis reasoning traffic vision kernel tasks apps)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
