@@ -46,6 +46,10 @@ options:
                     while its heartbeats come at least every S real seconds (default 3)
   --realtime-priority  run the control loop under SCHED_FIFO (root or CAP_SYS_NICE; the way to
                     keep loop jitter p99 under 1 ms when the other cores are busy)
+  --mavlink PORT    also speak MAVLink v2 on UDP ADDR:PORT (ADDR from --bind; 0: any free port,
+                    printed as "mavlink"), system id 1: telemetry, missions, commands, guided
+                    set-points (docs/MAVLINK.md); a ground station's HEARTBEATs keep the ground link up
+  --mavlink-key PASSPHRASE  sign MAVLink frames (key: SHA-256 of the pass phrase) and refuse unsigned ones
   --no-link-failsafe  do not treat a lost ground link (no client connected, or heartbeats
                     stopped) as a failsafe trigger
 )";
@@ -79,7 +83,7 @@ std::string random_token() {
 
 int sim_serve(const Words& words) {
   Args args(words, {"port", "bind", "token", "speed", "vehicle", "home", "geofence", "chart", "trace", "monitor", "monitors",
-                    "heartbeat-timeout"},
+                    "heartbeat-timeout", "mavlink", "mavlink-key"},
             {"lockstep", "no-link-failsafe", "realtime-priority"});
   if (args.help()) {
     std::fputs(kHelp, stdout);
@@ -102,6 +106,16 @@ int sim_serve(const Words& words) {
   if (!(o.ground_heartbeat_timeout_s >= 0.1 && o.ground_heartbeat_timeout_s <= 600))
     throw UsageError("--heartbeat-timeout must be 0.1..600 seconds");
   if (auto h = args.get("home")) o.home = parse_home(*h);
+  if (args.get("mavlink")) {
+    const double mp = args.number("mavlink", 0);
+    if (mp < 0 || mp > 65535 || mp != static_cast<int>(mp)) throw UsageError("--mavlink must be a UDP port 0..65535");
+    o.mavlink_port = static_cast<uint16_t>(mp);
+  }
+  if (auto k = args.get("mavlink-key")) {
+    if (!o.mavlink_port) throw UsageError("--mavlink-key needs --mavlink PORT");
+    if (k->empty()) throw UsageError("--mavlink-key must not be empty");
+    o.mavlink_passphrase = *k;
+  }
   try {
     if (auto v = args.get("vehicle")) o.vehicle = kernel::sim::load_vehicle_params(*v);
     if (auto g = args.get("geofence")) o.geofence = kernel::Geofence::load(*g, gis::LocalFrame(o.home));
@@ -129,6 +143,7 @@ int sim_serve(const Words& words) {
   ready["token"] = o.token;
   ready["vehicle"] = o.vehicle.name;
   ready["lockstep"] = o.lockstep;
+  if (o.mavlink_port) ready["mavlink"] = server->mavlink_port();
   std::printf("%s\n", ready.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
   std::fflush(stdout);
   server->run(g_stop);

@@ -15,6 +15,8 @@
 #include "kestrel/kernel/server/command_server.hpp"
 #include "kestrel/kernel/sim/simulated_uav.hpp"
 #include "kestrel/kernel/server/inbox.hpp"
+#include "mavlink/mavlink_server.hpp"
+#include "mavlink/offboard_vehicle.hpp"
 
 namespace kestrel::kernel {
 
@@ -28,7 +30,9 @@ struct SimServer::Impl {
   SteadyClock server_clock;  // the server's deadlines and rate limits are in real time, lockstep or not
   server::Inbox inbox;
   std::unique_ptr<sim::SimulatedUav> uav;  // the vehicle the node flies
+  std::unique_ptr<mavlink_io::OffboardVehicle> offboard;  // the UAV as the node sees it (guided set-points)
   std::unique_ptr<FlightNode> node;
+  std::unique_ptr<mavlink_io::MavlinkServer> mavlink;
   std::unique_ptr<server::CommandServer> server;
   std::function<void(Time, const FlightNode&)> tick_fn;
   Executive exec;
@@ -69,7 +73,17 @@ SimServer::SimServer(SimServerOptions options, hcsm::TraceSink* trace) : impl_(s
                    {"node_lost_land_s", m.opt.node_lost_land_s}};
   fc.monitors = m.opt.monitors;
   m.uav = std::make_unique<sim::SimulatedUav>(m.opt.vehicle, m.opt.home, "uav");
-  m.node = std::make_unique<FlightNode>(fc, m.uav->vehicle(), trace);
+  m.offboard = std::make_unique<mavlink_io::OffboardVehicle>(m.uav->vehicle());
+  m.node = std::make_unique<FlightNode>(fc, *m.offboard, trace);
+  if (m.opt.mavlink_port) {
+    mavlink_io::MavlinkServerOptions mo;
+    mo.address = m.opt.address;
+    mo.port = *m.opt.mavlink_port;
+    mo.speed = m.opt.lockstep ? 1.0 : m.opt.speed;
+    mo.gcs_timeout_s = m.opt.ground_heartbeat_timeout_s;
+    if (m.opt.mavlink_passphrase) mo.key = mavlink::key_from_passphrase(*m.opt.mavlink_passphrase);
+    m.mavlink = std::make_unique<mavlink_io::MavlinkServer>(mo, *m.node, *m.offboard);
+  }
   // In lockstep the client drives time, so a silent client cannot be told from a paused one:
   // heartbeat clients then count as connected clients.
   m.ground_link = server::GroundLinkMonitor(m.opt.lockstep ? std::numeric_limits<double>::infinity()
@@ -84,6 +98,7 @@ SimServer::SimServer(SimServerOptions options, hcsm::TraceSink* trace) : impl_(s
 
 SimServer::~SimServer() = default;
 uint16_t SimServer::port() const { return impl_->server->port(); }
+uint16_t SimServer::mavlink_port() const { return impl_->mavlink ? impl_->mavlink->port() : 0; }
 const std::vector<MonitorViolation>& SimServer::violations() const { return impl_->node->violations(); }
 std::uint64_t SimServer::violation_count() const { return impl_->node->violation_count(); }
 void SimServer::on_tick(std::function<void(Time, const FlightNode&)> fn) { impl_->tick_fn = std::move(fn); }
@@ -94,9 +109,12 @@ void SimServer::run(const std::atomic<bool>& stop) {
   auto tick = [&m](Time now, double dt) {
     // The heartbeat timeout is in real time (virtual time over the speed-up), except in lockstep.
     double t_s = to_seconds(now) / (m.opt.lockstep ? 1.0 : m.opt.speed);
-    m.node->set_ground_link(m.ground_link.update(m.server->link_activity(), t_s));
+    const bool json_link = m.ground_link.update(m.server->link_activity(), t_s);
+    m.node->set_ground_link(json_link || (m.mavlink && m.mavlink->ground_station_up(now)));
+    if (m.mavlink) m.mavlink->receive(now);
     m.node->tick(now, dt);
     m.server->publish(m.node->telemetry(now));
+    if (m.mavlink) m.mavlink->publish(now);
     if (m.tick_fn) m.tick_fn(now, *m.node);
   };
   if (m.opt.lockstep) {

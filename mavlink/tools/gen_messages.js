@@ -92,6 +92,17 @@ namespace kestrel::mavlink {
 namespace {
 constexpr MessageInfo kMessages[] = {
 `;
+let visit = `// Field visitors for the generated MAVLink messages (mavlink/tools/gen_messages.js — do not edit):
+// visit_fields(m, f) calls f(name, field) for every field of m in wire order (std::array for arrays);
+// with_message(id, f) calls f(M{}) for the message type of id. For tools and tests that handle every
+// message alike (tests/mavlink/interop_tool.cpp); the codec itself does not use them.
+#pragma once
+
+#include "kestrel/mavlink/messages.hpp"
+
+namespace kestrel::mavlink::msg {
+`;
+let dispatch = [];
 let table = [];
 let bodies = '';
 for (const name of MESSAGES) {
@@ -114,6 +125,9 @@ for (const name of MESSAGES) {
   hpp += `};\n`;
   hpp += `/// Writes kMaxLength bytes to \`out\`.\nvoid encode(const ${name}& m, std::uint8_t* out);\n`;
   hpp += `/// Reads \`len\` (<= 255) payload bytes; missing ones count as zero.\nvoid decode(const std::uint8_t* payload, std::size_t len, ${name}& m);\n`;
+  visit += `\ntemplate <class M, class F>\n  requires std::is_same_v<std::remove_const_t<M>, ${name}>\nvoid visit_fields(M& m, F&& f) {\n` +
+           cls.FIELDS.map((f) => `  f("${f.source}", m.${f.source});\n`).join('') + `}\n`;
+  dispatch.push(`    case ${name}::kId: f(${name}{}); return true;`);
   table.push(`    {${cls.MSG_ID}, "${cls.MSG_NAME}", ${cls.MAGIC_NUMBER}, ${minLen}, ${maxLen}}`);
   let enc = '', dec = '';
   for (const f of cls.FIELDS) {
@@ -144,6 +158,19 @@ ${bodies}
 }  // namespace msg
 }  // namespace kestrel::mavlink
 `;
+visit += `\n/// Calls f(M{}) for the message type M with id \`id\`; false when Kestrel does not know it.
+template <class F>
+bool with_message(std::uint32_t id, F&& f) {
+  switch (id) {
+${dispatch.join('\n')}
+    default: return false;
+  }
+}
+
+}  // namespace kestrel::mavlink::msg
+`;
+visit = visit.replace('#include "kestrel/mavlink/messages.hpp"', '#include <type_traits>\n\n#include "kestrel/mavlink/messages.hpp"');
+fs.writeFileSync(path.join(root, 'mavlink/include/kestrel/mavlink/messages_visit.hpp'), visit);
 fs.writeFileSync(path.join(root, 'mavlink/include/kestrel/mavlink/messages.hpp'), hpp);
 fs.writeFileSync(path.join(root, 'mavlink/src/messages.cpp'), cpp);
 console.log(`generated ${MESSAGES.length} messages`);

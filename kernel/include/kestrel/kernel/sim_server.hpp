@@ -50,6 +50,11 @@ struct SimServerOptions {
   /// Execution-monitoring rules on the flight node (flight_node.hpp): violations are the chart events
   /// monitor.<rule> and go to the trace.
   std::vector<MonitorRule> monitors;
+  /// MAVLink v2 on UDP `address:mavlink_port` as system 1 (docs/MAVLINK.md; 0: any free port); none
+  /// without. A ground station's HEARTBEATs keep the ground link up as a JSON client does.
+  std::optional<uint16_t> mavlink_port;
+  /// With a pass phrase: MAVLink frames are signed (key: its SHA-256) and unsigned ones refused.
+  std::optional<std::string> mavlink_passphrase;
 };
 
 class SimServer {
@@ -58,6 +63,8 @@ class SimServer {
   SimServer(SimServerOptions options, hcsm::TraceSink* trace = nullptr);
   ~SimServer();
   uint16_t port() const;
+  /// The MAVLink UDP port (0 without MAVLink).
+  uint16_t mavlink_port() const;
   /// Serves until `stop` is set (from another thread or a signal handler).
   void run(const std::atomic<bool>& stop);
   /// The execution-monitoring violations so far (first 10,000) and their count.
