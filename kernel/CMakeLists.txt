@@ -47,7 +47,7 @@ kestrel_module(NAME kernel
     src/server/protocol.cpp src/server/command_server.cpp src/server/auth_limiter.cpp src/server/inbox.cpp
     src/server/command_ids.cpp
     src/mavlink/udp_socket.cpp src/mavlink/modes.cpp src/mavlink/mission_plan.cpp src/mavlink/mission_transfer.cpp
-    src/mavlink/mavlink_server.cpp src/mavlink/mavlink_telemetry.cpp
+    src/mavlink/mavlink_server.cpp src/mavlink/mavlink_telemetry.cpp src/mavlink/mavlink_vehicle.cpp
   DEPS kestrel::flight kestrel::sim kestrel::hcsm kestrel::gis kestrel::reasoning kestrel::mavlink Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
 

@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "mission_cli.hpp"
 #include "mission_building.hpp"
+#include "mission_vehicle.hpp"
 #include "monitor_rules.hpp"
 #include "kestrel/core/atomic_file.hpp"
 #include "kestrel/core/latlon.hpp"
@@ -82,6 +83,12 @@ options:
                      on the 1 m pad's ArUco marker at home; landing_error_m is then the true
                      distance from the pad's centre)
   --realtime         fly in real time instead of as fast as the machine allows
+  --vehicle SPEC     sim (default: the built-in simulator) or mavlink:udp:HOST:PORT: Kestrel flies a
+                     MAVLink autopilot as its companion computer (arming, take-off, guided velocity
+                     set-points, landing; its failsafes end the mission: docs/MAVLINK.md), from the
+                     autopilot's home (not with --home, --fault, --landing marker), in real time
+  --sim-speed X      with --vehicle mavlink:...: the autopilot is a simulation running X times faster
+                     than real time (kestrel sim serve --speed X); the mission's clock keeps pace
   --monitor 'NAME: FORMULA'
                      an execution-monitoring rule (metric temporal logic, docs/REASONING.md) over the
                      flight node's signals, e.g. 'low: always (in.scan -> state.alt_m > 10)';
@@ -227,14 +234,15 @@ namespace {
 
 int mission_run(const Words& words) {
   Args args(words, {"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor", "monitors",
-                    "scene", "uavs", "detector", "utc-start", "fault", "resume", "building", "osm", "facade-distance", "landing"},
+                    "scene", "uavs", "detector", "utc-start", "fault", "resume", "building", "osm", "facade-distance", "landing",
+                    "vehicle", "sim-speed"},
             {"realtime", "no-default-monitors"});
   if (args.help()) {
     std::fputs(kHelp, stdout);
     return kExitOk;
   }
   if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals().front() + "'");
-  const bool single = args.get("resume") || args.get("building") || !args.all("fault").empty();
+  const bool single = args.get("resume") || args.get("building") || !args.all("fault").empty() || args.get("vehicle");
   if (single && (args.get("scene") || args.get("uavs")))
     throw UsageError("--fault, --resume and --building fly one UAV: not with --scene or --uavs yet");
   if (args.get("scene") || args.get("uavs") ||
@@ -294,9 +302,16 @@ int mission_run(const Words& words) {
   std::filesystem::path out = args.get("out") ? std::filesystem::path(*args.get("out")) : default_out_dir();
   LineTraceSink trace(out);
 
-  std::unique_ptr<kernel::Clock> clock;
-  if (args.flag("realtime")) clock = std::make_unique<kernel::SteadyClock>();
-  else clock = std::make_unique<kernel::VirtualClock>();
+  const double sim_speed = args.number("sim-speed", 1);
+  if (!(sim_speed > 0 && sim_speed <= 100)) throw UsageError("--sim-speed must be in (0, 100]");
+  if (args.get("sim-speed") && !args.get("vehicle")) throw UsageError("--sim-speed goes with --vehicle mavlink:...");
+  if (args.get("vehicle") && args.get("vehicle") != "sim" && (args.get("home") || !cfg.faults.empty() || cfg.landing == "marker"))
+    throw UsageError("--vehicle mavlink:... flies from the autopilot's home, without --home, --fault or --landing marker");
+  MissionVehicle vehicle = mission_vehicle(args.get_or("vehicle", "sim"), sim_speed, cfg);
+
+  std::unique_ptr<kernel::Clock> clock = std::move(vehicle.clock);  // a MAVLink autopilot's: real time
+  if (!clock && args.flag("realtime")) clock = std::make_unique<kernel::SteadyClock>();
+  if (!clock) clock = std::make_unique<kernel::VirtualClock>();
 
   Progress bar("mission");
   const tasks::MissionResult r = flying([&] {

@@ -310,6 +310,7 @@ void FlightNode::start(Time now) {
 void FlightNode::tick(Time now, double dt_s) {
   auto& m = *impl_;
   const VehicleStatus status = m.vehicle.status();
+  for (auto& e : m.vehicle.take_events()) m.interp->enqueue({std::move(e), Value()});
   m.signals.refresh(m.est(), status, m.failsafes);
   m.run_failsafes(now, status);
   m.run_monitors(now);

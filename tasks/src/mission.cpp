@@ -98,10 +98,16 @@ VehicleFlight::VehicleFlight(const MissionConfig& cfg, hcsm::TraceSink* trace, c
   facade_camera_ = cfg.facade_camera;
   earlier_scans_ = cfg.earlier_scans_en;
   sink_ = std::make_unique<RecordingSink>(trace);
-  uav_ = std::make_unique<kernel::sim::SimulatedUav>(cfg.vehicle, r_.home, name);
-  node_ = std::make_unique<kernel::FlightNode>(fc, uav_->vehicle(), sink_.get());
+  if (cfg.flown_vehicle) {
+    if (!cfg.faults.empty() || parse_landing(cfg.landing) == LandingKind::Marker)
+      throw AreaError("mission: faults and marker landing need the simulated vehicle, not an external one");
+    node_ = std::make_unique<kernel::FlightNode>(fc, *cfg.flown_vehicle, sink_.get());
+  } else {
+    uav_ = std::make_unique<kernel::sim::SimulatedUav>(cfg.vehicle, r_.home, name);
+    node_ = std::make_unique<kernel::FlightNode>(fc, uav_->vehicle(), sink_.get());
+  }
   node_->set_path("scan", scan_ned);
-  if (parse_landing(cfg.landing) == LandingKind::Marker) {  // --landing marker: the pad's camera
+  if (uav_ && parse_landing(cfg.landing) == LandingKind::Marker) {  // --landing marker: the pad's camera
     marker_landing_ = std::make_unique<MarkerLandingRig>(*uav_, r_.home, cfg.vehicle.seed);
     marker_landing_->attach(*node_);
   }
@@ -125,13 +131,13 @@ void VehicleFlight::sample(kernel::Time t) {
   ts.yaw_deg = s.yaw_rad * 180.0 / std::numbers::pi;
   ts.mode = node_->mode();
   ts.on_ground = s.on_ground;
-  if (const auto g = uav_->vehicle().status().gimbal) ts.pan_deg = g->pan_deg, ts.tilt_deg = g->tilt_deg;
+  if (const auto g = node_->vehicle().status().gimbal) ts.pan_deg = g->pan_deg, ts.tilt_deg = g->tilt_deg;
   if (on_sample) on_sample(ts);
   r_.telemetry.push_back(std::move(ts));
 }
 
 void VehicleFlight::start() {
-  node_->set_ground_link(faults_.apply(0.0, uav_->airframe()));
+  node_->set_ground_link(uav_ ? faults_.apply(0.0, uav_->airframe()) : true);
   node_->start(kernel::Time{0});
   sample(kernel::Time{0});
 }
@@ -139,7 +145,7 @@ void VehicleFlight::start() {
 bool VehicleFlight::tick(kernel::Time t, double dt) {
   if (node_->finished()) return true;
   ++tick_;
-  node_->set_ground_link(faults_.apply(kernel::to_seconds(t), uav_->airframe()));
+  node_->set_ground_link(uav_ ? faults_.apply(kernel::to_seconds(t), uav_->airframe()) : true);
   if (structure_) {
     const auto [pan, tilt] = facade_aim(*structure_, node_->estimate().pos_ned_m, node_->estimate().yaw_rad);
     node_->set_ptu(pan, tilt);

@@ -1,5 +1,5 @@
 // The vehicle side of MAVLink (`kestrel sim serve --mavlink PORT`): the flight node of a simulated
-// vehicle as MAVLink system 1, component 1, on UDP, answering the ground station that spoke last.
+// vehicle as MAVLink system 1, component 1, on UDP, sending to every station that spoke (the last 4).
 //
 //   out  HEARTBEAT 1 Hz, SYS_STATUS 1 Hz, BATTERY_STATUS 1 Hz, EXTENDED_SYS_STATE 2 Hz, GPS_RAW_INT 5 Hz,
 //        GLOBAL_POSITION_INT / LOCAL_POSITION_NED / ATTITUDE 50 Hz, MISSION_CURRENT 1 Hz, POSITION_TARGET_*

@@ -22,6 +22,7 @@ class OffboardVehicle final : public Vehicle {
   void send(const Setpoint& sp) override { v_.send(override_ ? *override_ : sp); }
   void advance(double dt_s) override { v_.advance(dt_s); }
   bool point_gimbal(double pan_deg, double tilt_deg) override { return v_.point_gimbal(pan_deg, tilt_deg); }
+  std::vector<std::string> take_events() override { return v_.take_events(); }
   /// The set-point to fly instead of the node's (none: the node's).
   void set_override(std::optional<Setpoint> sp) { override_ = sp; }
   bool overridden() const { return override_.has_value(); }

@@ -13,6 +13,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "kestrel/gis/geodesy.hpp"
 #include "kestrel/kernel/io/commands.hpp"
@@ -58,6 +59,10 @@ class Vehicle {
   virtual void send(const Setpoint& sp) = 0;
   /// One control period (see the file comment).
   virtual void advance(double dt_s) = 0;
+  /// Events the vehicle raised itself since the last call — an autopilot's own failsafe taking over
+  /// ("autopilot.failsafe"), its link lost ("autopilot.link_lost") — which the flight node delivers to
+  /// its chart. None for a vehicle Kestrel flies itself.
+  virtual std::vector<std::string> take_events() { return {}; }
   /// Points the pan-tilt unit (clamped to its limits); false when clamped or when there is none.
   virtual bool point_gimbal(double pan_deg, double tilt_deg) {
     (void)pan_deg, (void)tilt_deg;

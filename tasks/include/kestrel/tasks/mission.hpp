@@ -26,6 +26,9 @@
 namespace kestrel::hcsm {
 class TraceSink;
 }
+namespace kestrel::kernel {
+class Vehicle;
+}
 
 namespace kestrel::tasks {
 
@@ -66,6 +69,10 @@ struct MissionConfig {
   FacadeCamera facade_camera;
   std::filesystem::path chart;         ///< the mission chart (SCXML, native datamodel)
   kernel::sim::VehicleParams vehicle = kernel::sim::rmax_params();  ///< the simulated UAV that flies it
+  /// A vehicle to fly instead of the simulated one (not owned; e.g. a MAVLink autopilot,
+  /// kernel/mavlink/mavlink_vehicle.hpp): `home` must then be its home, and there are no `faults`
+  /// and no marker landing (both need the simulator). The clock must then be a real-time one.
+  kernel::Vehicle* flown_vehicle = nullptr;
   double control_rate_hz = 100.0;
   double telemetry_rate_hz = 10.0;
   double max_time_s = 3600.0;          ///< simulated time after which the run is abandoned
