@@ -18,3 +18,9 @@ foreach(t codec mission)
   endif()
   set_tests_properties(mavlink.node_${t} PROPERTIES LABELS unit TIMEOUT 300)
 endforeach()
+
+# The MAVLink vehicle backend against `kestrel sim serve --mavlink` in another process (about a minute
+# of real time at --speed 10: labelled scenario).
+add_test(NAME mavlink.backend_vs_sim
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/backend_test.py $<TARGET_FILE:kestrel> ${CMAKE_CURRENT_BINARY_DIR}/backend)
+set_tests_properties(mavlink.backend_vs_sim PROPERTIES LABELS "unit;scenario" TIMEOUT 900)

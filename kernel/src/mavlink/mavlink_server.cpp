@@ -55,6 +55,7 @@ void MavlinkServer::Impl::ack(std::uint16_t command, std::uint8_t result, std::u
 void MavlinkServer::Impl::submit(server::Command c, std::function<void(const std::string&, const std::string&)> on_status) {
   // Through the protocol's own parser: the same limits and messages as a JSON client's command.
   c.id = next_id++;
+  landed_hold = false;
   const auto parsed = server::parse_line(server::command_line(c));
   if (parsed.kind != server::ParsedLine::Kind::kCommand) return on_status("rejected", parsed.error);
   node.submit(parsed.command, [on_status](const std::string& line) {
@@ -85,6 +86,24 @@ void MavlinkServer::Impl::end_guided(const std::string& why) {
   notice(mp::kSeverityWarning, "guided ended: " + why);
 }
 
+void MavlinkServer::Impl::hold_after_guided() {
+  if (on_ground()) {
+    landed_hold = true;
+    return;
+  }
+  server::Command c;
+  c.name = "hover";
+  submit(c, [](const std::string&, const std::string&) {});
+}
+
+void MavlinkServer::Impl::update_override() {
+  if (landed_hold && !on_ground()) landed_hold = false;
+  if (guided || !landed_hold) return;
+  Setpoint rest;  // zero velocity on the ground: the controller keeps the rotor at rest
+  rest.yaw_rad = node.estimate().yaw_rad;
+  offboard.set_override(rest);
+}
+
 void MavlinkServer::Impl::set_mode(Intent want, std::uint16_t ack_command, std::uint8_t to_sys, std::uint8_t to_comp) {
   if (in_failsafe()) {
     notice(mp::kSeverityWarning, "mode change refused: a failsafe is in control");
@@ -97,7 +116,13 @@ void MavlinkServer::Impl::set_mode(Intent want, std::uint16_t ack_command, std::
         return ack(ack_command, mp::kResultDenied, to_sys, to_comp);
       }
       mission_running = false;
-      if (!guided) target = GuidedTarget{node.estimate().pos_ned_m, std::nullopt, std::nullopt, std::nullopt, now_s};
+      if (!guided) {
+        target = GuidedTarget{node.estimate().pos_ned_m, std::nullopt, std::nullopt, std::nullopt, now_s};
+        // The chart hovers under the guided set-points, so that nothing it was doing resumes after.
+        server::Command hover;
+        hover.name = "hover";
+        submit(hover, [](const std::string&, const std::string&) {});
+      }
       guided = true;
       return ack(ack_command, mp::kResultAccepted, to_sys, to_comp);
     case Intent::kMission:
@@ -170,7 +195,7 @@ void MavlinkServer::Impl::command_long(const mavlink::Frame& f) {
         return ack(c.command, mp::kResultDenied, to_sys, to_comp);
       }
       armed = false;
-      end_guided("disarmed");
+      if (guided) end_guided("disarmed"), hold_after_guided();
       return ack(c.command, mp::kResultAccepted, to_sys, to_comp);
     case mp::kCmdNavTakeoff: {
       if (!armed) {
@@ -266,11 +291,9 @@ void MavlinkServer::Impl::update_guided() {
   if (!guided) return;
   if (in_failsafe()) return end_guided("failsafe " + node.mode());
   if (now_s - target.t_s > kGuidedTimeout_s) {
-    end_guided("set-points lost, holding");
-    server::Command c;
-    c.name = "hover";
-    submit(c, [](const std::string&, const std::string&) {});
-    return;
+    // On the ground (a companion that landed and went away) the vehicle stays down and is disarmed.
+    end_guided(on_ground() ? "set-points lost on the ground: landed" : "set-points lost, holding");
+    return hold_after_guided();
   }
   const auto& est = node.estimate();
   Setpoint sp;
@@ -303,7 +326,7 @@ void MavlinkServer::Impl::update_mission() {
 void MavlinkServer::Impl::update_arming() {
   if (!on_ground()) flew_since_arm = true;
   if (!armed && !on_ground()) armed = true;  // flown by a JSON client: armed as far as MAVLink can tell
-  const bool idle_on_ground = on_ground() && node.mode() == "ground";
+  const bool idle_on_ground = on_ground() && (node.mode() == "ground" || landed_hold);
   if (armed && idle_on_ground && (flew_since_arm || now_s - armed_at_s > kDisarmIdle_s) && !mission_running) {
     armed = false;
     end_guided("landed");
@@ -327,6 +350,7 @@ void MavlinkServer::receive(Time now) {
   m.ch.poll([&m](const mavlink::Frame& f) { m.handle(f); });
   m.missions.update(m.real_s(m.now_s));
   m.update_guided();
+  m.update_override();
 }
 
 void MavlinkServer::publish(Time now) {

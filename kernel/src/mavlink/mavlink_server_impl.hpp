@@ -42,6 +42,9 @@ struct MavlinkServer::Impl {
   bool armed = false, flew_since_arm = false;
   double armed_at_s = 0;
   bool guided = false;
+  /// Guided control ended on the ground with the chart still in an airborne state (a companion that
+  /// landed the vehicle): the rotor is held at rest until the next flight command.
+  bool landed_hold = false;
   GuidedTarget target;
   double now_s = 0;                     // virtual
   double gcs_beat_real_s = -1e300;
@@ -77,6 +80,10 @@ struct MavlinkServer::Impl {
   void start_mission(std::uint16_t ack_command, std::uint8_t to_sys, std::uint8_t to_comp);
   void run_leg();
   void end_guided(const std::string& why);
+  /// After guided control: hold where it is (the chart's hover), or stay landed on the ground.
+  void hold_after_guided();
+  /// The guided set-point, or the landed hold, or nothing (the chart's law flies).
+  void update_override();
   void update_guided();
   void update_mission();
   void update_arming();
