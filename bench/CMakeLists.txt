@@ -8,7 +8,7 @@ function(kestrel_bench)
     KESTREL_SOURCE_DIR="${CMAKE_SOURCE_DIR}" KESTREL_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
 endfunction()
 
-foreach(dir hcsm gis vision reasoning traffic kernel tasks)
+foreach(dir hcsm gis vision reasoning traffic kernel tasks mavlink)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

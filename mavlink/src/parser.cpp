@@ -8,17 +8,12 @@
 
 namespace kestrel::mavlink {
 
-void Parser::end_of_input() {
-  if (pos_ < buf_.size()) {
-    // Leftover bytes: an unfinished frame when they start with a start byte, noise otherwise.
-    const std::uint8_t b = buf_[pos_];
-    if (b == kStxV2 || (opt_.accept_v1 && b == kStxV1))
-      ++stats_.truncated;
-    else
-      stats_.bytes_skipped += buf_.size() - pos_;
-  }
-  buf_.clear();
-  pos_ = 0;
+bool Parser::skip_unfinished() {
+  if (pos_ >= buf_.size()) return false;
+  // next() stopped at a start byte (it skips everything else): its frame needs bytes that will not come.
+  ++stats_.truncated;
+  ++pos_;
+  return pos_ < buf_.size();
 }
 
 void Parser::compact() {
@@ -64,9 +59,8 @@ std::optional<Frame> Parser::next() {
       f.seq = p[2], f.sysid = p[3], f.compid = p[4], f.msgid = p[5];
     }
     const MessageInfo* info = message_info(f.msgid);
-    if (!info) {  // cannot be checked: skip the frame whole
-      ++stats_.unknown_message;
-      pos_ += total;
+    if (!info) {  // cannot be checked: maybe noise that looks like a start, so resync one byte on
+      reject(stats_.unknown_message);
       continue;
     }
     std::uint16_t crc = crc_x25(p + 1, header - 1 + len);

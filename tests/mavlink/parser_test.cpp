@@ -91,16 +91,31 @@ TEST(MavlinkParser, ADatagramEndingInsideAFrameCountsAsTruncated) {
   EXPECT_EQ(modes(p, heartbeat(3), true), (std::vector<std::uint32_t>{3}));
 }
 
-TEST(MavlinkParser, UnknownMessagesAreSkippedWhole) {
+TEST(MavlinkParser, UnknownMessagesAreDroppedAndCounted) {
   km::Encoder enc(1, 1);
   std::vector<std::uint8_t> s;
-  const std::uint8_t payload[4] = {0xFD, 0xFD, 0xFD, 0xFD};  // start bytes inside must not resync
+  const std::uint8_t payload[4] = {1, 2, 3, 4};
   enc.encode_raw(12345, 0, payload, 4, s);
   append(s, heartbeat(7));
   km::Parser p;
   EXPECT_EQ(modes(p, s), (std::vector<std::uint32_t>{7}));
   EXPECT_EQ(p.stats().unknown_message, 1u);
   EXPECT_EQ(p.stats().bad_crc, 0u);
+}
+
+TEST(MavlinkParser, ANoiseStartByteDoesNotSwallowTheFramesAfterIt) {
+  // 0xFE (v1) with a length of 200 and an unknown id: were it skipped whole, both heartbeats after it
+  // would be lost; at the end of the datagram its frame can never complete.
+  std::vector<std::uint8_t> s{0xFE, 200, 0, 1, 1, 0xEE};
+  append(s, heartbeat(1));
+  append(s, heartbeat(2));
+  km::Parser p;
+  EXPECT_EQ(modes(p, s, true), (std::vector<std::uint32_t>{1, 2}));
+  std::vector<std::uint8_t> t{0xFD, 250, 1, 0, 0, 1, 1, 0, 0, 0};  // a v2 start claiming 250 bytes
+  append(t, heartbeat(3));
+  km::Parser q;
+  EXPECT_EQ(modes(q, t, true), (std::vector<std::uint32_t>{3}));
+  EXPECT_GE(q.stats().truncated, 1u);
 }
 
 TEST(MavlinkParser, UnknownIncompatFlagsAndOverlongPayloadsAreMalformed) {

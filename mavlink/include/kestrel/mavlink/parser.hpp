@@ -1,8 +1,10 @@
 // A streaming MAVLink parser: bytes in (from a serial stream or UDP datagrams), whole valid frames out.
 // Everything else is dropped and counted by kind, and the parser resynchronises on the next start
-// byte: a frame with a wrong CRC, an unknown incompatibility flag or a bad length is dropped and the
-// search resumes one byte after its start byte, so a valid frame hidden inside garbage is still found.
-// A frame of a message Kestrel does not know (no CRC_EXTRA to check it with) is skipped whole.
+// byte: a frame with a wrong CRC, an unknown incompatibility flag, a bad length or a message Kestrel
+// does not know (no CRC_EXTRA to check it with) is dropped and the search resumes one byte after its
+// start byte, so a valid frame that garbage seemed to cover is still found. (Skipping an unknown
+// frame whole would let one noise byte 0xFE swallow the valid frames after it.) Start bytes inside a
+// dropped frame may therefore add counts of their own.
 // With a signing key, signed frames are checked (signature, and a timestamp that must grow per
 // link), and unsigned frames are refused when `require_signed` is set. Nothing here throws or
 // allocates per frame; any byte sequence is safe to feed (fuzzed: fuzz/mavlink/).
@@ -51,19 +53,34 @@ class Parser {
     while (auto f = next()) on_frame(*f);
     compact();
   }
-  /// One datagram: like feed(), then whatever frame is left unfinished counts as truncated.
+  /// One datagram: like feed(), then end_of_input().
   template <class F>
   void feed_datagram(const std::uint8_t* data, std::size_t len, F&& on_frame) {
     feed(data, len, on_frame);
-    end_of_input();
+    end_of_input(on_frame);
   }
-  /// Drops an unfinished frame (counted truncated) and any pending bytes.
-  void end_of_input();
+  /// The input ended (a datagram, a file): a start byte whose frame cannot be complete any more
+  /// counts as truncated, and the search resumes after it, so frames that an unfinished one seemed to
+  /// cover are still handed to `on_frame`. Nothing is left pending.
+  template <class F>
+  void end_of_input(F&& on_frame) {
+    while (pos_ < buf_.size()) {
+      while (auto f = next()) on_frame(*f);
+      if (!skip_unfinished()) break;
+    }
+    buf_.clear();
+    pos_ = 0;
+  }
+  void end_of_input() {
+    end_of_input([](const Frame&) {});
+  }
   const ParserStats& stats() const { return stats_; }
 
  private:
   /// The next valid frame in the buffer, or nothing when more input is needed.
   std::optional<Frame> next();
+  /// At an unfinished frame's start byte: counts it truncated, steps over it; false at the end.
+  bool skip_unfinished();
   void compact();
 
   ParserOptions opt_;

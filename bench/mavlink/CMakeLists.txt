@@ -1,0 +1,1 @@
+kestrel_bench(NAME mavlink_bench SRCS mavlink_bench.cpp DEPS kestrel::mavlink)
