@@ -18,6 +18,8 @@ PACKAGES=(
   libapriltag-dev  # vision/src/markers*.cpp: the AprilTag families of the marker detector
   nlohmann-json3-dev duktape-dev libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev
   libtiff-dev libgeotiff-dev
+  libssl-dev  # mavlink/: SHA-256 of MAVLink v2 signing (libcrypto)
+  nodejs  # tests/mavlink/js: node-mavlink, the independent MAVLink implementation (npm: see install_npm)
   # tests and benchmarks (tests/, bench/)
   libgtest-dev libbenchmark-dev
   # Graphviz: tests/hcsm renders every shipped chart's DOT with `dot`
@@ -40,8 +42,29 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 
+# npm packages of the tests (pinned by package-lock.json): tests/mavlink/js — node-mavlink, the
+# independent MAVLink implementation, and mavlink-mappings (mavlink/tools/gen_messages.js).
+install_npm() {
+  local here
+  here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  if ! command -v npm >/dev/null; then
+    # Debian's nodejs comes without npm (a package of its own); NodeSource's brings it.
+    if dpkg-query -W -f='${Version}' nodejs 2>/dev/null | grep -qv nodesource; then
+      ${SUDO:-} apt-get install -y -qq --no-install-recommends npm >/dev/null
+    else
+      echo "setup: npm not found: install it for the node-mavlink tests (tests/mavlink/js)"
+      return
+    fi
+  fi
+  if [ ! -d "$here/tests/mavlink/js/node_modules/node-mavlink" ]; then
+    echo "setup: npm ci --prefix tests/mavlink/js"
+    npm ci --prefix "$here/tests/mavlink/js" --no-audit --no-fund >/dev/null
+  fi
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#PACKAGES[@]} packages present"
+  install_npm
   exit 0
 fi
 
@@ -51,4 +74,5 @@ echo "setup: installing ${#missing[@]} missing packages: ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+install_npm
 echo "setup: done"

@@ -21,7 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::size_t cut = size ? data[0] % (size + 1) : 0;  // split the stream where the first byte says
   stream.feed(data, cut, check);
   stream.feed(data + cut, size - cut, check);
-  stream.end_of_input();
+  stream.end_of_input(check);
   if (stream.stats().frames != out) std::abort();
 
   km::ParserOptions signed_only;

@@ -24,3 +24,21 @@ endforeach()
 add_test(NAME mavlink.backend_vs_sim
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/backend_test.py $<TARGET_FILE:kestrel> ${CMAKE_CURRENT_BINARY_DIR}/backend)
 set_tests_properties(mavlink.backend_vs_sim PROPERTIES LABELS "unit;scenario" TIMEOUT 900)
+
+# Bad usage is exit 2 with the option named (CLI golden tests).
+foreach(case
+    "sim_key_without_port|--mavlink-key needs --mavlink|sim;serve;--mavlink-key;k"
+    "sim_bad_port|--mavlink must be a UDP port|sim;serve;--mavlink;70000"
+    "mission_bad_vehicle|--vehicle expects sim or mavlink:udp:HOST:PORT|mission;run;--vehicle;mavlink:tcp:1"
+    "mission_vehicle_with_home|without --home, --fault or --landing marker|mission;run;--vehicle;mavlink:udp:127.0.0.1:9;--home;58.4,15.5"
+    "mission_sim_speed_alone|--sim-speed goes with --vehicle|mission;run;--area;58.4,15.52,58.401,15.521;--sim-speed;5")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 expect)
+  list(SUBLIST parts 2 -1 argv)
+  # $0: kestrel, $1: the message expected on stderr, then the arguments
+  add_test(NAME mavlink.cli_${name}
+           COMMAND /bin/sh -c "k=\"$0\" e=\"$1\"; shift; out=$(\"$k\" \"$@\" 2>&1); rc=$?; echo \"$out (exit $rc)\"; [ $rc -eq 2 ] && printf '%s' \"$out\" | grep -qF -- \"$e\""
+                   $<TARGET_FILE:kestrel> "${expect}" ${argv})
+  set_tests_properties(mavlink.cli_${name} PROPERTIES LABELS unit)
+endforeach()

@@ -20,6 +20,8 @@
 //              cmd.<name> for a validated command (submit); failsafe events from the monitor
 //              (failsafe.hpp): battery.low battery.critical gps.lost gps.restored geofence.breach
 //              link.ground_lost link.ground_restored link.node_lost link.node_restored;
+//              the vehicle's own events (Vehicle::take_events: a MAVLink autopilot's autopilot.failsafe,
+//              autopilot.link_lost; mavlink/mavlink_vehicle.hpp);
 //              monitor.<rule> (data: the time) when an execution-monitoring rule is violated
 //
 // Execution monitoring (FlightNodeConfig::monitors): metric temporal logic rules (reasoning/mtl.hpp,
