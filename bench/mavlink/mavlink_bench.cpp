@@ -47,8 +47,9 @@ std::vector<std::uint8_t> telemetry_stream(int n, bool sign, bool noise) {
   return out;
 }
 
-void BM_EncodeGlobalPositionInt(benchmark::State& state) {
+void encode(benchmark::State& state, bool sign) {
   km::Encoder enc(1, 1);
+  if (sign) enc.enable_signing({km::key_from_passphrase("bench"), 0});
   const auto g = position();
   std::vector<std::uint8_t> out;
   out.reserve(64);
@@ -60,21 +61,9 @@ void BM_EncodeGlobalPositionInt(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(out.size()));
 }
+void BM_EncodeGlobalPositionInt(benchmark::State& state) { encode(state, false); }
+void BM_EncodeGlobalPositionIntSigned(benchmark::State& state) { encode(state, true); }
 BENCHMARK(BM_EncodeGlobalPositionInt);
-
-void BM_EncodeGlobalPositionIntSigned(benchmark::State& state) {
-  km::Encoder enc(1, 1);
-  enc.enable_signing({km::key_from_passphrase("bench"), 0});
-  const auto g = position();
-  std::vector<std::uint8_t> out;
-  out.reserve(64);
-  for (auto _ : state) {
-    out.clear();
-    enc.encode(g, out);
-    benchmark::DoNotOptimize(out.data());
-  }
-  state.SetItemsProcessed(state.iterations());
-}
 BENCHMARK(BM_EncodeGlobalPositionIntSigned);
 
 void parse(benchmark::State& state, bool sign, bool noise) {

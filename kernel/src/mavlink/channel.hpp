@@ -64,6 +64,14 @@ class Channel {
   std::uint64_t sent_ = 0;
 };
 
+/// The parser of a signed link: with a key, signatures checked and unsigned frames refused.
+inline mavlink::ParserOptions signed_link(const std::optional<mavlink::SigningKey>& key) {
+  mavlink::ParserOptions p;
+  p.key = key;
+  p.require_signed = key.has_value();
+  return p;
+}
+
 /// `text` in a STATUSTEXT (cut to its 50 characters).
 mavlink::msg::StatusText status_text(std::uint8_t severity, std::string_view text);
 

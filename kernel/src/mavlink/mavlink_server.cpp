@@ -21,17 +21,11 @@ constexpr double kGuidedGain_per_s = 1.0;   // position target: velocity = gain 
 constexpr double kReachedRadius_m = 3.0;    // a waypoint is reached within this distance
 constexpr double kDisarmIdle_s = 10.0;      // armed on the ground without taking off: disarmed after
 
-mavlink::ParserOptions parser_options(const MavlinkServerOptions& o) {
-  mavlink::ParserOptions p;
-  p.key = o.key;
-  p.require_signed = o.key.has_value();
-  return p;
-}
 }  // namespace
 
 MavlinkServer::Impl::Impl(MavlinkServerOptions o, FlightNode& n, OffboardVehicle& v)
     : opt(std::move(o)), node(n), offboard(v), frame(v.home()),
-      ch(opt.address, opt.port, opt.sysid, mp::kCompAutopilot, parser_options(opt)), missions(ch) {
+      ch(opt.address, opt.port, opt.sysid, mp::kCompAutopilot, signed_link(opt.key)), missions(ch) {
   if (opt.key) ch.encoder().enable_signing({*opt.key, 0});
 }
 

@@ -19,18 +19,13 @@ namespace {
 constexpr double kRetry_s = 1.0;
 constexpr double kClimbWanted_mps = -0.3;  // NED: a set-point climbing faster than this asks for flight
 
-mavlink::ParserOptions parser_options(const MavlinkVehicleOptions& o) {
-  mavlink::ParserOptions p;
-  p.key = o.key;
-  p.require_signed = o.key.has_value();
-  return p;
-}
 }  // namespace
 
 struct MavlinkVehicle::Impl {
+  // Bound to loopback for an autopilot on loopback; otherwise on every interface (answering only it).
   explicit Impl(MavlinkVehicleOptions o)
       : opt(std::move(o)),
-        ch("0.0.0.0", 0, opt.sysid, opt.compid, parser_options(opt), mavlink_io::Endpoint{opt.host, opt.port}) {
+        ch(opt.host.rfind("127.", 0) == 0 ? "127.0.0.1" : "0.0.0.0", 0, opt.sysid, opt.compid, mavlink_io::signed_link(opt.key), mavlink_io::Endpoint{opt.host, opt.port}) {
     if (opt.key) ch.encoder().enable_signing({*opt.key, 1});
   }
 

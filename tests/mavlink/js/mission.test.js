@@ -116,10 +116,36 @@ function jsonTelemetry(port, token, samples) {
               `download item ${s}: ${JSON.stringify({ c: got.command, x: got.x, y: got.y, z: got.z })}`);
     }
 
-    // Arm, start, fly.
+    // Arm, take off, fly a guided position target, then the mission from there.
     gcs.send(commandLong(400, [1]));
     L.check((await gcs.wait('COMMAND_ACK', (m) => m.command === 400)).result === 0, 'arm accepted');
     await gcs.wait('HEARTBEAT', (m) => (m.baseMode & 128) !== 0);
+    gcs.send(commandLong(22, [0, 0, 0, NaN, NaN, NaN, 10]));
+    L.check((await gcs.wait('COMMAND_ACK', (m) => m.command === 22)).result === 0, 'take-off accepted');
+    await gcs.wait('GLOBAL_POSITION_INT', (m) => m.relativeAlt > 9500, 30000);
+    const setMode = new common.SetMode();
+    setMode.targetSystem = 1, setMode.baseMode = 1, setMode.customMode = 3;  // Kestrel's guided
+    const goal = at(20, -10);
+    const target = () => {
+      const t = new common.SetPositionTargetGlobalInt();
+      t.targetSystem = 1, t.targetComponent = 1, t.coordinateFrame = 6;  // GLOBAL_RELATIVE_ALT_INT
+      t.typeMask = 0x38 | 0x1c0 | 0x400 | 0x800;  // position only
+      t.latInt = Math.round(goal.lat * 1e7), t.lonInt = Math.round(goal.lon * 1e7), t.alt = 12;
+      gcs.send(t);
+    };
+    target();
+    gcs.send(setMode);
+    L.check((await gcs.wait('COMMAND_ACK', (m) => m.command === 11)).result === 0, 'SET_MODE guided accepted');
+    const stream = setInterval(target, 50);
+    try {
+      const echo = await gcs.wait('POSITION_TARGET_GLOBAL_INT');
+      L.check(Math.abs(echo.latInt - Math.round(goal.lat * 1e7)) <= 1, 'POSITION_TARGET_GLOBAL_INT echoes the target');
+      await gcs.wait('GLOBAL_POSITION_INT', (m) => horiz({ lat: m.lat / 1e7, lon: m.lon / 1e7 }, goal) < 0.5 &&
+                                                   Math.abs(m.relativeAlt / 1000 - 12) < 0.5, 30000);
+      await gcs.wait('HEARTBEAT', (m) => m.customMode === 3 && (m.baseMode & 8) !== 0);
+    } finally {
+      clearInterval(stream);
+    }
     gcs.send(commandLong(300));
     L.check((await gcs.wait('COMMAND_ACK', (m) => m.command === 300)).result === 0, 'mission start accepted');
     await gcs.wait('HEARTBEAT', (m) => m.customMode === 2 && (m.baseMode & 4) !== 0, 5000);
