@@ -18,6 +18,8 @@ PACKAGES=(
   libapriltag-dev  # vision/src/markers*.cpp: the AprilTag families of the marker detector
   nlohmann-json3-dev duktape-dev libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev
   libtiff-dev libgeotiff-dev
+  libssl-dev  # mavlink/: SHA-256 of MAVLink v2 signing (libcrypto)
+  nodejs  # tests/mavlink/js: node-mavlink, the independent MAVLink implementation (npm: see install_npm)
   # tests and benchmarks (tests/, bench/)
   libgtest-dev libbenchmark-dev
   # Graphviz: tests/hcsm renders every shipped chart's DOT with `dot`
@@ -58,9 +60,11 @@ else
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-# npm packages of the tests, from their committed package-lock.json (node_modules is git-ignored).
+# npm packages of the tests, from their committed package-lock.json (node_modules is git-ignored):
+# puppeteer-core (tests/station/browser); node-mavlink, the independent MAVLink implementation, and
+# mavlink-mappings (mavlink/tools/gen_messages.js) in tests/mavlink/js.
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-for dir in tests/station/browser; do
+for dir in tests/station/browser tests/mavlink/js; do
   lock="$root/$dir/package-lock.json"
   stamp="$root/$dir/node_modules/.package-lock.json"
   if [ ! -f "$stamp" ] || [ "$lock" -nt "$stamp" ]; then

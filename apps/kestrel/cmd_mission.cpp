@@ -12,6 +12,7 @@
 #include "fleet_reporter.hpp"
 #include "mission_cli.hpp"
 #include "mission_building.hpp"
+#include "mission_vehicle.hpp"
 #include "monitor_rules.hpp"
 #include "kestrel/core/atomic_file.hpp"
 #include "kestrel/core/latlon.hpp"
@@ -87,7 +88,13 @@ options:
   --mqtt HOST:PORT   publish telemetry, chart transitions and (with --scene) confirmed bodies on the
                      fleet bus (docs/FLEET.md) while flying; the flight never waits for the broker
   --fleet F          the fleet's name in the topics (default: default)
-  --vehicle V        the vehicle's name (default: uav; the search-and-rescue UAVs are V-0, V-1, ...)
+  --name V           the vehicle's name on the bus (default: uav; the search-and-rescue UAVs are V-0, V-1, ...)
+  --vehicle SPEC     sim (default: the built-in simulator) or mavlink:udp:HOST:PORT: Kestrel flies a
+                     MAVLink autopilot as its companion computer (arming, take-off, guided velocity
+                     set-points, landing; its failsafes end the mission: docs/MAVLINK.md), from the
+                     autopilot's home (not with --home, --fault, --landing marker), in real time
+  --sim-speed X      with --vehicle mavlink:...: the autopilot is a simulation running X times faster
+                     than real time (kestrel sim serve --speed X); the mission's clock keeps pace
   --monitor 'NAME: FORMULA'
                      an execution-monitoring rule (metric temporal logic, docs/REASONING.md) over the
                      flight node's signals, e.g. 'low: always (in.scan -> state.alt_m > 10)';
@@ -234,7 +241,7 @@ namespace {
 int mission_run(const Words& words) {
   std::vector<std::string> values{"plan", "area", "home", "alt", "speed", "fov", "overlap", "chart", "out", "monitor",
                                   "monitors", "scene", "uavs", "detector", "utc-start", "fault", "resume", "building",
-                                  "osm", "facade-distance", "landing"};
+                                  "osm", "facade-distance", "landing", "vehicle", "sim-speed"};
   values.insert(values.end(), fleet_options().begin(), fleet_options().end());
   Args args(words, values, {"realtime", "no-default-monitors"});
   if (args.help()) {
@@ -242,7 +249,7 @@ int mission_run(const Words& words) {
     return kExitOk;
   }
   if (!args.positionals().empty()) throw UsageError("unexpected argument '" + args.positionals().front() + "'");
-  const bool single = args.get("resume") || args.get("building") || !args.all("fault").empty();
+  const bool single = args.get("resume") || args.get("building") || !args.all("fault").empty() || args.get("vehicle");
   if (single && (args.get("scene") || args.get("uavs")))
     throw UsageError("--fault, --resume and --building fly one UAV: not with --scene or --uavs yet");
   if (args.get("scene") || args.get("uavs") ||
@@ -301,14 +308,21 @@ int mission_run(const Words& words) {
 
   std::filesystem::path out = args.get("out") ? std::filesystem::path(*args.get("out")) : default_out_dir();
   LineTraceSink trace(out);
-  const auto fleet = fleet_reporters(args, {args.get_or("vehicle", "uav")});
+  const auto fleet = fleet_reporters(args, {args.get_or("name", "uav")});
   FleetReporter* bus = fleet.empty() ? nullptr : fleet.front().get();
   tasks::TelemetryObserver on_sample;
   if (bus) on_sample = [bus](const tasks::TelemetrySample& s) { bus->telemetry(s); };
 
-  std::unique_ptr<kernel::Clock> clock;
-  if (args.flag("realtime")) clock = std::make_unique<kernel::SteadyClock>();
-  else clock = std::make_unique<kernel::VirtualClock>();
+  const double sim_speed = args.number("sim-speed", 1);
+  if (!(sim_speed > 0 && sim_speed <= 100)) throw UsageError("--sim-speed must be in (0, 100]");
+  if (args.get("sim-speed") && !args.get("vehicle")) throw UsageError("--sim-speed goes with --vehicle mavlink:...");
+  if (args.get("vehicle") && args.get("vehicle") != "sim" && (args.get("home") || !cfg.faults.empty() || cfg.landing == "marker"))
+    throw UsageError("--vehicle mavlink:... flies from the autopilot's home, without --home, --fault or --landing marker");
+  MissionVehicle vehicle = mission_vehicle(args.get_or("vehicle", "sim"), sim_speed, cfg);
+
+  std::unique_ptr<kernel::Clock> clock = std::move(vehicle.clock);  // a MAVLink autopilot's: real time
+  if (!clock && args.flag("realtime")) clock = std::make_unique<kernel::SteadyClock>();
+  if (!clock) clock = std::make_unique<kernel::VirtualClock>();
 
   Progress bar("mission");
   const tasks::MissionResult r = flying([&] {

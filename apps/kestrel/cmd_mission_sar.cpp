@@ -167,7 +167,7 @@ int mission_sar(const Args& args) {
 
   SarOutputs out(args.get("out") ? std::filesystem::path(*args.get("out")) : default_out_dir(), cfg.utc_start_s);
   std::vector<std::string> names;
-  for (int i = 0; i < cfg.uavs; ++i) names.push_back(args.get_or("vehicle", "uav") + "-" + std::to_string(i));
+  for (int i = 0; i < cfg.uavs; ++i) names.push_back(args.get_or("name", "uav") + "-" + std::to_string(i));
   const auto bus = fleet_reporters(args, names);  // empty without --mqtt
   tasks::SarObserver obs;
   obs.trace = [&](int i) { return bus.empty() ? out.trace(i) : bus[i]->trace(out.trace(i)); };

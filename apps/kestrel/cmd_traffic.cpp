@@ -31,7 +31,7 @@ constexpr const char* kUsage =
     "            --explain: add \"because\" to each event\n"
     "  a malformed CSV row stops the run (file:line:column on stderr, exit 2); --skip-bad-rows leaves\n"
     "  such rows out instead, reports each with its line and counts them (\"skipped_rows\")\n"
-    "  --mqtt HOST:PORT [--fleet F] [--vehicle V]: also publish each event on the fleet bus (docs/FLEET.md)\n"
+    "  --mqtt HOST:PORT [--fleet F] [--name V]: also publish each event on the fleet bus (docs/FLEET.md)\n"
     "exit status: 0 ok, 1 failed, 2 bad usage or input\n";
 
 constexpr std::size_t kSkippedShown = 20;
@@ -39,7 +39,7 @@ constexpr std::size_t kSkippedShown = 20;
 }  // namespace
 
 int cmd_traffic(const Words& words) {
-  Args a(words, {"roads", "tracks", "matched", "chronicles", "events", "mqtt", "fleet", "vehicle"},
+  Args a(words, {"roads", "tracks", "matched", "chronicles", "events", "mqtt", "fleet", "name"},
          {"explain", "skip-bad-rows", "strict"});
   if (a.help()) {
     std::fputs(kUsage, stdout);
@@ -89,8 +89,8 @@ int cmd_traffic(const Words& words) {
       throw InputError(*events_path + ": cannot open for writing");
     }
   };
-  // --mqtt: every event also goes to the fleet bus (docs/FLEET.md), as vehicle --vehicle (default traffic).
-  auto bus = fleet_reporters(a, {a.get_or("vehicle", "traffic")});
+  // --mqtt: every event also goes to the fleet bus (docs/FLEET.md), as vehicle --name (default traffic).
+  auto bus = fleet_reporters(a, {a.get_or("name", "traffic")});
   sinks.event = [&](const std::string& json) {
     if (!bus.empty()) bus.front()->event(event_time_s(json), json);
     if (log) {

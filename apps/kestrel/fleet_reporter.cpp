@@ -38,7 +38,7 @@ std::string as_object(const std::string& json) {
 }  // namespace
 
 const std::vector<std::string>& fleet_options() {
-  static const std::vector<std::string> o{"mqtt", "fleet", "vehicle"};
+  static const std::vector<std::string> o{"mqtt", "fleet", "name"};
   return o;
 }
 
@@ -128,7 +128,7 @@ std::vector<std::unique_ptr<FleetReporter>> fleet_reporters(const Args& args, co
   std::vector<std::unique_ptr<FleetReporter>> out;
   const auto mqtt = args.get("mqtt");
   if (!mqtt) {
-    for (const char* o : {"fleet", "vehicle"})
+    for (const char* o : {"fleet", "name"})
       if (args.get(o)) throw UsageError(std::string("--") + o + " goes with --mqtt HOST:PORT");
     return out;
   }
@@ -136,7 +136,7 @@ std::vector<std::unique_ptr<FleetReporter>> fleet_reporters(const Args& args, co
   const std::string fleet = args.get_or("fleet", "default");
   if (!fleet::valid_name(fleet)) throw UsageError("--fleet expects 1-64 of [A-Za-z0-9_.-], got '" + fleet + "'");
   for (const auto& v : vehicles) {
-    if (!fleet::valid_name(v)) throw UsageError("--vehicle expects 1-64 of [A-Za-z0-9_.-], got '" + v + "'");
+    if (!fleet::valid_name(v)) throw UsageError("--name expects 1-64 of [A-Za-z0-9_.-], got '" + v + "'");
     out.push_back(std::make_unique<FleetReporter>(broker, fleet, v));
   }
   return out;

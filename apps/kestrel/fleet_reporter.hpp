@@ -1,5 +1,5 @@
 // The CLI's glue between a flight and the fleet bus (docs/FLEET.md): `--mqtt HOST:PORT [--fleet F]
-// [--vehicle V]` on `kestrel mission run`, `kestrel sim serve` and `kestrel traffic`. A FleetReporter
+// [--name V]` on `kestrel mission run`, `kestrel sim serve` and `kestrel traffic`. A FleetReporter
 // turns what a run streams — telemetry samples, chart macrosteps, saliency and traffic events — into
 // fleet messages on one fleet::Publisher; publishing only queues, so the flight never waits for the
 // network. finish() drains, says offline and prints the publisher's figures on stderr as one line
@@ -18,7 +18,7 @@
 
 namespace kestrel::cli {
 
-/// The value options of a publishing command: mqtt, fleet, vehicle.
+/// The value options of a publishing command: mqtt, fleet, name.
 const std::vector<std::string>& fleet_options();
 
 class FleetReporter {

@@ -28,7 +28,7 @@ with tempfile.TemporaryDirectory() as tmp:
         (["mission", "run", "--area", AREA, "--out", out, "--mqtt", "nope"], "HOST:PORT"),
         (["mission", "run", "--area", AREA, "--out", out, "--mqtt", "h:70000"], "HOST:PORT"),
         (["mission", "run", "--area", AREA, "--out", out, "--fleet", "f"], "--fleet goes with --mqtt"),
-        (["mission", "run", "--area", AREA, "--out", out, "--mqtt", "h:1", "--vehicle", "a/b"], "--vehicle expects"),
+        (["mission", "run", "--area", AREA, "--out", out, "--mqtt", "h:1", "--name", "a/b"], "--name expects"),
         (["sim", "serve", "--mqtt", "a:b"], "HOST:PORT"),
         (["sim", "serve", "--name", "x"], "go with --mqtt"),
         (["fleet", "watch"], "--broker HOST:PORT is required"),
@@ -42,7 +42,7 @@ with tempfile.TemporaryDirectory() as tmp:
 
     # No broker listening: the mission flies as without --mqtt; the messages are reported unsent.
     port = free_port()
-    r = run("mission", "run", "--area", AREA, "--out", out, "--mqtt", f"127.0.0.1:{port}", "--vehicle", "alone")
+    r = run("mission", "run", "--area", AREA, "--out", out, "--mqtt", f"127.0.0.1:{port}", "--name", "alone")
     check(r.returncode == 0, f"mission without a broker: exit {r.returncode}: {r.stderr[-300:]}")
     line = [x for x in r.stderr.splitlines() if x.startswith("kestrel fleet: {")]
     if check(len(line) == 1, f"one 'kestrel fleet:' line: {r.stderr[-300:]}"):

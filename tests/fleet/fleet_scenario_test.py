@@ -57,7 +57,7 @@ def main():
             v = f"v{i}"
             errs[v] = os.path.join(tmp, f"{v}.err")
             procs[v] = subprocess.Popen([KESTREL, "mission", "run", "--area", AREA, "--out", os.path.join(tmp, v),
-                                         "--mqtt", broker.address(), "--fleet", "scen", "--vehicle", v],
+                                         "--mqtt", broker.address(), "--fleet", "scen", "--name", v],
                                         stdout=subprocess.DEVNULL, stderr=open(errs[v], "w"))
         wait_for(lambda: len(frozen) == N, 180, "every vehicle published")
         done = {v: open(errs[v]).read()[-300:] for v, p in procs.items() if p.poll() is not None}
