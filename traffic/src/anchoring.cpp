@@ -41,6 +41,16 @@ TrafficPipeline::Impl::Car& TrafficPipeline::Impl::link_track(Track& tr, int idx
   c.track = tr.id;
   c.tracks.push_back(tr.id);
   tr.car = idx;
+  // A car lost while standing keeps its direction: a new track of a standing car has it from its lateral
+  // position only (see process()), so the track's state on the car's road is turned round.
+  if (c.stopped && tr.road.set && tr.road.value.road == c.road.road && c.road.road != kNoSymbol &&
+      tr.road.value.dir != c.road.dir) {
+    tr.road.value.dir = c.road.dir;
+    tr.road.count = 0;
+    tr.f.x = -tr.f.x;
+    tr.f.v = -tr.f.v;
+    tr.f.p01 = -tr.f.p01;
+  }
   take_fixes(c, tr);
   ++stats.relinks;
   emit(kAnchored, now, {c.id, tr.id});
@@ -60,18 +70,24 @@ void TrafficPipeline::Impl::take_fixes(Car& c, Track& tr) {
 
 bool TrafficPipeline::Impl::try_relink(Track& tr, const RoadPosition& p) {
   if (!tr.road.set || tr.road.value.road == kNoSymbol || !tr.f.init) return false;
-  if (tr.f.v < -config.backwards_mps) return false;  // moving against the road it is matched to
   int best = -1;
   double best_score = 1e18;
   for (std::size_t i = 0; i < cars.size(); ++i) {
     const Car& c = cars[i];
     // A track seen while the car was still seen is another object.
-    if (!c.active || !c.have_u || !(c.road == tr.road.value) || tr.first_t <= c.last_t) continue;
+    // A car lost while standing is found on its road in either matched direction (a standing car's
+    // matched direction is only its lateral position), compared in the car's own direction.
+    const bool same = c.road == tr.road.value;
+    const bool turned = !same && c.stopped && c.road.road == tr.road.value.road;
+    if (!c.active || !c.have_u || !(same || turned) || tr.first_t <= c.last_t) continue;
     double gap = p.t_s - c.last_t;
     if (gap < lost_after(c) || gap > config.relink_max_gap_s) continue;
     double gate = config.relink_gate_m + config.relink_gate_mps * gap;
-    double d = std::fabs(tr.f.x - (c.u + c.v * gap));
-    double dv = std::fabs(tr.f.v - c.v);
+    const double sign = turned ? -1.0 : 1.0;
+    double d = std::fabs(sign * tr.f.x - (c.u + c.v * gap));
+    double dv = std::fabs(sign * tr.f.v - c.v);
+    // (a standing car's new track has a speed of noise only: no test of its sign)
+    if (!c.stopped && sign * tr.f.v < -config.backwards_mps) continue;  // moving against the car's direction
     if (d > gate || dv > config.relink_speed_gate_mps) continue;
     double score = d / gate + dv / config.relink_speed_gate_mps;
     if (score < best_score) {

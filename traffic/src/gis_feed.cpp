@@ -47,7 +47,7 @@ void add_arms(const gis::RoadNetwork& net, const gis::Crossing& x, const NodeEdg
 }
 }  // namespace
 
-RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols) {
+RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols, const RoadContextOptions& options) {
   RoadContext ctx;
   std::vector<Symbol> road_sym;
   for (const auto& r : net.roads()) {
@@ -65,9 +65,14 @@ RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols)
     f.id = symbols.intern(x.id);
     f.e_m = x.centre.e_m;
     f.n_m = x.centre.n_m;
+    // An area derived from the road lines (no polygon in the input) is the paved square where the roads
+    // meet; a junction reaches out to the stop lines, past the kerb corners: grown by the margin.
+    const double m = x.explicit_area ? 0.0 : std::max(0.0, options.derived_crossing_margin_m);
     for (const auto& p : x.polygon) {
-      f.radius_m = std::max(f.radius_m, std::hypot(p.e_m - f.e_m, p.n_m - f.n_m));
-      f.polygon.push_back({p.e_m, p.n_m});
+      const double r = std::hypot(p.e_m - f.e_m, p.n_m - f.n_m);
+      const double k = r > 0 ? (r + m) / r : 1.0;
+      f.polygon.push_back({f.e_m + k * (p.e_m - f.e_m), f.n_m + k * (p.n_m - f.n_m)});
+      f.radius_m = std::max(f.radius_m, r + m);
     }
     add_arms(net, x, node_edges, road_sym, f);
     ctx.crossings.push_back(std::move(f));

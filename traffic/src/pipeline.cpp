@@ -69,6 +69,20 @@ void TrafficPipeline::Impl::process(const RoadPosition& raw) {
     p.offset_m = -p.offset_m;
     p.lane = -1;
   }
+  // A car's direction on its road changes only when it moves the other way: without motion (a car
+  // standing in a queue) the matcher's direction comes from the lateral position alone, which a ~2 m
+  // bias puts on the other side of a two-way road — the car would turn round, and the oncoming cars
+  // passing it would overtake it. So a position matched to the other direction of the car's road is
+  // taken in the car's direction unless the track moves backwards in it (then the matcher is right).
+  if (tr.car >= 0 && p.road != kNoSymbol && p.direction != TravelDirection::kNone) {
+    const Car& hc = cars[static_cast<std::size_t>(tr.car)];
+    const bool moving_back = !(tr.road.set && tr.road.value == hc.road && tr.f.init) || tr.f.v < -config.moving_mps;
+    if (hc.track == tr.id && hc.road.road == p.road && hc.road.dir != p.direction && (hc.stopped || !moving_back)) {
+      p.direction = hc.road.dir;
+      p.offset_m = -p.offset_m;
+      p.lane = -1;
+    }
+  }
   const bool on_road = p.road != kNoSymbol && p.direction != TravelDirection::kNone;
   if (!on_road) ++stats.off_road;
   bool usable = true;
@@ -109,9 +123,14 @@ void TrafficPipeline::Impl::process(const RoadPosition& raw) {
   if (p.t_s > tr.first_t) tr.interval_s = next_sample_interval(tr.interval_s, p.t_s - tr.last_t);
   tr.last_t = p.t_s;
   if (on_road && tr.f.init && tr.road.value == rd) {
+    // ... and has gone back by more than the noise of its position: a car that starts from standing
+    // (SUMO inserts it at rest, a queue moves off) has a filtered speed of noise at first.
     if (tr.f.v < -config.wrong_direction_mps) {
-      if (tr.backwards_since < 0) tr.backwards_since = p.t_s;
-      if (p.t_s - tr.backwards_since >= config.wrong_direction_s) {
+      if (tr.backwards_since < 0) {
+        tr.backwards_since = p.t_s;
+        tr.backwards_from = tr.f.x;
+      }
+      if (p.t_s - tr.backwards_since >= config.wrong_direction_s && tr.f.x < tr.backwards_from - config.wrong_direction_m) {
         tr.flip_road = tr.flip_road == rd.road ? kNoSymbol : rd.road;
         tr.backwards_since = -1;
       }

@@ -62,6 +62,7 @@ struct TrafficPipeline::Impl {
     bool crossing_tried = false;
     Symbol flip_road = kNoSymbol;  // road on which the matcher's direction is inverted
     double backwards_since = -1;
+    double backwards_from = 0;  // the filtered along-road position when it started going backwards
     std::deque<Fix> fixes;  // observed positions before the track is a car's (handed to it when linked)
     explicit Track(MtlMonitor m) : anchor(std::move(m)) {}
   };

@@ -14,8 +14,17 @@
 
 namespace kestrel::traffic {
 
+struct RoadContextOptions {
+  /// A crossing area that the network derives from its road lines (no polygon in the input: OSM, a
+  /// GeoJSON of lines) covers only the square where the carriageways meet, about the road's width
+  /// across; a junction as drivers use it (and as SUMO draws it) reaches to the stop lines, past the kerb
+  /// corners — about twice that. Such an area is grown outwards by this much (metres; the corner radius
+  /// of a minor junction). Explicit polygons are taken as they are.
+  double derived_crossing_margin_m = 4;
+};
+
 /// Static facts of a loaded network, with road and crossing ids interned in `symbols`.
-RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols);
+RoadContext make_road_context(const gis::RoadNetwork& net, SymbolTable& symbols, const RoadContextOptions& options = {});
 
 /// Map-matches raw positions (time-ordered per track) into RoadPositions, emitted per track in order
 /// with the matcher's lag. The network must outlive the feed.

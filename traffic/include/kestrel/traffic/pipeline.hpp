@@ -97,6 +97,7 @@ struct TrafficConfig {
   double pair_range_m = 80;       // pairs farther apart along the road are not related
   double wrong_direction_mps = 2.0;  // moving backwards in the matched direction this fast ...
   double wrong_direction_s = 0.6;    // ... this long: the car travels the other way (direction corrected)
+  double wrong_direction_m = 5;      // ... once it has also gone back this far (beyond the position noise)
   double backwards_mps = 1.0;      // a car this fast against its matched direction is not related
   double opposite_lane_m = 0.6;    // offset left of the road geometry (negative) beyond this: opposite lane
   double oncoming_near_m = 150;
