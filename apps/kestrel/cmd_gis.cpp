@@ -30,7 +30,8 @@ constexpr const char* kUsage =
     "  export --db F --geojson OUT       write the network as GeoJSON (roads, crossings)\n"
     "         [--png OUT.png] [--size PX]  ... and/or render it to a PNG\n"
     "  render --roads R --png OUT.png [--size PX] [--labels]   render any network file\n"
-    "  match --roads R --tracks T.csv --out M.csv   map-match tracks (t,track_id,lat,lon)\n"
+    "  match --roads R --tracks T.csv --out M.csv   map-match tracks (t,track_id,lat,lon); M.csv:\n"
+    "        t,track_id,road_id,direction,s_m,offset_m,lane,in_crossing,p,road_lat,road_lon (snapped position)\n"
     "        [--radius-m 25] [--sigma-m 5] [--beta-m 10] [--lag 12] [--lag-s 4] [--max-candidates 10] [--max-gap-s 60]\n"
     "        (a fix is decided once --lag newer fixes spanning --lag-s seconds exist)\n"
     "        [--aggregate-s 0.5]  (fixes closer than this are matched as one, each still reported; 0 = off)\n"
@@ -217,10 +218,19 @@ int cmd_match(const Words& w) {
   std::unordered_map<std::string, std::deque<size_t>> waiting;  // per track: input rows not yet matched
   std::vector<gis::MatchResult> res;
   size_t on_road = 0;
+  // The snapped position: the point of the road's geometry at s_m (WGS84; empty off the road), for
+  // tools that draw the matched track.
+  auto snapped = [&](const gis::MatchResult& m) -> std::string {
+    if (!m.on_road()) return ",,";
+    const gis::LatLonAlt g = net.to_wgs84(net.point_at(static_cast<std::uint32_t>(m.road_index), m.s_m));
+    char buf[64];
+    std::snprintf(buf, sizeof buf, ",%.7f,%.7f", g.lat_deg, g.lon_deg);
+    return buf;
+  };
   auto take = [&]() {
     for (const auto& m : res) {
       auto& q = waiting[m.track_id];
-      rows[q.front()] = gis::format_matched_row(m);
+      rows[q.front()] = gis::format_matched_row(m) + snapped(m);
       q.pop_front();
       if (m.on_road()) ++on_road;
     }
@@ -239,7 +249,7 @@ int cmd_match(const Words& w) {
   try {
     core::AtomicFile f(*out);  // complete or absent
     f.write(gis::matched_csv_header());
-    f.write("\n");
+    f.write(",road_lat,road_lon\n");
     for (const auto& r : rows) {
       f.write(r);
       f.write("\n");

@@ -1,5 +1,5 @@
 // kestrel traffic --roads R (--tracks TRACKS.csv | --matched MATCHED.csv) [--chronicles FILE...]
-//                 [--events OUT.jsonl] [--explain] [--skip-bad-rows]
+//                 [--events OUT.jsonl] [--geojson OUT.geojson] [--explain] [--skip-bad-rows]
 // Geolocated tracks + a road network -> recognised traffic events as JSON lines (docs/TRAFFIC.md), through
 // traffic::run. Events are written as they are recognised; with --events they go to OUT.jsonl.partial
 // (line by line) and the file is renamed to OUT.jsonl only when the run has finished, so a run that fails
@@ -14,6 +14,7 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "kestrel/core/atomic_file.hpp"
+#include "kestrel/traffic/event_json.hpp"
 #include "kestrel/traffic/run.hpp"
 
 namespace kestrel::cli {
@@ -21,13 +22,16 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: kestrel traffic --roads R (--tracks TRACKS.csv | --matched MATCHED.csv)\n"
-    "                       [--chronicles FILE...] [--events OUT.jsonl] [--explain] [--skip-bad-rows]\n"
+    "                       [--chronicles FILE...] [--events OUT.jsonl] [--geojson OUT.geojson]\n"
+    "                       [--explain] [--skip-bad-rows]\n"
     "  R: .sqlite, .osm, .osm.pbf or .geojson road network\n"
     "  TRACKS.csv: header with t,track_id,lat,lon (rows in time order within each track)\n"
     "  MATCHED.csv: output of `kestrel gis match` (optional columns crossing_id, lat, lon)\n"
     "  --chronicles: chronicle files (default: the standard traffic chronicles)\n"
     "  --events: write events there instead of stdout (OUT.jsonl.partial until the run has finished);\n"
     "            --explain: add \"because\" to each event\n"
+    "  --geojson: also write the events as a GeoJSON FeatureCollection of Points (where each happened:\n"
+    "            the crossing's centre, or the event's first car at its end), written when the run has finished\n"
     "  a malformed CSV row stops the run (file:line:column on stderr, exit 2); --skip-bad-rows leaves\n"
     "  such rows out instead, reports each with its line and counts them (\"skipped_rows\")\n"
     "exit status: 0 ok, 1 failed, 2 bad usage or input\n";
@@ -37,7 +41,7 @@ constexpr std::size_t kSkippedShown = 20;
 }  // namespace
 
 int cmd_traffic(const Words& words) {
-  Args a(words, {"roads", "tracks", "matched", "chronicles", "events"}, {"explain", "skip-bad-rows", "strict"});
+  Args a(words, {"roads", "tracks", "matched", "chronicles", "events", "geojson"}, {"explain", "skip-bad-rows", "strict"});
   if (a.help()) {
     std::fputs(kUsage, stdout);
     return kExitOk;
@@ -86,7 +90,14 @@ int cmd_traffic(const Words& words) {
       throw InputError(*events_path + ": cannot open for writing");
     }
   };
+  const std::optional<std::string> geojson_path = a.get("geojson");
+  std::vector<std::string> for_geojson;
+  if (geojson_path) {
+    std::error_code ec;
+    std::filesystem::remove(*geojson_path, ec);  // never the file of another run
+  }
   sinks.event = [&](const std::string& json) {
+    if (geojson_path) for_geojson.push_back(json);
     if (log) {
       log->line(json);
     } else {
@@ -109,6 +120,7 @@ int cmd_traffic(const Words& words) {
   } else if (std::fflush(stdout) != 0) {
     throw std::runtime_error("writing the events failed");
   }
+  if (geojson_path) core::write_file_atomic(*geojson_path, traffic::events_geojson(for_geojson));
   std::fprintf(stderr, "kestrel traffic: %s\n", report.summary_json().c_str());
   return kExitOk;
 }

@@ -690,3 +690,49 @@ TEST(TrafficPipeline, AnOutlierOfAWaitingCarDoesNotEndItsNearness) {
   });
   expect_one_stop_from(sc, 7.25);
 }
+
+// A car standing in a queue keeps its direction: with no motion the matcher's direction comes from the
+// lateral position alone, which a bias puts on the other side of a two-way road. The queued car's
+// positions are matched to the other direction after it stopped; two oncoming cars pass it. Before the
+// hold the standing car turned round and each oncoming car "overtook" it.
+TEST(TrafficPipeline, AStandingCarKeepsItsDirection) {
+  Scene sc;
+  std::normal_distribution<double> n(0, 0.8);
+  for (int i = 0; i < 60 * 20; ++i) {
+    const double t = i * 0.05;
+    // Brakes from 10 m/s to a stop at s = 500 (t = 10 s), then stands.
+    const double s = t < 10 ? 450 + 10 * t - 0.5 * t * t : 500;
+    RoadPosition q = sc.at(t, "queued", "r1", s + n(sc.rng));
+    if (t > 15) q.direction = TravelDirection::kBackward;  // seen on the other side of the road
+    sc.pipe->push(q, sc.out);
+    for (int k = 0; k < 2; ++k) {  // oncoming, 15 m/s from s = 800 at t = 20 s and 35 s
+      const double t0 = 20 + 15 * k, so = 800 - 15 * (t - t0);
+      if (t < t0 || so < 200) continue;
+      RoadPosition o = sc.at(t + 0.01, "oncoming" + std::to_string(k), "r1", so + n(sc.rng));
+      o.direction = TravelDirection::kBackward;
+      sc.pipe->push(o, sc.out);
+    }
+  }
+  sc.pipe->finish(sc.out);
+  EXPECT_TRUE(sc.named("overtake").empty());
+}
+
+// A car lost while standing is found again by its new track though the matcher gives the new track the
+// other direction (a standing car's direction is only its lateral position): one car, two tracks.
+TEST(TrafficPipeline, ACarLostStandingIsReLinkedInEitherMatchedDirection) {
+  Scene sc;
+  std::normal_distribution<double> n(0, 0.8);
+  for (int i = 0; i < 40 * 20; ++i) {
+    const double t = i * 0.05;
+    if (t > 25 && t < 26.5) continue;  // the tracker loses it for 1.5 s
+    const double s = t < 10 ? 450 + 10 * t - 0.5 * t * t : 500;
+    RoadPosition p = sc.at(t, t < 25 ? "first" : "second", "r1", s + n(sc.rng));
+    if (t >= 25) p.direction = TravelDirection::kBackward;
+    sc.pipe->push(p, sc.out);
+  }
+  sc.pipe->finish(sc.out);
+  const auto& tracks = sc.pipe->tracks_of(sc.sym.intern("first"));
+  ASSERT_EQ(tracks.size(), 2u);
+  EXPECT_EQ(sc.sym.text(tracks[1]), "second");
+  EXPECT_TRUE(sc.pipe->tracks_of(sc.sym.intern("second")).empty());  // not a car of its own
+}

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 #include <nlohmann/json.hpp>
 
 namespace kestrel::traffic {
@@ -92,6 +93,19 @@ void EventWriter::write(Json& out, const Event& e, bool explain) const {
   }
   const auto& cp = car_params_[static_cast<std::size_t>(ex.chronicle)];
   for (std::size_t i = 0; i < ch.params.size(); ++i) j[ch.var_names[ch.params[i]]] = value(e.args[i], cp[i]);
+  if (where_) {
+    Symbol car = kNoSymbol, crossing = kNoSymbol;
+    for (std::size_t i = 0; i < ch.params.size(); ++i) {
+      if (cp[i] && car == kNoSymbol) car = e.args[i];
+      if (!cp[i] && ch.var_names[ch.params[i]] == "crossing") crossing = e.args[i];
+    }
+    double lat = 0, lon = 0;
+    if (where_(car, crossing, e.t_end, lat, lon)) {
+      // Degrees to 1e-7 (about a centimetre), as the input's own precision.
+      j["lat"] = std::round(lat * 1e7) / 1e7;
+      j["lon"] = std::round(lon * 1e7) / 1e7;
+    }
+  }
   if (explain) {
     auto because = nlohmann::ordered_json::array();
     for (const auto& sub : ex.events) {
@@ -101,6 +115,29 @@ void EventWriter::write(Json& out, const Event& e, bool explain) const {
     }
     j["because"] = std::move(because);
   }
+}
+
+std::string events_geojson(const std::vector<std::string>& events) {
+  nlohmann::ordered_json fc = nlohmann::ordered_json::object();
+  fc["type"] = "FeatureCollection";
+  auto& features = fc["features"] = nlohmann::ordered_json::array();
+  for (const auto& text : events) {
+    nlohmann::ordered_json e = nlohmann::ordered_json::parse(text, nullptr, false);
+    if (!e.is_object()) throw std::invalid_argument("events_geojson: not a JSON object: " + text.substr(0, 80));
+    nlohmann::ordered_json f = nlohmann::ordered_json::object();
+    f["type"] = "Feature";
+    const auto lat = e.find("lat"), lon = e.find("lon");
+    if (lat != e.end() && lon != e.end() && lat->is_number() && lon->is_number()) {
+      f["geometry"] = {{"type", "Point"}, {"coordinates", {*lon, *lat}}};
+    } else {
+      f["geometry"] = nullptr;
+    }
+    e.erase("lat");
+    e.erase("lon");
+    f["properties"] = std::move(e);
+    features.push_back(std::move(f));
+  }
+  return fc.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
 std::string EventWriter::to_json(const Event& e, bool explain) const {

@@ -215,6 +215,37 @@ const std::vector<Symbol>& TrafficPipeline::tracks_of(Symbol car) const {
   return f == impl_->forgotten_tracks.end() ? none : f->second;
 }
 
+bool TrafficPipeline::position_at(Symbol car, double t, double& e_m, double& n_m) const {
+  auto it = impl_->by_symbol.find(car);
+  if (it == impl_->by_symbol.end()) return false;
+  const Impl::Car& c = impl_->cars[static_cast<std::size_t>(it->second)];
+  if (c.id != car || std::isnan(c.e_m)) return false;
+  e_m = c.e_m;
+  n_m = c.n_m;
+  double best = 1e300;
+  for (const auto& f : c.fixes) {
+    if (std::fabs(f.t - t) < best) {
+      best = std::fabs(f.t - t);
+      e_m = f.e;
+      n_m = f.n;
+    }
+  }
+  return true;
+}
+
+bool TrafficPipeline::road_position_of(Symbol car, Symbol& road, double& s_m) const {
+  auto it = impl_->by_symbol.find(car);
+  if (it == impl_->by_symbol.end()) return false;
+  const Impl::Car& c = impl_->cars[static_cast<std::size_t>(it->second)];
+  // (a retired car has left its road; its last one is the newest of its road history)
+  RoadDir rd = c.road;
+  for (auto h = c.road_hist.rbegin(); rd.road == kNoSymbol && h != c.road_hist.rend(); ++h) rd = h->second;
+  if (c.id != car || rd.road == kNoSymbol || !std::isfinite(c.u)) return false;
+  road = rd.road;
+  s_m = rd.dir == TravelDirection::kBackward ? -c.u : c.u;
+  return true;
+}
+
 const TrafficStats& TrafficPipeline::stats() const {
   impl_->stats.late = impl_->buffer.stats().late;
   return impl_->stats;

@@ -152,6 +152,13 @@ class TrafficPipeline {
 
   /// Every input track id anchored to `car`, in the order they were linked (empty if not a car).
   const std::vector<Symbol>& tracks_of(Symbol car) const;
+  /// Where `car` was observed closest to time `t` among its recent positions (the last few seconds it
+  /// keeps), else its last observed position; local metres of the network's frame. False when the car
+  /// is unknown or has no observed position (matched input without lat/lon).
+  bool position_at(Symbol car, double t, double& e_m, double& n_m) const;
+  /// The car's road and along-road position (from the road's first vertex) as last filtered; false
+  /// when the car is unknown or not on a road. For where an event happened without observed positions.
+  bool road_position_of(Symbol car, Symbol& road, double& s_m) const;
   const TrafficStats& stats() const;
   const EngineStats& engine_stats() const;
   std::size_t live_cars() const;
