@@ -46,3 +46,12 @@ kestrel_module(NAME gis
                opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(kestrel_gis SYSTEM PRIVATE ${OSMIUM_INCLUDE_DIR} ${PROTOZERO_INCLUDE_DIR}
   ${OpenCV_INCLUDE_DIRS})
+
+# GeoPackage / Shapefile import and export (GDAL/OGR): a library of its own, so that only its users (the
+# CLI's gis import/export, tests/gis) link GDAL; its header (ogr_io.hpp) has no GDAL types.
+find_package(GDAL QUIET)
+kestrel_require(GDAL_FOUND "GDAL/OGR" "libgdal-dev")
+add_library(kestrel_gis_ogr src/ogr_io.cpp)
+add_library(kestrel::gis_ogr ALIAS kestrel_gis_ogr)
+target_link_libraries(kestrel_gis_ogr PUBLIC kestrel::gis
+  PRIVATE $<BUILD_INTERFACE:kestrel_warnings> GDAL::GDAL nlohmann_json::nlohmann_json)

@@ -18,6 +18,7 @@ PACKAGES=(
   libapriltag-dev  # vision/src/markers*.cpp: the AprilTag families of the marker detector
   nlohmann-json3-dev duktape-dev libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev
   libtiff-dev libgeotiff-dev
+  libgdal-dev gdal-bin  # gis/src/ogr_io.cpp: GeoPackage/Shapefile import+export; tests/gis: ogr2ogr writes a GeoPackage
   # tests and benchmarks (tests/, bench/)
   libgtest-dev libbenchmark-dev
   # Graphviz: tests/hcsm renders every shipped chart's DOT with `dot`

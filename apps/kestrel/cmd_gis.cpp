@@ -13,6 +13,7 @@
 #include "kestrel/core/atomic_file.hpp"
 #include "kestrel/gis/import.hpp"
 #include "kestrel/gis/map_matching.hpp"
+#include "kestrel/gis/ogr_io.hpp"
 #include "kestrel/gis/render.hpp"
 #include "kestrel/gis/store.hpp"
 #include "kestrel/gis/tracks_csv.hpp"
@@ -25,9 +26,12 @@ namespace gis = kestrel::gis;
 
 constexpr const char* kUsage =
     "usage: kestrel gis <verb> [options]\n"
-    "  import INPUT... --db OUT.sqlite   import .osm/.osm.pbf/.geojson files into a new store\n"
+    "  import INPUT... --db OUT.sqlite   import .osm/.osm.pbf/.geojson/.gpkg/.shp files (or a directory\n"
+    "                                    of shapefiles) into a new store\n"
     "  info --db F                       print {\"roads\",\"lanes\",\"crossings\",\"length_km\",...} as one JSON line\n"
     "  export --db F --geojson OUT       write the network as GeoJSON (roads, crossings)\n"
+    "         [--gpkg OUT.gpkg] [--shp DIR]   ... as a GeoPackage (layers roads, crossings) or a Shapefile\n"
+    "                                     directory (roads.shp, crossings.shp), for QGIS and other GIS tools\n"
     "         [--png OUT.png] [--size PX]  ... and/or render it to a PNG\n"
     "  render --roads R --png OUT.png [--size PX] [--labels]   render any network file\n"
     "  match --roads R --tracks T.csv --out M.csv   map-match tracks (t,track_id,lat,lon); M.csv:\n"
@@ -97,7 +101,8 @@ int cmd_import(const Words& w) {
       if (lower.ends_with(".geojson") || lower.ends_with(".json")) gis::read_geojson_file(in, b, rep);
       else if (lower.ends_with(".osm") || lower.ends_with(".pbf") || lower.ends_with(".osm.gz") || lower.ends_with(".osm.bz2"))
         gis::read_osm(in, b, rep);
-      else throw UsageError(in + ": unknown input format (expected .osm, .osm.pbf or .geojson)");
+      else if (gis::is_ogr_path(in)) gis::read_ogr(in, b, rep);
+      else throw UsageError(in + ": unknown input format (expected .osm, .osm.pbf, .geojson, .gpkg, .shp or a directory of shapefiles)");
     } catch (const gis::GisError& e) {
       throw InputError(e.what());
     }
@@ -146,15 +151,23 @@ int render(const gis::RoadNetwork& net, const std::string& png, const Args& a) {
 }
 
 int cmd_export(const Words& w) {
-  Args a(w, {"db", "geojson", "png", "size"}, {"labels"});
+  Args a(w, {"db", "geojson", "gpkg", "shp", "png", "size"}, {"labels"});
   if (a.help()) { std::fputs(kUsage, stdout); return kExitOk; }
   auto db = a.get("db");
   if (!db) throw UsageError("export needs --db F");
   auto out = a.get("geojson");
+  auto gpkg = a.get("gpkg"), shp = a.get("shp");
   auto png = a.get("png");
-  if (!out && !png) throw UsageError("export needs --geojson OUT (and/or --png OUT.png)");
+  if (!out && !png && !gpkg && !shp) throw UsageError("export needs --geojson OUT, --gpkg OUT.gpkg, --shp DIR and/or --png OUT.png");
   gis::ImportReport rep;
   auto net = load(*db, rep);
+  try {
+    if (gpkg) gis::write_ogr(net, *gpkg, gis::OgrFormat::geopackage);
+    if (shp) gis::write_ogr(net, *shp, gis::OgrFormat::shapefile);
+  } catch (const gis::GisError& e) {
+    std::fprintf(stderr, "kestrel gis: %s\n", e.what());
+    return kExitJobFailed;
+  }
   if (out) {
     try {
       core::write_file_atomic(*out, gis::to_geojson(net));  // complete or absent, even if killed

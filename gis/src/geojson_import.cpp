@@ -170,6 +170,7 @@ void read_feature(const json& f, const std::string& source, size_t index, RoadNe
     if (fr.id.empty()) fr.id = "c" + std::to_string(index);
     RawCrossing c;
     c.id = fr.id;
+    c.derived = fr.bool_prop(*props, "derived").value_or(false);
     const json& ring = (*coords_it)[0];
     for (size_t k = 0; k < ring.size(); ++k) c.polygon.push_back(fr.position(ring[k], ("ring coordinate " + std::to_string(k)).c_str()));
     if (c.polygon.size() < 4) fr.fail("crossing polygon needs a closed ring of at least 4 positions");

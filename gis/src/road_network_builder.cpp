@@ -307,7 +307,7 @@ RoadNetwork RoadNetworkBuilder::build(ImportReport& report) && {
   for (auto& c : crossings_) {
     Crossing cr;
     cr.id = c.id;
-    cr.explicit_area = true;
+    cr.explicit_area = !c.derived;  // (an exported derived area read back stays derived)
     cr.polygon_wgs84 = c.polygon;
     if (cr.polygon_wgs84.size() > 1 && cr.polygon_wgs84.front().lat_deg == cr.polygon_wgs84.back().lat_deg &&
         cr.polygon_wgs84.front().lon_deg == cr.polygon_wgs84.back().lon_deg)

@@ -6,6 +6,8 @@ kestrel_test(NAME gis_store_test SRCS store_test.cpp DEPS kestrel::gis SQLite::S
 kestrel_test(NAME gis_map_matching_test SRCS map_matching_test.cpp DEPS kestrel::gis)
 kestrel_test(NAME gis_tracks_csv_test SRCS tracks_csv_test.cpp DEPS kestrel::gis)
 kestrel_test(NAME gis_elevation_test SRCS elevation_test.cpp DEPS kestrel::gis)
+# GeoPackage / Shapefile through GDAL/OGR (round trips, a GeoPackage by ogr2ogr, bad files)
+kestrel_test(NAME gis_ogr_io_test SRCS ogr_io_test.cpp DEPS kestrel::gis_ogr)
 # the import test reads OSM with libosmium itself (an independent count)
 find_package(ZLIB REQUIRED)
 find_package(BZip2 REQUIRED)
@@ -51,6 +53,15 @@ if(TARGET kestrel)
     COMMAND sh -c "$<TARGET_FILE:kestrel> gis import ${CMAKE_CURRENT_SOURCE_DIR}/data/bad_coordinate.geojson --db ${G}/bad.sqlite 2>&1; echo rc=$?")
   set_tests_properties(gis_cli_bad_geojson PROPERTIES LABELS cli
     PASS_REGULAR_EXPRESSION "feature #1 \\(id r7\\): coordinate 1: coordinate out of range.*rc=2")
+  # GeoPackage / Shapefile (GDAL/OGR): export and import give the network back; a file GDAL cannot
+  # open is bad input naming the file (exit 2)
+  add_test(NAME gis_cli_ogr_round_trip
+    COMMAND sh -c "k=$<TARGET_FILE:kestrel>; d=${G}/ogr; rm -rf $d; mkdir -p $d && $k gis import ${CMAKE_CURRENT_SOURCE_DIR}/data/tjunction.geojson --db $d/a.sqlite > /dev/null && $k gis export --db $d/a.sqlite --geojson $d/a.geojson --gpkg $d/a.gpkg --shp $d/a_shp && $k gis import $d/a.gpkg --db $d/b.sqlite > /dev/null && $k gis import $d/a_shp --db $d/c.sqlite > /dev/null && $k gis export --db $d/b.sqlite --geojson $d/b.geojson && $k gis export --db $d/c.sqlite --geojson $d/c.geojson && cmp $d/a.geojson $d/b.geojson && cmp $d/a.geojson $d/c.geojson && echo round-trip-ok")
+  set_tests_properties(gis_cli_ogr_round_trip PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "round-trip-ok")
+  add_test(NAME gis_cli_bad_gpkg
+    COMMAND sh -c "$<TARGET_FILE:kestrel> gis import ${CMAKE_CURRENT_SOURCE_DIR}/data/not_a_geopackage.gpkg --db ${G}/bad.sqlite 2>&1; echo rc=$?")
+  set_tests_properties(gis_cli_bad_gpkg PROPERTIES LABELS cli
+    PASS_REGULAR_EXPRESSION "not_a_geopackage.gpkg: not a vector dataset GDAL/OGR can open.*rc=2")
   add_test(NAME gis_cli_usage COMMAND sh -c "$<TARGET_FILE:kestrel> gis info 2>&1; echo rc=$?")
   set_tests_properties(gis_cli_usage PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "needs --db.*rc=2")
   add_test(NAME gis_cli_missing_db COMMAND sh -c "$<TARGET_FILE:kestrel> gis info --db ${G}/nope.sqlite 2>&1; echo rc=$?")

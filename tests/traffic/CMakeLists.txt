@@ -20,6 +20,11 @@ add_test(NAME traffic_cli_skip_bad_rows
   COMMAND sh -c "$<TARGET_FILE:kestrel> traffic --roads ${D}/road.geojson --tracks ${D}/bad_tracks.csv --skip-bad-rows 2>&1; echo rc=$?")
 set_tests_properties(traffic_cli_skip_bad_rows PROPERTIES LABELS cli
   PASS_REGULAR_EXPRESSION "bad_tracks.csv:3:7: lat: expected a finite number, found 'NaN' \\(row skipped\\).*bad_tracks.csv:4:0?.*expected 4 fields as in the header, found 3 \\(row skipped\\).*\"positions\":1,\"skipped_rows\":2,.*rc=0")
+# --geojson: the events as a FeatureCollection of Points, the overtake where the overtaker was at its end.
+add_test(NAME traffic_cli_geojson
+  COMMAND sh -c "rm -f ${B}/events.geojson; $<TARGET_FILE:kestrel> traffic --roads ${D}/road.geojson --tracks ${D}/overtake_tracks.csv --geojson ${B}/events.geojson > /dev/null 2>&1 && cat ${B}/events.geojson")
+set_tests_properties(traffic_cli_geojson PROPERTIES LABELS cli
+  PASS_REGULAR_EXPRESSION "^\\{\"type\":\"FeatureCollection\",\"features\":\\[\\{\"type\":\"Feature\",\"geometry\":\\{\"type\":\"Point\",\"coordinates\":\\[15\\.62596[0-9]*,58\\.41082[0-9]*\\]\\},\"properties\":\\{\"type\":\"overtake\",\"t_start\":8\\.65,")
 # Two 1 Hz tracks, the second starting at 30 s: the matcher holds 1 Hz results for 12 fixes (12 s), so
 # the reorder bound follows the tracks' rate; with the fixed 5 s bound 7 positions arrived late.
 add_test(NAME traffic_cli_one_hertz_not_late

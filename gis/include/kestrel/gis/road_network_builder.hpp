@@ -30,6 +30,7 @@ struct RawRoad {
 struct RawCrossing {
   std::string id;
   std::vector<LatLonAlt> polygon;
+  bool derived = false;  ///< an area Kestrel derived from the topology and exported ("derived": true)
 };
 
 class RoadNetworkBuilder {
