@@ -736,3 +736,22 @@ TEST(TrafficPipeline, ACarLostStandingIsReLinkedInEitherMatchedDirection) {
   EXPECT_EQ(sc.sym.text(tracks[1]), "second");
   EXPECT_TRUE(sc.pipe->tracks_of(sc.sym.intern("second")).empty());  // not a car of its own
 }
+
+// A lost car goes to the new track that continues it best, not to the first whose probation ends: car
+// "a" is lost at t = 10 s; 0.5 s later a new vehicle appears 6 m ahead of where "a" would be (within the
+// re-link gate) and, 0.05 s after it, "a"'s own new track exactly where it should be. Before, the new
+// vehicle took "a" over (and "a"'s own track became another car).
+TEST(TrafficPipeline, ALostCarGoesToTheNewTrackThatContinuesItBest) {
+  Scene sc;
+  for (int i = 0; i < 20 * 20; ++i) {
+    const double t = i * 0.05;
+    if (t < 10) sc.pipe->push(sc.at(t, "a", "r1", 100 + 10 * t), sc.out);
+    if (t >= 10.5) sc.pipe->push(sc.at(t, "newcomer", "r1", 106 + 10 * t), sc.out);
+    if (t >= 10.55) sc.pipe->push(sc.at(t + 0.01, "a_again", "r1", 100 + 10 * (t + 0.01)), sc.out);
+  }
+  sc.pipe->finish(sc.out);
+  const auto& tracks = sc.pipe->tracks_of(sc.sym.intern("a"));
+  ASSERT_EQ(tracks.size(), 2u);
+  EXPECT_EQ(sc.sym.text(tracks[1]), "a_again");
+  EXPECT_EQ(sc.pipe->tracks_of(sc.sym.intern("newcomer")).size(), 1u);  // a car of its own
+}

@@ -68,36 +68,52 @@ void TrafficPipeline::Impl::take_fixes(Car& c, Track& tr) {
   tr.fixes.clear();
 }
 
+// How well new track `tr` continues lost car `c` at time t (lower is better; negative: it does not).
+double TrafficPipeline::Impl::relink_score(const Track& tr, const Car& c, double t) const {
+  if (!tr.road.set || tr.road.value.road == kNoSymbol || !tr.f.init) return -1;
+  // A car lost while standing is found on its road in either matched direction (a standing car's
+  // matched direction is only its lateral position), compared in the car's own direction.
+  const bool same = c.road == tr.road.value;
+  const bool turned = !same && c.stopped && c.road.road == tr.road.value.road;
+  // A track seen while the car was still seen is another object.
+  if (!c.active || !c.have_u || !(same || turned) || tr.first_t <= c.last_t) return -1;
+  const double gap = t - c.last_t;
+  if (gap < lost_after(c) || gap > config.relink_max_gap_s) return -1;
+  const double gate = config.relink_gate_m + config.relink_gate_mps * gap;
+  const double sign = turned ? -1.0 : 1.0;
+  const double d = std::fabs(sign * tr.f.x - (c.u + c.v * gap));
+  const double dv = std::fabs(sign * tr.f.v - c.v);
+  // (a standing car's new track has a speed of noise only: no test of its sign)
+  if (!c.stopped && sign * tr.f.v < -config.backwards_mps) return -1;  // moving against the car's direction
+  if (d > gate || dv > config.relink_speed_gate_mps) return -1;
+  return d / gate + dv / config.relink_speed_gate_mps;
+}
+
 bool TrafficPipeline::Impl::try_relink(Track& tr, const RoadPosition& p) {
-  if (!tr.road.set || tr.road.value.road == kNoSymbol || !tr.f.init) return false;
-  int best = -1;
-  double best_score = 1e18;
+  std::vector<std::pair<double, int>> fits;  // (score, car), best first
   for (std::size_t i = 0; i < cars.size(); ++i) {
-    const Car& c = cars[i];
-    // A track seen while the car was still seen is another object.
-    // A car lost while standing is found on its road in either matched direction (a standing car's
-    // matched direction is only its lateral position), compared in the car's own direction.
-    const bool same = c.road == tr.road.value;
-    const bool turned = !same && c.stopped && c.road.road == tr.road.value.road;
-    if (!c.active || !c.have_u || !(same || turned) || tr.first_t <= c.last_t) continue;
-    double gap = p.t_s - c.last_t;
-    if (gap < lost_after(c) || gap > config.relink_max_gap_s) continue;
-    double gate = config.relink_gate_m + config.relink_gate_mps * gap;
-    const double sign = turned ? -1.0 : 1.0;
-    double d = std::fabs(sign * tr.f.x - (c.u + c.v * gap));
-    double dv = std::fabs(sign * tr.f.v - c.v);
-    // (a standing car's new track has a speed of noise only: no test of its sign)
-    if (!c.stopped && sign * tr.f.v < -config.backwards_mps) continue;  // moving against the car's direction
-    if (d > gate || dv > config.relink_speed_gate_mps) continue;
-    double score = d / gate + dv / config.relink_speed_gate_mps;
-    if (score < best_score) {
-      best_score = score;
-      best = static_cast<int>(i);
-    }
+    const double score = relink_score(tr, cars[i], p.t_s);
+    if (score >= 0) fits.push_back({score, static_cast<int>(i)});
   }
-  if (best < 0) return false;
-  link_track(tr, best);
-  return true;
+  std::sort(fits.begin(), fits.end());
+  // Two cars lost together (side by side, in a queue) and two new tracks: a lost car goes to the new
+  // track that continues it best, not to the first one whose probation ends; this one takes the best
+  // lost car that no other new track fits better (or none: it is another car).
+  for (const auto& [score, idx] : fits) {
+    bool taken = false;
+    for (const auto& [id, o] : tracks) {
+      if (&o == &tr || o.car >= 0 || o.probation_done) continue;
+      const double other = relink_score(o, cars[static_cast<std::size_t>(idx)], p.t_s);
+      if (other >= 0 && other < score) {
+        taken = true;
+        break;
+      }
+    }
+    if (taken) continue;
+    link_track(tr, idx);
+    return true;
+  }
+  return false;
 }
 
 // The arm of `x` closest to a point.

@@ -193,6 +193,7 @@ struct TrafficPipeline::Impl {
   void new_car(Track& tr);
   Car& link_track(Track& tr, int idx);
   void take_fixes(Car& c, Track& tr);
+  double relink_score(const Track& tr, const Car& c, double t) const;
   bool try_relink(Track& tr, const RoadPosition& p);
   static int nearest_arm(const CrossingFacts& x, double e, double n);
   bool try_relink_crossing(Track& tr, const RoadPosition& p);
