@@ -19,7 +19,8 @@ PACKAGES=(
   nlohmann-json3-dev duktape-dev libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev
   libtiff-dev libgeotiff-dev
   libssl-dev  # mavlink/: SHA-256 of MAVLink v2 signing (libcrypto)
-  nodejs  # tests/mavlink/js: node-mavlink, the independent MAVLink implementation (npm: see install_npm)
+  nodejs  # tests/mavlink/js, tests/station/browser: node-mavlink and puppeteer-core (npm ci below)
+  libgdal-dev gdal-bin  # gis/src/ogr_io.cpp: GeoPackage/Shapefile import+export; tests/gis: ogr2ogr writes a GeoPackage
   # tests and benchmarks (tests/, bench/)
   libgtest-dev libbenchmark-dev
   # Graphviz: tests/hcsm renders every shipped chart's DOT with `dot`
@@ -29,7 +30,7 @@ PACKAGES=(
   # traffic simulator for the reasoning and map-matching scenarios (tests/gis, tests/reasoning)
   sumo sumo-tools
   libjs-leaflet  # kestrel station: Leaflet served locally to its page (apps/kestrel/station)
-  chromium nodejs  # tests/station/browser: the page in headless Chromium, driven by puppeteer-core (npm)
+  chromium  # tests/station/browser: the page in headless Chromium, driven by puppeteer-core (npm)
   libmosquitto-dev  # fleet/: the MQTT client of the fleet bus (docs/FLEET.md)
   mosquitto  # tests/fleet: the MQTT broker the fleet-bus tests start on loopback
 )

@@ -62,6 +62,7 @@ struct TrafficPipeline::Impl {
     bool crossing_tried = false;
     Symbol flip_road = kNoSymbol;  // road on which the matcher's direction is inverted
     double backwards_since = -1;
+    double backwards_from = 0;  // the filtered along-road position when it started going backwards
     std::deque<Fix> fixes;  // observed positions before the track is a car's (handed to it when linked)
     explicit Track(MtlMonitor m) : anchor(std::move(m)) {}
   };
@@ -192,6 +193,7 @@ struct TrafficPipeline::Impl {
   void new_car(Track& tr);
   Car& link_track(Track& tr, int idx);
   void take_fixes(Car& c, Track& tr);
+  double relink_score(const Track& tr, const Car& c, double t) const;
   bool try_relink(Track& tr, const RoadPosition& p);
   static int nearest_arm(const CrossingFacts& x, double e, double n);
   bool try_relink_crossing(Track& tr, const RoadPosition& p);

@@ -97,6 +97,7 @@ struct TrafficConfig {
   double pair_range_m = 80;       // pairs farther apart along the road are not related
   double wrong_direction_mps = 2.0;  // moving backwards in the matched direction this fast ...
   double wrong_direction_s = 0.6;    // ... this long: the car travels the other way (direction corrected)
+  double wrong_direction_m = 5;      // ... once it has also gone back this far (beyond the position noise)
   double backwards_mps = 1.0;      // a car this fast against its matched direction is not related
   double opposite_lane_m = 0.6;    // offset left of the road geometry (negative) beyond this: opposite lane
   double oncoming_near_m = 150;
@@ -151,6 +152,13 @@ class TrafficPipeline {
 
   /// Every input track id anchored to `car`, in the order they were linked (empty if not a car).
   const std::vector<Symbol>& tracks_of(Symbol car) const;
+  /// Where `car` was observed closest to time `t` among its recent positions (the last few seconds it
+  /// keeps), else its last observed position; local metres of the network's frame. False when the car
+  /// is unknown or has no observed position (matched input without lat/lon).
+  bool position_at(Symbol car, double t, double& e_m, double& n_m) const;
+  /// The car's road and along-road position (from the road's first vertex) as last filtered; false
+  /// when the car is unknown or not on a road. For where an event happened without observed positions.
+  bool road_position_of(Symbol car, Symbol& road, double& s_m) const;
   const TrafficStats& stats() const;
   const EngineStats& engine_stats() const;
   std::size_t live_cars() const;
