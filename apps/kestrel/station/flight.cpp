@@ -83,9 +83,10 @@ void Station::fly(int run, std::shared_ptr<const void> holder) {
   tasks::SarObserver obs;
   obs.step_period_s = cfg_.step_period_s;
   const double wall0 = cfg_.steady_s();
-  auto pace = [&](double t_s) {  // simulated time runs `speed` times the wall's
-    if (speed <= 0) return;
-    const double ahead = wall0 + t_s / speed - cfg_.steady_s();
+  const double speed_x = speed;  // a plain variable: clang 14 cannot capture a structured binding
+  auto pace = [&](double t_s) {  // simulated time runs `speed_x` times the wall's
+    if (speed_x <= 0) return;
+    const double ahead = wall0 + t_s / speed_x - cfg_.steady_s();
     if (ahead > 0) cfg_.sleep_s(std::min(ahead, 1.0));
   };
   obs.event = [&](const tasks::SarEventRecord& r) {
