@@ -162,3 +162,12 @@ def check_transitions(name, got, expected, stats):
     after = [m for m in got if first and m["seq"] >= first]
     check(len(after) >= 1, f"{name}: no transition was published after the restart")
     return len(after)
+
+
+def finish(tmp):
+    """The exit status of a scenario: 1 with the failures reported (its files kept), else 0 (removed)."""
+    if failures:
+        print(f"{len(failures)} failure(s); files in {tmp}", file=sys.stderr)
+        return 1
+    subprocess.run(["rm", "-rf", tmp])
+    return 0

@@ -22,7 +22,7 @@ import time
 KESTREL, SRC = sys.argv[1], sys.argv[2]
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(SRC, "scripts", "kernel"))
-from fleet_harness import (Broker, Watch, check, check_transitions, failures, fleet_stats,  # noqa: E402
+from fleet_harness import (finish, Broker, Watch, check, check_transitions, failures, fleet_stats,  # noqa: E402
                            transitions_of, wait_for)
 from flight_client import FlightClient  # noqa: E402
 
@@ -128,11 +128,7 @@ def main():
         if watch:
             watch.kill()
         broker.kill()
-    if failures:
-        print(f"{len(failures)} failure(s); files in {tmp}", file=sys.stderr)
-        return 1
-    subprocess.run(["rm", "-rf", tmp])
-    return 0
+    return finish(tmp)
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from fleet_harness import (Broker, Watch, check, check_transitions, failures, fleet_stats,  # noqa: E402
+from fleet_harness import (finish, Broker, Watch, check, check_transitions, failures, fleet_stats,  # noqa: E402
                            transitions_of, wait_for)
 
 KESTREL = sys.argv[1]
@@ -104,11 +104,7 @@ def main():
         if watch:
             watch.kill()
         broker.kill()
-    if failures:
-        print(f"{len(failures)} failure(s); files in {tmp}", file=sys.stderr)
-        return 1
-    subprocess.run(["rm", "-rf", tmp])
-    return 0
+    return finish(tmp)
 
 
 if __name__ == "__main__":
