@@ -6,6 +6,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <memory>
 #include <thread>
@@ -97,6 +98,12 @@ void BM_StationFlight(benchmark::State& state) {
   server.start();
   Viewers viewers(server.port(), n, read);
   while (st.viewers() < static_cast<size_t>(n)) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  // One untimed flight first: the process's first flight pays for loading the chart, the scene and
+  // the caches (about 0.7 s more on this machine), which is no viewer's doing.
+  st.start_mission("{}");
+  st.wait();
+  const long read_before = viewers.messages();
+  const size_t published_before = st.published();
   double cpu = 0;
   for (auto _ : state) {
     st.start_mission("{}");
@@ -107,18 +114,77 @@ void BM_StationFlight(benchmark::State& state) {
   // the other agents' load on the machine (the wall time above includes that).
   state.counters["flight_cpu_s"] = cpu / state.iterations();
   state.counters["viewers"] = n;
-  state.counters["messages_out"] = static_cast<double>(st.published()) / state.iterations();
-  state.counters["messages_read"] = static_cast<double>(viewers.messages()) / state.iterations();
+  state.counters["messages_out"] = static_cast<double>(st.published() - published_before) / state.iterations();
+  state.counters["messages_read"] = static_cast<double>(viewers.messages() - read_before) / state.iterations();
 }
 BENCHMARK(BM_StationFlight)->ArgNames({"viewers", "reading"})
     ->Args({0, 1})->Args({1, 1})->Args({5, 1})->Args({20, 1})->Args({20, 0})
     ->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The figure, "20 viewers at once without slowing a lockstep run by more than 5 %", as a paired
+// measurement: this VM's wall times vary by 10-20 % from one flight to the next (other tenants, CPU
+// steal), more than the effect sought. So two stations live side by side, one with no viewer and one
+// with N reading viewers; each iteration flies one flight on each, in alternating order, and the
+// counters are the median and the mean of the per-pair ratio (N viewers / none) - 1, in percent.
+// Second argument: the publishing interval in wall milliseconds (0: a message every 0.1 s step, the
+// most there can be; 50: the CLI's default, StationConfig::publish_interval_s).
+void BM_StationViewerCost(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  station::StationConfig c = config();
+  c.publish_interval_s = static_cast<double>(state.range(1)) / 1000.0;
+  station::Station bare(c);
+  station::Station watched(c);
+  station::Server bare_server(bare, "127.0.0.1", 0);
+  station::Server watched_server(watched, "127.0.0.1", 0);
+  bare_server.start();
+  watched_server.start();
+  Viewers viewers(watched_server.port(), n, true);
+  while (watched.viewers() < static_cast<size_t>(n)) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  const auto fly = [](station::Station& st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    st.start_mission("{}");
+    st.wait();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  fly(bare);  // untimed warm-up of both
+  fly(watched);
+  std::vector<double> ratios;
+  long k = 0;
+  for (auto _ : state) {
+    double with = 0, without = 0;
+    if (k++ % 2 == 0) {
+      without = fly(bare);
+      with = fly(watched);
+    } else {
+      with = fly(watched);
+      without = fly(bare);
+    }
+    ratios.push_back(with / without - 1.0);
+  }
+  std::vector<double> sorted = ratios;
+  std::sort(sorted.begin(), sorted.end());
+  double mean = 0;
+  for (double r : ratios) mean += r;
+  mean /= static_cast<double>(ratios.size());
+  const size_t m = sorted.size();
+  const double median = m % 2 ? sorted[m / 2] : 0.5 * (sorted[m / 2 - 1] + sorted[m / 2]);
+  state.counters["viewers"] = n;
+  state.counters["slowdown_median_pct"] = 100.0 * median;
+  state.counters["slowdown_mean_pct"] = 100.0 * mean;
+  state.counters["slowdown_min_pct"] = 100.0 * sorted.front();
+  state.counters["slowdown_max_pct"] = 100.0 * sorted.back();
+}
+BENCHMARK(BM_StationViewerCost)->ArgNames({"viewers", "interval_ms"})->Args({20, 0})->Args({20, 50})->Iterations(12)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_SarMissionBare(benchmark::State& state) {
   tasks::SarConfig c;
   c.mission.chart = std::string(KESTREL_SOURCE_DIR) + "/tasks/charts/push_button_mission.scxml";
   c.scene = tasks::default_sar_scene();
   c.mission.area = tasks::default_area();
+  {
+    kernel::VirtualClock warm;  // untimed, as in BM_StationFlight
+    benchmark::DoNotOptimize(tasks::run_sar_mission(c, warm));
+  }
   double cpu = 0;
   for (auto _ : state) {
     kernel::VirtualClock clock;

@@ -144,9 +144,11 @@ def fleet_stats(stderr_file):
     return None
 
 
-def check_transitions(name, got, expected, stats):
+def check_transitions(name, got, expected, stats, require_after=True):
     """Every expected transition arrived exactly once, as the trace has it; returns how many of them
-    were published after the broker's restart (seq >= the first seq sent on the second connection)."""
+    were published after the broker's restart (seq >= the first seq sent on the second connection).
+    With require_after, at least one must have been (the caller made sure the vehicle was still
+    flying then)."""
     seqs = [m["seq"] for m in got]
     check(len(seqs) == len(set(seqs)), f"{name}: a transition arrived twice: {sorted(seqs)}")
     got = sorted(got, key=lambda m: m["seq"])
@@ -160,7 +162,8 @@ def check_transitions(name, got, expected, stats):
     check(stats["refused"] == 0 and stats["unsent"] == 0, f"{name}: nothing refused or left unsent: {stats}")
     first = stats["first_seq"][1] if len(stats["first_seq"]) >= 2 else 0
     after = [m for m in got if first and m["seq"] >= first]
-    check(len(after) >= 1, f"{name}: no transition was published after the restart")
+    if require_after:
+        check(len(after) >= 1, f"{name}: no transition was published after the restart")
     return len(after)
 
 

@@ -9,9 +9,12 @@ run without a broker. A late subscriber then gets every vehicle's retained state
 
 Mid-flight is made certain, not hoped for: each vehicle is frozen (SIGSTOP) as soon as its first
 message arrives (with ten flights on two cores, waiting for a later one can let a flight finish before
-it is seen), the broker is killed once all ten are frozen, and they are thawed (SIGCONT) while it is
-down; it comes back 0.5 s later. fleet_lockstep_test.py does the same with time under the test's
-control.
+it is seen), and the broker is killed once all ten are frozen. Half of them are thawed (SIGCONT) while
+it is down: they fly on and queue what they publish (a quick one may even finish its flight before the
+broker is back, so for these "published after the restart" is not required). The broker comes back
+0.5 s later, and only then is the other half thawed: their connections died while they were frozen,
+so they reconnect and publish nearly all of their flight after the restart - certainly, whatever the
+machine's load. fleet_lockstep_test.py does the same with time under the test's control.
 
 usage: fleet_scenario_test.py KESTREL
 """
@@ -64,11 +67,14 @@ def main():
         check(not done, f"every vehicle is still flying when the broker dies (ended: {done})")
         time.sleep(0.3)  # whatever the broker had, it has delivered
         broker.kill()
-        for p in procs.values():
-            if p.poll() is None:
-                os.kill(p.pid, signal.SIGCONT)
+        while_down = {f"v{i}" for i in range(N // 2)}
+        for v in while_down:
+            os.kill(procs[v].pid, signal.SIGCONT)
         time.sleep(0.5)
         broker.start()
+        for v, p in procs.items():
+            if v not in while_down:
+                os.kill(p.pid, signal.SIGCONT)
         for v, p in procs.items():
             try:
                 p.wait(timeout=300)
@@ -85,7 +91,8 @@ def main():
             for f in ("trace.jsonl", "telemetry.csv", "summary.json"):
                 check(open(os.path.join(out, f), "rb").read() == open(os.path.join(ref, f), "rb").read(),
                       f"{v}: {f} differs from the flight without a broker")
-            after += check_transitions(v, watch.of(v, "transition"), expected, fleet_stats(errs[v]))
+            after += check_transitions(v, watch.of(v, "transition"), expected, fleet_stats(errs[v]),
+                                       require_after=v not in while_down)
             check(len(watch.of(v, "state")) >= 10, f"{v}: {len(watch.of(v, 'state'))} state messages")
         print(f"fleet scenario: {N} missions, {len(expected)} transitions each, {after} published after the "
               f"restart, all arrived once; watch {figures}")
