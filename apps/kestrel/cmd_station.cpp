@@ -8,6 +8,7 @@
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "kestrel/fleet/topics.hpp"
 #include "station/server.hpp"
 #include "station/station.hpp"
 
@@ -33,12 +34,16 @@ options:
   --run DIR       replay a folder written by `kestrel mission run --out DIR`
   --roads FILE    a GeoJSON of roads drawn as the base map (default: a plain grid)
   --speed X       simulated seconds per wall second for flights (default 10; 0: as fast as possible)
+  --mqtt HOST:PORT  also show every vehicle on this MQTT fleet bus (docs/FLEET.md): positions, trails,
+                  chart states, online/offline/lost, bodies, traffic events on the map
+  --fleet F       the fleet to watch (default +: every fleet)
+  --client-id ID  a persistent MQTT session (the broker keeps what is published while the station is away)
 )";
 
 }  // namespace
 
 int cmd_station(const Words& words) {
-  Args args(words, {"port", "bind", "token", "run", "roads", "speed"}, {});
+  Args args(words, {"port", "bind", "token", "run", "roads", "speed", "mqtt", "fleet", "client-id"}, {});
   if (args.help()) {
     std::fputs(kHelp, stdout);
     return kExitOk;
@@ -63,6 +68,16 @@ int cmd_station(const Words& words) {
   c.steady_s = [] { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); };
   c.sleep_s = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
   const std::string bind = args.get_or("bind", "127.0.0.1");
+  if (auto m = args.get("mqtt")) {
+    fleet::parse_broker(*m, "--mqtt");  // a bad address is exit status 2 before anything listens
+    c.mqtt = *m;
+  } else if (args.get("fleet") || args.get("client-id")) {
+    throw UsageError("--fleet and --client-id need --mqtt HOST:PORT");
+  }
+  c.fleet = args.get_or("fleet", "+");
+  if (c.fleet != "+" && !fleet::valid_name(c.fleet)) throw UsageError("--fleet: 1-64 of [A-Za-z0-9_.-], or + for every fleet");
+  c.mqtt_client_id = args.get_or("client-id", "");
+  if (args.get("client-id") && !fleet::valid_name(c.mqtt_client_id)) throw UsageError("--client-id: 1-64 of [A-Za-z0-9_.-]");
 
   // SIGINT/SIGTERM are waited for here; every thread started below inherits them blocked.
   sigset_t sigs;
@@ -83,6 +98,7 @@ int cmd_station(const Words& words) {
   std::printf("station: listening on http://%s:%u/?token=%s\n", host.c_str(), server->port(), c.token.c_str());
   std::printf("station: commands need the token (Authorization: Bearer %s)%s\n", c.token.c_str(),
               c.run_dir ? (", replaying " + c.run_dir->string()).c_str() : "");
+  if (!c.mqtt.empty()) std::printf("station: fleet bus %s, fleet %s\n", c.mqtt.c_str(), c.fleet.c_str());
   std::fflush(stdout);
   int sig = 0;
   sigwait(&sigs, &sig);

@@ -1,10 +1,14 @@
 # The web ground station (apps/kestrel/station): HTTP and WebSocket over real loopback sockets, the
 # run-folder replay, whole flights through the station (scenario), and (browser/) the page in
-# headless Chromium driven by puppeteer-core.
+# headless Chromium driven by puppeteer-core; the fleet bus as a second source (a real broker).
 kestrel_test(NAME station_test SRCS http_test.cpp ws_test.cpp replay_test.cpp
   DEPS kestrel_station kestrel::core Boost::headers nlohmann_json::nlohmann_json Threads::Threads)
 kestrel_test(NAME station_flight_test SRCS flight_test.cpp
   DEPS kestrel_station kestrel::core Boost::headers nlohmann_json::nlohmann_json Threads::Threads LABELS "unit;scenario")
+# The station on the fleet bus (bus_test.cpp): a real mosquitto per test (tests/fleet/broker.hpp).
+kestrel_test(NAME station_bus_test SRCS bus_test.cpp
+  DEPS kestrel_station kestrel::fleet kestrel::core Boost::headers nlohmann_json::nlohmann_json PkgConfig::MOSQUITTO Threads::Threads)
+target_include_directories(station_bus_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/fleet)
 
 # The page in a real browser (browser/station_browser_test.mjs): about 20-30 s, so `scenario`. Its
 # npm packages come from scripts/setup.sh (npm ci). Skipped, saying so, only when node is absent;

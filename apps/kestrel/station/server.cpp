@@ -50,7 +50,7 @@ std::string content_type(const std::filesystem::path& p) {
 /// The page's files, read once: the only paths served besides the API.
 std::map<std::string, File> page_files(const StationConfig& c) {
   std::map<std::string, File> f;
-  for (const char* n : {"index.html", "station.js", "station.css"})
+  for (const char* n : {"index.html", "station.js", "fleet.js", "station.css"})
     f[std::string("/") + n] = {content_type(n), slurp(c.web_dir / n)};
   f["/"] = f["/index.html"];
   for (const char* n : {"leaflet.min.js", "leaflet.css"}) f[std::string("/leaflet/") + n] = {content_type(n), slurp(c.leaflet_dir / n)};

@@ -9,6 +9,7 @@
 
 #include "kestrel/core/atomic_file.hpp"
 #include "kestrel/gis/geodesy.hpp"
+#include "bus.hpp"
 #include "station_internal.hpp"
 
 namespace kestrel::station {
@@ -122,9 +123,11 @@ Station::Station(StationConfig config) : cfg_(std::move(config)), live_(std::mak
       throw core::InputError(cfg_.roads->string(), "a GeoJSON object (FeatureCollection of roads)");
   }
   if (!cfg_.wall_ms || !cfg_.steady_s || !cfg_.sleep_s) throw std::invalid_argument("station: clocks not injected");
+  if (!cfg_.mqtt.empty()) bus_ = std::make_unique<Bus>(*this, cfg_);
 }
 
 Station::~Station() {
+  bus_.reset();  // no bus callback runs after this
   stop_ = true;
   if (flight_.joinable()) flight_.join();
 }
@@ -205,37 +208,41 @@ void Station::fan_out() {
   for (const auto& v : over) v->overflow();
 }
 
-std::string Station::state_json() const {
-  std::lock_guard lock(live_m_);
+json Station::state(bool snapshot) const {
   json j;
-  j["uavs"] = json::array();
-  for (const auto& u : live_->uavs) {
-    json e = u.last.is_null() ? json::object() : u.last;
-    e["failsafes"] = u.failsafes;
-    j["uavs"].push_back(e);
+  {
+    std::lock_guard lock(live_m_);
+    j["uavs"] = json::array();
+    for (const auto& u : live_->uavs) {
+      json e = u.last.is_null() ? json::object() : u.last;
+      e["failsafes"] = u.failsafes;
+      j["uavs"].push_back(e);
+    }
+    j["events"] = live_->events;
+    j["bodies"] = json::array();
+    for (const auto& [id, b] : live_->bodies.items()) j["bodies"].push_back(b);
+    j["running"] = running_.load();
+    j["run"] = live_->run;
+    j["t"] = live_->t_s;
+    j["coverage"] = live_->coverage;
+    j["replay"] = !replay_.empty();
+    j["result"] = live_->result;
+    if (snapshot) {
+      j["type"] = "snapshot";
+      j["plan"] = live_->plan;
+      j["trails"] = json::array();
+      for (const auto& u : live_->uavs) j["trails"].push_back(u.trail);
+      j["roads"] = !roads_.empty();
+    }
   }
-  j["events"] = live_->events;
-  j["bodies"] = json::array();
-  for (const auto& [id, b] : live_->bodies.items()) j["bodies"].push_back(b);
-  j["running"] = running_.load();
-  j["run"] = live_->run;
-  j["t"] = live_->t_s;
-  j["coverage"] = live_->coverage;
-  j["replay"] = !replay_.empty();
-  j["result"] = live_->result;
-  return json_text(j);
+  j["fleet"] = nullptr;
+  if (bus_) bus_->add_to(j, snapshot);  // after the flight's: their lock is not held meanwhile
+  return j;
 }
 
-std::string Station::snapshot_message() const {
-  json j = json::parse(state_json());
-  std::lock_guard lock(live_m_);
-  j["type"] = "snapshot";
-  j["plan"] = live_->plan;
-  j["trails"] = json::array();
-  for (const auto& u : live_->uavs) j["trails"].push_back(u.trail);
-  j["roads"] = !roads_.empty();
-  return json_text(j);
-}
+std::string Station::state_json() const { return json_text(state(false)); }
+
+std::string Station::snapshot_message() const { return json_text(state(true)); }
 
 std::string Station::plan_json(const std::string& request) const {
   const json r = parse_request(request);

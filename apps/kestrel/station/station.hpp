@@ -4,6 +4,7 @@
 // default two-UAV search-and-rescue mission (tasks::run_sar_mission) on the operator's area, flown in
 // lockstep on a worker thread. The flight thread only formats a message and pushes it into each
 // viewer's outbox (outbox.hpp): it never waits for a socket. Clocks are injected (StationConfig).
+// With StationConfig::mqtt it also subscribes to the fleet bus and shows its vehicles (bus.hpp).
 // The HTTP/WebSocket front (server.hpp) calls in here; docs/STATION.md has the messages.
 #pragma once
 
@@ -18,6 +19,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <nlohmann/json_fwd.hpp>
 
 #include "kestrel/core/input_error.hpp"
 #include "outbox.hpp"
@@ -41,6 +44,9 @@ struct StationConfig {
   std::function<double()> wall_ms;  ///< Unix time in ms (stamps: the page measures latency against it)
   std::function<double()> steady_s; ///< a monotonic clock in seconds (pacing at `speed`)
   std::function<void(double)> sleep_s;  ///< sleeps that long (pacing)
+  /// The MQTT fleet bus (docs/FLEET.md) as a second source: HOST:PORT of the broker (empty: none),
+  /// the fleet ("+": every fleet) and an optional client id (a persistent session). bus.hpp.
+  std::string mqtt, fleet = "+", mqtt_client_id;
   /// Optional: the calling thread's CPU time in seconds (what a flight's own thread used: the benchmark).
   std::function<double()> thread_cpu_s;
 };
@@ -62,6 +68,8 @@ struct BusyError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+class Bus;
+
 class Station {
  public:
   explicit Station(StationConfig config);
@@ -78,7 +86,8 @@ class Station {
   /// Forgets every viewer (the server's shutdown).
   void detach_all();
 
-  /// GET /api/state: {"uavs": [...], "events": [...], "running", "coverage", "bodies", "t"}.
+  /// GET /api/state: {"uavs": [...], "events": [...], "running", "coverage", "bodies", "t", "fleet"}:
+  /// the flight's UAVs and events first, then the fleet bus's (source "bus"); "fleet" null without it.
   std::string state_json() const;
   /// The first message a new viewer gets: {"type":"snapshot", ...} with the plan and the trails.
   std::string snapshot_message() const;
@@ -113,6 +122,8 @@ class Station {
 
  private:
   struct Live;
+  /// /api/state (and, with `snapshot`, the snapshot message) as JSON.
+  nlohmann::json state(bool snapshot) const;
   void fly(int run, std::shared_ptr<const void> config);
   StationConfig cfg_;
   std::string replay_, roads_;
@@ -133,6 +144,7 @@ class Station {
   std::atomic<std::size_t> published_{0};
   std::atomic<double> flight_cpu_s_{0};
   std::thread flight_;
+  std::unique_ptr<Bus> bus_;  ///< the fleet bus subscriber (StationConfig::mqtt), or null
 };
 
 }  // namespace kestrel::station

@@ -65,8 +65,11 @@
     coverage: L.layerGroup().addTo(map),
     trails: L.layerGroup().addTo(map),
     bodies: L.layerGroup().addTo(map),
+    busBodies: L.layerGroup().addTo(map),  // the fleet bus's: kept when a flight of the station's starts
     uavs: L.layerGroup().addTo(map),
   };
+  // The fleet bus's vehicles and traffic events (fleet.js; shown once the station reports a bus).
+  const fleet = window.KestrelFleet({ map, text, fixed, $, stats });
 
   // ---- the operator's area: drawn by clicks, or loaded from a file ----
   let area = null;       // [[lat, lon], ...] the area to fly
@@ -194,15 +197,21 @@
     uavs.set(id, u);
     return u;
   }
-  function resetLive() {
+  // A new flight of the station's clears what the previous one showed (`all`: the bus's too: a snapshot).
+  function resetLive(all) {
     for (const k of ['coverage', 'trails', 'bodies', 'uavs']) layers[k].clearLayers();
+    if (all) layers.busBodies.clearLayers();
     uavs.clear();
     pending = [];
     $('uavs').tBodies[0].replaceChildren();
-    $('events').replaceChildren();
-    stats.bodies = 0;
-    $('nbodies').textContent = '0';
+    if (all) $('events').replaceChildren();
+    else for (const li of [...$('events').children]) if (!li.classList.contains('bus')) li.remove();
+    countBodies();
     $('coverage').textContent = '0.0';
+  }
+  function countBodies() {
+    stats.bodies = layers.bodies.getLayers().length + layers.busBodies.getLayers().length;
+    $('nbodies').textContent = String(stats.bodies);
   }
   function showUav(e, appendTrail) {
     const u = uavOf(e.id);
@@ -222,19 +231,19 @@
   }
   function showBody(e) {
     const id = 'body-' + e.uav + '-' + e.id;  // each UAV's map numbers its own bodies
+    const group = e.source === 'bus' ? layers.busBodies : layers.bodies;
     let m = null;
-    layers.bodies.eachLayer((l) => { if (l.options.bodyId === id) m = l; });
-    if (e.kind === 'body_withdrawn') { if (m) layers.bodies.removeLayer(m); return; }
+    group.eachLayer((l) => { if (l.options.bodyId === id) m = l; });
+    if (e.kind === 'body_withdrawn') { if (m) group.removeLayer(m); countBodies(); return; }
     if (!m) {
       m = L.circleMarker([e.lat, e.lon], { bodyId: id, radius: 6, color: '#a0291d', weight: 2, fillColor: '#ff5a3c', fillOpacity: 0.9 });
       m.bindTooltip(text('span', ''), { permanent: false });
-      m.addTo(layers.bodies);
+      m.addTo(group);
     }
     m.setLatLng([e.lat, e.lon]);
     m.getTooltip().getContent().textContent =
       (e.class || 'body') + ' #' + e.id + ' certainty ' + fixed(e.certainty, 2) + ' (UAV ' + e.uav + ')';
-    stats.bodies = layers.bodies.getLayers().length;
-    $('nbodies').textContent = String(stats.bodies);
+    countBodies();
   }
   function eventText(e) {
     const who = e.uav === null || e.uav === undefined ? '' : ' UAV ' + e.uav;
@@ -250,10 +259,18 @@
       default: return String(e.kind);
     }
   }
+  const MAX_BUS_LIST = 1000;  // rows of bus events in the list (as many as the station keeps)
   function showEvent(e) {
-    const li = text('li', 't=' + fixed(e.t, 1) + ' s  ' + eventText(e), String(e.kind || ''));
+    const bus = e.source === 'bus';
+    const li = text('li', 't=' + fixed(e.t, 1) + ' s  ' + ((bus && fleet.eventText(e)) || eventText(e)),
+                    (bus ? 'bus ' : '') + String(e.kind || ''));
     $('events').prepend(li);
     if (String(e.kind).startsWith('body_')) showBody(e);
+    if (bus) {
+      fleet.onEvent(e);
+      const rows = $('events').querySelectorAll('li.bus');
+      if (rows.length > MAX_BUS_LIST) rows[rows.length - 1].remove();
+    }
     stats.events++;
   }
 
@@ -289,12 +306,13 @@
   }
 
   function onSnapshot(s) {
-    resetLive();
+    resetLive(true);
+    fleet.onSnapshot(s);
     running = s.running;
     stats.run = s.run;
     if (s.plan) { area = s.plan.area; showArea(area); drawPlan(s.plan); }
     (s.trails || []).forEach((t, i) => { const u = uavOf(i); u.points = t.slice(); u.trail.setLatLngs(u.points); });
-    for (const e of s.uavs || []) if (e.id !== undefined) showUav(e, false);
+    for (const e of s.uavs || []) if (e.id !== undefined && e.source !== 'bus') showUav(e, false);
     for (const e of s.events || []) showEvent(e);
     if (s.roads) fetch('/api/roads').then((r) => r.json()).then((g) =>
       L.geoJSON(g, { style: { color: '#9a9a9a', weight: 2 }, interactive: false }).addTo(layers.roads));
@@ -321,10 +339,11 @@
           if (stats.ready_ms === null) stats.ready_ms = performance.now();
           break;
         case 'plan':
-          resetLive(); running = true; stats.run = m.run; stats.finished = null;
+          resetLive(false); running = true; stats.run = m.run; stats.finished = null;
           area = m.plan.area; showArea(area); drawPlan(m.plan); updateFly();
           break;
         case 'telemetry': onTelemetry(m); break;
+        case 'fleet': fleet.onFleet(m); break;
         case 'event':
           showEvent(m);
           if (m.kind === 'run_finished') { running = false; stats.finished = m.result; updateFly(); }
