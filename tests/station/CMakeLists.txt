@@ -20,8 +20,14 @@ if(KESTREL_NODE)
            COMMAND ${KESTREL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/station_browser_test.mjs $<TARGET_FILE:kestrel>
                    ${CMAKE_CURRENT_BINARY_DIR}/browser ${CMAKE_CURRENT_BINARY_DIR}/browser
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/browser)
+  # The fleet bus on the page: a broker from tests/fleet/fleet_harness.py, then the node scenario.
+  add_test(NAME station_fleet_browser
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/station_fleet_browser_test.py ${KESTREL_NODE}
+                   $<TARGET_FILE:kestrel> ${CMAKE_CURRENT_BINARY_DIR}/browser ${CMAKE_CURRENT_BINARY_DIR}/browser_fleet ${CMAKE_SOURCE_DIR})
 else()
-  add_test(NAME station_browser COMMAND sh -c "echo 'SKIPPED: node not found (scripts/setup.sh installs nodejs)'; exit 77")
-  set_tests_properties(station_browser PROPERTIES SKIP_RETURN_CODE 77)
+  foreach(t station_browser station_fleet_browser)
+    add_test(NAME ${t} COMMAND sh -c "echo 'SKIPPED: node not found (scripts/setup.sh installs nodejs)'; exit 77")
+    set_tests_properties(${t} PROPERTIES SKIP_RETURN_CODE 77)
+  endforeach()
 endif()
-set_tests_properties(station_browser PROPERTIES LABELS "scenario" TIMEOUT 300)
+set_tests_properties(station_browser station_fleet_browser PROPERTIES LABELS "scenario" TIMEOUT 300)

@@ -66,7 +66,7 @@ std::string involved(const std::string& key, const json& v) {
     if (v.contains("tracks") && v["tracks"].is_array() && !v["tracks"].empty()) {
       std::string t;
       for (std::size_t i = 0; i < v["tracks"].size() && i < 8; ++i)
-        t += (i ? ", " : "") + (v["tracks"][i].is_string() ? clip(v["tracks"][i].get<std::string>(), 32) : clip(v["tracks"][i].dump(), 32));
+        t += (i ? ", " : "") + (v["tracks"][i].is_string() ? clip(v["tracks"][i].get<std::string>(), 64) : clip(v["tracks"][i].dump(), 64));
       s += " (track" + std::string(v["tracks"].size() > 1 ? "s " : " ") + t + (v["tracks"].size() > 8 ? ", …" : "") + ")";
     }
   } else if (v.is_string()) {

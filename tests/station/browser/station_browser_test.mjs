@@ -8,10 +8,9 @@
 // 3. A run folder whose chart state, body class and file names are HTML is replayed with the time
 //    slider: all of it renders as text, no script runs.
 // Prints one JSON line of measurements; exits non-zero on any failure. Screenshots: station_*.png.
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
-import puppeteer from 'puppeteer-core';
+import { check, failures, launch, killChildren, startStation as start, waitFor } from './browser_common.mjs';
 
 const [kestrel, shotDir, workDir] = process.argv.slice(2);
 if (!kestrel || !shotDir || !workDir) {
@@ -19,37 +18,7 @@ if (!kestrel || !shotDir || !workDir) {
   process.exit(2);
 }
 const TOKEN = 'browser-test-token';
-const children = [];
-let failures = 0;
-function check(ok, what) {
-  console.log((ok ? 'ok    ' : 'FAIL  ') + what);
-  if (!ok) failures++;
-}
-
-function startStation(args) {
-  return new Promise((resolve, reject) => {
-    const p = spawn(kestrel, ['station', '--port', '0', ...args], { stdio: ['ignore', 'pipe', 'inherit'] });
-    children.push(p);
-    let out = '';
-    const timer = setTimeout(() => reject(new Error('station did not start: ' + out)), 15000);
-    p.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/listening on (http:\/\/127\.0\.0\.1:(\d+)\/)\?token=(\S+)/);
-      if (m) { clearTimeout(timer); resolve({ base: m[1], token: m[3], proc: p }); }
-    });
-    p.on('exit', (code) => reject(new Error('station exited ' + code + ': ' + out)));
-  });
-}
-
-async function waitFor(page, fn, timeout, what, ...args) {
-  try {
-    await page.waitForFunction(fn, { timeout, polling: 50 }, ...args);
-    return true;
-  } catch (e) {
-    check(false, 'timed out waiting for ' + what);
-    return false;
-  }
-}
+const startStation = (args) => start(kestrel, args);
 
 // A run folder whose strings are markup: it must be shown as text.
 function hostileRun(dir) {
@@ -70,14 +39,7 @@ function hostileRun(dir) {
   }) + '\n');
 }
 
-const browser = await puppeteer.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  headless: true,
-  // Both viewers run at full speed even when not the front tab (no timer or renderer throttling).
-  args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--no-first-run', '--window-size=1400,900',
-         '--disable-background-timer-throttling', '--disable-renderer-backgrounding', '--disable-backgrounding-occluded-windows'],
-  defaultViewport: { width: 1400, height: 900 },
-});
+const browser = await launch();
 const result = {};
 try {
   // ---- 1-2: live ----
@@ -187,9 +149,9 @@ try {
   check(false, 'exception: ' + (e && e.stack ? e.stack : e));
 } finally {
   await browser.close();
-  for (const c of children) if (c.exitCode === null) c.kill('SIGTERM');
+  killChildren();
 }
 result.load_average = fs.readFileSync('/proc/loadavg', 'utf8').split(' ').slice(0, 3).map(Number);
 console.log(JSON.stringify(result));
-console.log(failures === 0 ? 'station browser test: all passed' : `station browser test: ${failures} failed`);
-process.exit(failures === 0 ? 0 : 1);
+console.log(failures() === 0 ? 'station browser test: all passed' : `station browser test: ${failures()} failed`);
+process.exit(failures() === 0 ? 0 : 1);

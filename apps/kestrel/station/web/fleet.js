@@ -142,6 +142,7 @@ window.KestrelFleet = function (ctx) {
   function onSnapshot(s) {
     reset();
     if (!s.fleet) return;
+    fs.connected = s.fleet.connected;
     status(s.fleet.connected, s.fleet);
     sync((s.uavs || []).filter((e) => e.source === 'bus'), true);
   }  // the snapshot's bus events come through onEvent (station.js shows every event)
@@ -155,5 +156,8 @@ window.KestrelFleet = function (ctx) {
   }
   $('bus-fit').onclick = fit;
 
-  return { onFleet, onEvent, onSnapshot, eventText, fit };
+  // For the browser test and a curious operator: each trail's length, each traffic marker.
+  const busTrailPoints = () => [...vehicles.values()].map((v) => v.points.length);
+  const trafficMarkers = () => markers.map((m) => ({ lat: m.getLatLng().lat, lon: m.getLatLng().lng, text: m.getTooltip().getContent().textContent }));
+  return { onFleet, onEvent, onSnapshot, eventText, fit, busTrailPoints, trafficMarkers };
 };

@@ -70,6 +70,7 @@
   };
   // The fleet bus's vehicles and traffic events (fleet.js; shown once the station reports a bus).
   const fleet = window.KestrelFleet({ map, text, fixed, $, stats });
+  Object.assign(window.kestrel, { fleet, busTrailPoints: fleet.busTrailPoints, trafficMarkers: fleet.trafficMarkers });
 
   // ---- the operator's area: drawn by clicks, or loaded from a file ----
   let area = null;       // [[lat, lon], ...] the area to fly
