@@ -96,7 +96,9 @@ try {
   // ---- 2: traffic events ----
   const tr = await run(kestrel, ['traffic', '--roads', fixture.roads, '--tracks', fixture.tracks, '--mqtt', broker, '--fleet', 'city']);
   check(tr.code === 0, 'kestrel traffic --mqtt: exit ' + tr.code + (tr.code ? ' ' + tr.err : ''));
-  await waitFor(page, () => window.kestrelStats.fleet.traffic_markers === 2, 10000, 'two traffic markers');
+  await waitFor(page, () => window.kestrelStats.fleet.traffic_markers === 2 &&  // events at once, the row with the next "fleet" message
+                [...document.querySelectorAll('#bus-uavs tbody tr')].some((r) => r.cells[6].textContent === '2'),
+                10000, 'two traffic markers, the traffic row');
   const v = await page.evaluate(busView);
   result.traffic_rows = v.traffic;
   check(v.rows.length === 3 && v.rows.some((r) => r[0] === 'city/traffic' && r[6] === '2'), 'the traffic reasoning listed with 2 events');
