@@ -212,9 +212,17 @@ TEST(StationBus, ShowsWhatEachVehicleOnTheBusDoesInTheStateAndTheFeed) {
       }
       if (m["type"] == "event" && m.value("source", "") == "bus") ++kinds[m["kind"].get<std::string>()];
     }
-    return kinds["traffic"] == 2 && kinds["body_withdrawn"] == 1 && trail_points == 21;
+    json u;
+    if (last_fleet.is_object())
+      for (const auto& e : last_fleet["vehicles"])
+        if (e["id"] == "sar/uav-0") u = e;
+    return kinds["traffic"] == 2 && kinds["body_withdrawn"] == 1 && u.is_object() && u["lat"] == 58.4025 && u["bodies"] == 1;
   };
-  ASSERT_TRUE(eventually(tally)) << trail_points;
+  ASSERT_TRUE(eventually(tally)) << last_fleet.dump(1);
+  // Fleet messages coalesce in a viewer's outbox like telemetry (a gap in a trail, never a stale
+  // position): what arrived of the trail is at most the whole of it.
+  EXPECT_GE(trail_points, 1u);
+  EXPECT_LE(trail_points, 21u);
   EXPECT_EQ(kinds["body_confirmed"], 2);
   EXPECT_GE(kinds["bus_status"], 2) << "both vehicles came online";
   EXPECT_EQ(last_fleet["vehicles"].size(), 2u);
@@ -308,6 +316,35 @@ TEST(StationBus, MalformedPayloadsAreCountedNotShownAndTheStationCarriesOn) {
   EXPECT_TRUE(bus_events(st, "traffic").empty());
   EXPECT_FALSE(st["fleet"]["last_malformed"].get<std::string>().empty());
   EXPECT_EQ(request(s.port(), http::verb::get, "/").status, 200) << "the station still serves";
+}
+
+TEST(StationBus, AViewerThatNeverReadsDoesNotHoldTheSubscriber) {
+  Broker broker;
+  Running s(bus_config(broker));
+  ASSERT_TRUE(eventually([&] { return state(s)["fleet"]["connected"] == true; }));
+  Ws slow(s.port(), "/ws", 4096);  // reads nothing until the end
+  fleet::Publisher traffic(vehicle_options(broker, "city", "traffic"));
+  const int n = 3000;
+  for (int i = 0; i < n; ++i)
+    traffic.publish(fleet::Kind::event, i, json{{"type", "enter_crossing"}, {"t", i}, {"car", {{"car", std::to_string(i)}, {"tracks", {"1"}}}},
+                                                {"crossing", "x"}, {"lat", 58.41}, {"lon", 15.62}}.dump());
+  // Every event reaches the station's state while the viewer's socket is full: the subscriber is not held.
+  ASSERT_TRUE(eventually([&] {
+    const json f = state(s)["fleet"];
+    return f["delivered"].get<int>() >= n + 1;  // and the status
+  }, 30)) << state(s)["fleet"];
+  const json st = state(s);
+  EXPECT_EQ(bus_events(st, "traffic").size(), kMaxBusEvents) << "the newest kMaxBusEvents (the online status went first)";
+  EXPECT_EQ(st["fleet"]["events_dropped"].get<std::size_t>(), n + 1 - kMaxBusEvents);
+  EXPECT_EQ(bus_events(st, "traffic").back()["involved"][0], "car: car " + std::to_string(n - 1) + " (track 1)");
+  // The viewer, reading at last, gets every event in order (events are never coalesced).
+  int next = 0;
+  while (next < n) {
+    const json m = slow.next();
+    if (m["type"] != "event" || m["kind"] != "traffic") continue;
+    ASSERT_EQ(m["t"].get<int>(), next) << "in order, none lost";
+    ++next;
+  }
 }
 
 // No network: the picture stays within its caps whatever the bus sends.

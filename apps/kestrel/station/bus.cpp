@@ -202,7 +202,10 @@ std::vector<json> BusPicture::apply(const fleet::Message& m, double wall_ms) {
       Vehicle& v = vehicle_of(m, wall_ms);
       json e = {{"kind", *kind}, {"t", t.value_or(m.t_s)}, {"id", id->get<long long>()}, {"class", cls ? json(*cls) : json(nullptr)},
                 {"certainty", certainty ? json(*certainty) : json(nullptr)}};
-      if (p) e["lat"] = (*p)[0], e["lon"] = (*p)[1];
+      if (p) {
+        e["lat"] = (*p)[0];
+        e["lon"] = (*p)[1];
+      }
       e = event(v, std::move(e), wall_ms);
       const std::string key = v.fleet + "/" + v.vehicle + "-" + std::to_string(id->get<long long>());
       if (!bodies_.count(key)) {
