@@ -291,6 +291,26 @@ TEST(StationBus, ReconnectsAfterTheBrokerRestartsAndShowsWhatComesAfter) {
   EXPECT_GE(state(s)["fleet"]["connects"].get<int>(), 2);
 }
 
+TEST(StationBus, WithAClientIdWhatIsPublishedWhileTheStationIsAwayIsShownWhenItIsBack) {
+  Broker broker;
+  StationConfig c = bus_config(broker);
+  c.mqtt_client_id = "station-under-test";
+  fleet::Publisher traffic(vehicle_options(broker, "city", "traffic"));
+  {
+    Running s(c);
+    ASSERT_TRUE(eventually([&] { return vehicle(state(s), "city/traffic").is_object(); }));
+  }  // the station goes away; the broker keeps its session
+  traffic.publish(fleet::Kind::event, 3, kOvertake);
+  ASSERT_TRUE(eventually([&] { return traffic.stats().sent >= 2; }));  // online, the event
+  Running again(c);
+  ASSERT_TRUE(eventually([&] { return bus_events(state(again), "traffic").size() == 1; })) << state(again).dump(1);
+  EXPECT_EQ(bus_events(state(again), "traffic")[0]["traffic_type"], "overtake");
+  // Without one, a station sees only what comes while it is there (and the retained state).
+  Running fresh(bus_config(broker));
+  ASSERT_TRUE(eventually([&] { return vehicle(state(fresh), "city/traffic").is_object(); }));
+  EXPECT_TRUE(bus_events(state(fresh), "traffic").empty());
+}
+
 TEST(StationBus, MalformedPayloadsAreCountedNotShownAndTheStationCarriesOn) {
   Broker broker;
   Running s(bus_config(broker));
