@@ -6,6 +6,6 @@ pkg_check_modules(MOSQUITTO QUIET IMPORTED_TARGET GLOBAL libmosquitto)
 kestrel_require(MOSQUITTO_FOUND "libmosquitto (MQTT client)" "libmosquitto-dev")
 
 kestrel_module(NAME fleet
-  SRCS src/topics.cpp src/message.cpp src/connection.cpp src/publisher.cpp src/subscriber.cpp
+  SRCS src/topics.cpp src/message.cpp src/connection.cpp src/publisher.cpp src/subscriber.cpp src/track.cpp
   DEPS kestrel::core
   PRIVATE_DEPS nlohmann_json::nlohmann_json PkgConfig::MOSQUITTO Threads::Threads)

@@ -4,21 +4,27 @@
 // (the `kestrel traffic` event contract, as recognised), DIR/event_latency.csv, DIR/telemetry.jsonl and
 // the chart's DIR/trace.jsonl; at the end DIR/tracks_map.csv (each track's simulated vehicle: for
 // scoring), DIR/scene.png and DIR/summary.json (last). Files written while running carry .partial until
-// the run has finished.
+// the run has finished. With --mqtt every UAV publishes on the fleet bus (docs/FLEET.md).
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <vector>
 
 #include "cli.hpp"
 #include "commands.hpp"
+#include "fleet_reporter.hpp"
 #include "mission_cli.hpp"
 #include "kestrel/core/atomic_file.hpp"
+#include "kestrel/fleet/track.hpp"
 #include "kestrel/gis/road_network.hpp"
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/trace.hpp"
 #include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/traffic_mission.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace kestrel::cli {
 namespace {
@@ -26,7 +32,7 @@ namespace {
 constexpr const char* kHelp =
     "usage: kestrel mission traffic --roads ROADS --fcd FCD.xml --area AREA.geojson --out DIR\n"
     "                               [--alt M] [--rate HZ] [--fov DEG] [--seed N] [--start S] [--end S]\n"
-    "                               [--chart FILE] [--matcher-lag S]\n"
+    "                               [--chart FILE] [--matcher-lag S] [--mqtt HOST:PORT [--fleet F] [--name V]]\n"
     "  ROADS: road network (.geojson, .sqlite, .osm, .osm.pbf); FCD.xml: SUMO --fcd-output written with\n"
     "  --fcd-output.geo true (x = longitude, y = latitude); AREA: a GeoJSON Polygon to watch.\n"
     "  UAVs hover at --alt (default 80 m) over a grid of camera footprints covering the area (640x480,\n"
@@ -34,7 +40,22 @@ constexpr const char* kHelp =
     "  online; the chart (default traffic_watch.scxml) receives traffic.<event> and may point a PTU.\n"
     "  Writes DIR/tracks.csv, positions.csv, events.jsonl, event_latency.csv, telemetry.jsonl, trace.jsonl,\n"
     "  tracks_map.csv, scene.png, summary.json.\n"
+    "  --mqtt: every UAV publishes on the fleet bus (docs/FLEET.md) as V-0, V-1, ... (default uav-0, ...):\n"
+    "  telemetry, state and status each; V-0 also the chart's transitions, every tracked position (track)\n"
+    "  and every traffic event (event). The outputs are the same with and without it.\n"
     "exit status: 0 ok, 1 failed, 2 bad usage or input\n";
+
+// The value the CSV holds: what a subscriber reading the bus must see to run as on tracks.csv.
+double as_written(const std::string& text) { return std::strtod(text.c_str(), nullptr); }
+
+// An event of events.jsonl with where it happened (its first car's tracked position), for the bus.
+std::string with_where(const tasks::TrafficEventRecord& e) {
+  auto j = nlohmann::ordered_json::parse(e.json, nullptr, false);
+  if (!j.is_object() || j.contains("lat") || !std::isfinite(e.lat_deg) || !std::isfinite(e.lon_deg)) return e.json;
+  j["lat"] = std::round(e.lat_deg * 1e7) / 1e7;
+  j["lon"] = std::round(e.lon_deg * 1e7) / 1e7;
+  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
 
 // A line log written as NAME.partial and renamed to NAME when the run has finished.
 struct PartialLog {
@@ -51,8 +72,13 @@ struct PartialLog {
 
 struct TraceLog final : hcsm::TraceSink {
   explicit TraceLog(PartialLog& l) : log(l) {}
-  void macrostep(const hcsm::MacrostepRecord& r) override { log.log->line(hcsm::to_json_line(r)); }
+  void macrostep(const hcsm::MacrostepRecord& r) override {
+    mode.clear();
+    for (const auto& s : r.configuration) mode += (mode.empty() ? "" : ",") + s;
+    log.log->line(hcsm::to_json_line(r));
+  }
   PartialLog& log;
+  std::string mode;  ///< the chart's active states, for the bus's telemetry
 };
 
 std::string num(double v, int digits) {
@@ -66,7 +92,9 @@ std::string num(double v, int digits) {
 int mission_traffic(const Words& words);  // cmd_mission.cpp dispatches here
 
 int mission_traffic(const Words& words) {
-  Args a(words, {"roads", "fcd", "area", "out", "alt", "rate", "fov", "seed", "start", "end", "chart", "matcher-lag"}, {});
+  std::vector<std::string> values{"roads", "fcd", "area", "out", "alt", "rate", "fov", "seed", "start", "end", "chart", "matcher-lag"};
+  values.insert(values.end(), fleet_options().begin(), fleet_options().end());
+  Args a(words, values, {});
   if (a.help()) {
     std::fputs(kHelp, stdout);
     return kExitOk;
@@ -93,8 +121,11 @@ int mission_traffic(const Words& words) {
   cfg.area = tasks::load_area_file(*a.get("area"));
   const vision::FcdScene fcd(vision::read_fcd(*a.get("fcd")));
   if (fcd.steps().empty()) throw InputError(*a.get("fcd") + ": no timesteps");
-  (void)tasks::place_traffic_uavs(cfg);
+  const std::size_t n_uavs = tasks::place_traffic_uavs(cfg).size();
   (void)flying([&] { return hcsm::load_chart(cfg.chart); });
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < n_uavs; ++i) names.push_back(a.get_or("name", "uav") + "-" + std::to_string(i));
+  const auto bus = fleet_reporters(a, names);  // empty without --mqtt
 
   const std::filesystem::path out = *a.get("out");
   std::filesystem::create_directories(out);
@@ -109,17 +140,38 @@ int mission_traffic(const Words& words) {
     const std::string head = num(p.t_s, 3) + "," + std::to_string(p.track_id) + "," + num(p.position.lat_deg, 8) + "," +
                              num(p.position.lon_deg, 8);
     tracks.log->line(head);
+    if (!bus.empty()) {
+      fleet::TrackFix f{as_written(num(p.t_s, 3)), std::to_string(p.track_id), as_written(num(p.position.lat_deg, 8)),
+                        as_written(num(p.position.lon_deg, 8)),
+                        std::array<double, 3>{p.cov_ne_m2(0, 0), p.cov_ne_m2(0, 1), p.cov_ne_m2(1, 1)}};
+      bus.front()->track(f);
+    }
     positions.log->line(head + "," + num(p.cov_ne_m2(0, 0), 4) + "," + num(p.cov_ne_m2(0, 1), 4) + "," + num(p.cov_ne_m2(1, 1), 4) +
                         "," + std::to_string(p.view) + "," + (p.colour ? "1" : "0"));
   };
   sinks.event = [&](const tasks::TrafficEventRecord& e) {
     events.log->line(e.json);
     latency.log->line(num(e.emitted_s, 3) + "," + e.name + "," + num(e.latency_s, 3) + "," + num(e.after_event_s, 3));
+    if (!bus.empty()) bus.front()->event(e.emitted_s, with_where(e));
   };
   sinks.telemetry = [&](const std::string& line) { telemetry.log->line(line); };
-  sinks.trace = &trace_sink;
+  sinks.trace = bus.empty() ? static_cast<hcsm::TraceSink*>(&trace_sink) : bus.front()->trace(&trace_sink);
+  if (!bus.empty())
+    sinks.uav_frame = [&](double t, int i, const vision::VehiclePose& pose, const vision::PtuAngles& ptu) {
+      tasks::TelemetrySample s;
+      s.t_s = t;
+      s.position = pose.position;
+      s.position.alt_m = pose.position.alt_m - cfg.ground_alt_m;  // above home (the ground)
+      s.yaw_deg = pose.yaw_deg;
+      s.mode = trace_sink.mode;
+      s.on_ground = false;  // the UAVs hover over the area the whole mission
+      s.pan_deg = ptu.pan_deg;
+      s.tilt_deg = ptu.tilt_deg;
+      bus[static_cast<std::size_t>(i)]->telemetry(s);
+    };
   const tasks::TrafficMissionResult r = flying([&] { return tasks::run_traffic_mission(cfg, roads, fcd, sinks); });
   for (PartialLog* l : {&tracks, &positions, &events, &latency, &telemetry, &trace}) l->finish();
+  for (const auto& b : bus) b->finish();
   std::string map = "track_id,vehicle\n";
   for (const auto& [track, vehicle] : r.truth.track_vehicle) map += track + "," + vehicle + "\n";
   core::write_file_atomic(out / "tracks_map.csv", map);

@@ -3,7 +3,8 @@
 // Geolocated tracks + a road network -> recognised traffic events as JSON lines (docs/TRAFFIC.md), through
 // traffic::run. Events are written as they are recognised; with --events they go to OUT.jsonl.partial
 // (line by line) and the file is renamed to OUT.jsonl only when the run has finished, so a run that fails
-// or is killed never leaves a file that looks complete.
+// or is killed never leaves a file that looks complete. With --from-mqtt (cmd_traffic_mqtt.cpp) the tracks
+// come from the fleet bus instead, online.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -36,20 +37,43 @@ constexpr const char* kUsage =
     "  a malformed CSV row stops the run (file:line:column on stderr, exit 2); --skip-bad-rows leaves\n"
     "  such rows out instead, reports each with its line and counts them (\"skipped_rows\")\n"
     "  --mqtt HOST:PORT [--fleet F] [--name V]: also publish each event on the fleet bus (docs/FLEET.md)\n"
+    "\n"
+    "       kestrel traffic --roads R --from-mqtt HOST:PORT [--fleet F] [--client-id ID]\n"
+    "                       [--until-offline] [--count N] [--idle S] [--hold S] [--matcher-lag S]\n"
+    "                       [--chronicles FILE...] [--events OUT.jsonl] [--geojson OUT.geojson] [--explain]\n"
+    "                       [--mqtt HOST:PORT [--name V]]\n"
+    "  online: subscribes to the `track` messages of fleet F (default: default) and reasons on them as they\n"
+    "  arrive (docs/TRAFFIC.md, \"Online from the fleet bus\"); events as they are recognised.\n"
+    "  --client-id: a persistent session (the broker keeps the tracks while this is away or restarts)\n"
+    "  stops on SIGINT/SIGTERM; --until-offline: once every vehicle that sent tracks has gone offline;\n"
+    "  --count N: after N track messages; --idle S: S seconds (real time) without one\n"
+    "  --hold S: a position waits until one S newer (track time) has arrived (default 1), to be put back in\n"
+    "  time order; older ones are late (left out, reported)\n"
+    "  --matcher-lag S: the map matcher as `kestrel mission traffic --matcher-lag S` runs it (default: as --tracks)\n"
+    "  --mqtt: publish each event back on the bus, as vehicle --name (default traffic)\n"
     "exit status: 0 ok, 1 failed, 2 bad usage or input\n";
 
 constexpr std::size_t kSkippedShown = 20;
 
 }  // namespace
 
+int traffic_from_mqtt(const Args& a);  // cmd_traffic_mqtt.cpp
+
 int cmd_traffic(const Words& words) {
-  Args a(words, {"roads", "tracks", "matched", "chronicles", "events", "geojson", "mqtt", "fleet", "name"},
-         {"explain", "skip-bad-rows", "strict"});
+  Args a(words,
+         {"roads", "tracks", "matched", "chronicles", "events", "geojson", "mqtt", "fleet", "name", "from-mqtt", "client-id",
+          "count", "idle", "hold", "matcher-lag"},
+         {"explain", "skip-bad-rows", "strict", "until-offline"});
   if (a.help()) {
     std::fputs(kUsage, stdout);
     return kExitOk;
   }
   if (!a.positionals().empty()) throw UsageError("unexpected argument '" + a.positionals()[0] + "'\n" + kUsage);
+  if (!a.get("roads")) throw UsageError(std::string("--roads is required\n") + kUsage);
+  if (a.get("from-mqtt")) return traffic_from_mqtt(a);
+  for (const char* o : {"client-id", "count", "idle", "hold", "matcher-lag"})
+    if (a.get(o)) throw UsageError(std::string("--") + o + " goes with --from-mqtt HOST:PORT");
+  if (a.flag("until-offline")) throw UsageError("--until-offline goes with --from-mqtt HOST:PORT");
   auto roads = a.get("roads");
   auto tracks = a.get("tracks");
   auto matched = a.get("matched");

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "kestrel/fleet/topics.hpp"
+#include "kestrel/fleet/track.hpp"
 
 namespace kestrel::cli {
 
@@ -94,6 +95,8 @@ hcsm::TraceSink* FleetReporter::trace(hcsm::TraceSink* next) {
 void FleetReporter::saliency(double t_s, const std::string& json) { pub_.publish(fleet::Kind::saliency, t_s, as_object(json)); }
 
 void FleetReporter::event(double t_s, const std::string& json) { pub_.publish(fleet::Kind::event, t_s, as_object(json)); }
+
+void FleetReporter::track(const fleet::TrackFix& fix) { pub_.publish(fleet::Kind::track, fix.t_s, fleet::track_data(fix)); }
 
 void FleetReporter::finish() {
   if (finished_) return;

@@ -1,6 +1,7 @@
 // The CLI's glue between a flight and the fleet bus (docs/FLEET.md): `--mqtt HOST:PORT [--fleet F]
-// [--name V]` on `kestrel mission run`, `kestrel sim serve` and `kestrel traffic`. A FleetReporter
-// turns what a run streams — telemetry samples, chart macrosteps, saliency and traffic events — into
+// [--name V]` on `kestrel mission run`, `kestrel mission traffic`, `kestrel sim serve` and `kestrel traffic`.
+// A FleetReporter turns what a run streams — telemetry samples, chart macrosteps, saliency and traffic
+// events, tracked positions — into
 // fleet messages on one fleet::Publisher; publishing only queues, so the flight never waits for the
 // network. finish() drains, says offline and prints the publisher's figures on stderr as one line
 // `kestrel fleet: {...}`.
@@ -15,6 +16,10 @@
 #include "kestrel/fleet/publisher.hpp"
 #include "kestrel/hcsm/trace.hpp"
 #include "kestrel/tasks/mission.hpp"
+
+namespace kestrel::fleet {
+struct TrackFix;
+}
 
 namespace kestrel::cli {
 
@@ -33,6 +38,8 @@ class FleetReporter {
   void saliency(double t_s, const std::string& json);
   /// A traffic event (traffic/'s event JSON) at `t_s`.
   void event(double t_s, const std::string& json);
+  /// A tracked position (fleet/track.hpp) at its own time.
+  void track(const fleet::TrackFix& fix);
   /// Publishes the last state, closes the publisher, prints its figures. Idempotent.
   void finish();
 

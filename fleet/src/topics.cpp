@@ -16,6 +16,7 @@ std::string_view kind_name(Kind k) {
     case Kind::saliency: return "saliency";
     case Kind::event: return "event";
     case Kind::status: return "status";
+    case Kind::track: return "track";
   }
   return "telemetry";
 }
@@ -29,7 +30,9 @@ std::optional<Kind> kind_of(std::string_view name) {
 int qos_of(Kind k) { return k == Kind::telemetry ? 0 : 1; }
 
 bool retained(Kind k) { return k == Kind::state || k == Kind::status; }
-bool exactly_once(Kind k) { return k == Kind::transition || k == Kind::saliency || k == Kind::event; }
+bool exactly_once(Kind k) {
+  return k == Kind::transition || k == Kind::saliency || k == Kind::event || k == Kind::track;
+}
 
 bool valid_name(std::string_view name) {
   if (name.empty() || name.size() > 64) return false;

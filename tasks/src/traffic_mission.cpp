@@ -269,6 +269,8 @@ TrafficMissionResult run_traffic_mission(const TrafficMissionConfig& c, const gi
       sinks.telemetry(j.dump());
       next_telemetry += 1.0;
     }
+    if (sinks.uav_frame)
+      for (size_t i = 0; i < uavs.size(); ++i) sinks.uav_frame(now, static_cast<int>(i), uavs[i].pose, uavs[i].ptu);
     ++res.frames;
   }
   now = std::min(now, t1);

@@ -24,9 +24,10 @@ enum class Kind : std::uint8_t {
   saliency,    ///< a body confirmed or withdrawn in the saliency map: QoS 1, exactly once
   event,       ///< a traffic (or other reasoning) event: QoS 1, exactly once
   status,      ///< online / offline (the last will): QoS 1, retained
+  track,       ///< one tracked position of a ground vehicle (track.hpp): QoS 1, exactly once
 };
-inline constexpr Kind kAllKinds[] = {Kind::telemetry, Kind::state, Kind::transition,
-                                     Kind::saliency,  Kind::event, Kind::status};
+inline constexpr Kind kAllKinds[] = {Kind::telemetry, Kind::state,  Kind::transition, Kind::saliency,
+                                     Kind::event,     Kind::status, Kind::track};
 
 std::string_view kind_name(Kind k);
 std::optional<Kind> kind_of(std::string_view name);

@@ -81,6 +81,9 @@ struct TrafficMissionSinks {
   /// One JSON line per second of simulated time: UAVs (position, PTU), live tracks, chart state.
   std::function<void(const std::string&)> telemetry;
   hcsm::TraceSink* trace = nullptr;
+  /// Every frame, once per UAV (index into TrafficMissionResult::uavs), after its frame was tracked: its
+  /// true pose and PTU (observers: the fleet bus).
+  std::function<void(double t_s, int uav, const vision::VehiclePose& pose, const vision::PtuAngles& ptu)> uav_frame;
 };
 
 /// Simulation truth against what was tracked (the FCD is the truth of the simulated scene).
