@@ -100,7 +100,8 @@ TEST(FleetBus, EveryKindArrivesWithItsEnvelope) {
   pub.publish(Kind::transition, 0.2, R"({"entered":["takeoff"]})");
   pub.publish(Kind::saliency, 0.3, R"({"event":"body_confirmed","id":4})");
   pub.publish(Kind::event, 0.4, R"({"type":"overtake"})");
-  ASSERT_TRUE(eventually([&] { return inbox.count(Kind::event) == 1 && inbox.count(Kind::telemetry) == 1; }));
+  pub.publish(Kind::track, 0.5, R"({"t":0.5,"track_id":"3","lat":58.4,"lon":15.6})");
+  ASSERT_TRUE(eventually([&] { return inbox.count(Kind::track) == 1 && inbox.count(Kind::telemetry) == 1; }));
   const auto t = inbox.of(Kind::transition);
   ASSERT_EQ(t.size(), 1u);
   EXPECT_EQ(t[0].vehicle, "uav1");
@@ -109,12 +110,14 @@ TEST(FleetBus, EveryKindArrivesWithItsEnvelope) {
   EXPECT_EQ(t[0].data, R"({"entered":["takeoff"]})");
   EXPECT_FALSE(t[0].retained);
   EXPECT_EQ(inbox.of(Kind::saliency).at(0).data, R"({"event":"body_confirmed","id":4})");
+  EXPECT_EQ(inbox.of(Kind::track).at(0).data, R"({"lat":58.4,"lon":15.6,"t":0.5,"track_id":"3"})");  // keys sorted
+  EXPECT_FALSE(inbox.of(Kind::track).at(0).retained);
   // Status online came first on the connection; sequence numbers count every message of the session.
   ASSERT_TRUE(eventually([&] { return inbox.count(Kind::status) == 1; }));
   EXPECT_EQ(inbox.of(Kind::status)[0].data, R"({"online":true})");
   std::set<std::uint64_t> seqs;
   for (const auto& m : inbox.messages) seqs.insert(m.seq);
-  EXPECT_EQ(seqs, (std::set<std::uint64_t>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(seqs, (std::set<std::uint64_t>{1, 2, 3, 4, 5, 6, 7}));
   EXPECT_TRUE(inbox.errors.empty());
 }
 
@@ -203,14 +206,20 @@ TEST(FleetBus, ExactlyOnceKindsAreDeduplicatedOthersAreNot) {
   m.kind = Kind::transition;
   m.session = "s2";  // another run of the same vehicle: not a duplicate
   const std::string other = encode(m);
+  m.kind = Kind::track;  // tracked positions too: the traffic reasoning must see each once
+  m.seq = 4;
+  m.data = R"({"t":1,"track_id":"1","lat":58,"lon":15})";
+  const std::string track = encode(m);
   raw_publish(broker.port(),
               {{"kestrel/v1/f/v/transition", transition}, {"kestrel/v1/f/v/transition", transition},
-               {"kestrel/v1/f/v/state", state}, {"kestrel/v1/f/v/state", state}, {"kestrel/v1/f/v/transition", other}},
+               {"kestrel/v1/f/v/state", state}, {"kestrel/v1/f/v/state", state}, {"kestrel/v1/f/v/transition", other},
+               {"kestrel/v1/f/v/track", track}, {"kestrel/v1/f/v/track", track}},
               2);
-  ASSERT_TRUE(eventually([&] { return sub.stats().received == 5; }));
+  ASSERT_TRUE(eventually([&] { return sub.stats().received == 7; }));
   EXPECT_EQ(inbox.count(Kind::transition), 2u);
+  EXPECT_EQ(inbox.count(Kind::track), 1u);
   EXPECT_EQ(inbox.count(Kind::state), 2u);
-  EXPECT_EQ(sub.stats().duplicates, 1u);
+  EXPECT_EQ(sub.stats().duplicates, 2u);
 }
 
 TEST(FleetBus, DedupStateStaysBoundedInSessions) {

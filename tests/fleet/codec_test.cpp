@@ -1,12 +1,15 @@
-// Topics, broker addresses, the payload codec and the dedup set (fleet/src/topics.cpp, message.cpp,
-// subscriber.cpp's SeenSet): no broker needed.
+// Topics, broker addresses, the payload codec, the track kind's data and the dedup set
+// (fleet/src/topics.cpp, message.cpp, track.cpp, subscriber.cpp's SeenSet): no broker needed.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <limits>
 #include <string>
 
 #include "kestrel/fleet/message.hpp"
 #include "kestrel/fleet/subscriber.hpp"
 #include "kestrel/fleet/topics.hpp"
+#include "kestrel/fleet/track.hpp"
 
 namespace kestrel::fleet {
 namespace {
@@ -15,7 +18,7 @@ TEST(FleetTopics, KindsHaveTheDocumentedQosAndRetention) {
   EXPECT_EQ(qos_of(Kind::telemetry), 0);
   EXPECT_EQ(qos_of(Kind::state), 1);
   EXPECT_EQ(qos_of(Kind::status), 1);
-  for (Kind k : {Kind::transition, Kind::saliency, Kind::event}) {
+  for (Kind k : {Kind::transition, Kind::saliency, Kind::event, Kind::track}) {
     EXPECT_EQ(qos_of(k), 1);  // at least once; the subscriber's dedup makes it exactly once
     EXPECT_TRUE(exactly_once(k));
     EXPECT_FALSE(retained(k));
@@ -152,6 +155,81 @@ TEST(FleetSeenSet, DeliversEachSequenceNumberOnce) {
   EXPECT_FALSE(s.insert(0));
   EXPECT_FALSE(s.insert(2));
   EXPECT_TRUE(s.insert(5));
+}
+
+}  // namespace
+}  // namespace kestrel::fleet
+
+namespace kestrel::fleet {
+namespace {
+
+Message track_message(const std::string& data) {
+  Message m;
+  m.kind = Kind::track;
+  m.fleet = "traffic";
+  m.vehicle = "uav-0";
+  m.session = "s1";
+  m.seq = 7;
+  m.t_s = 12.3;
+  m.data = data;
+  return m;
+}
+
+TEST(FleetTrack, RoundTripsThroughThePayloadExactly) {
+  TrackFix f;
+  f.t_s = 12.3;
+  f.track_id = "17";
+  f.lat_deg = 58.41075182;  // as tracks.csv writes them (8 decimals): the same double must come back
+  f.lon_deg = 15.62160549;
+  f.cov_ne_m2 = std::array<double, 3>{0.3721, -0.0125, 0.4102};
+  const Message sent = track_message(track_data(f));
+  const std::string topic = topic_string({sent.fleet, sent.vehicle, sent.kind});
+  EXPECT_EQ(topic, "kestrel/v1/traffic/uav-0/track");
+  const TrackFix back = decode_track(decode(topic, encode(sent)));
+  EXPECT_EQ(back.t_s, f.t_s);
+  EXPECT_EQ(back.track_id, "17");
+  EXPECT_EQ(back.lat_deg, f.lat_deg);
+  EXPECT_EQ(back.lon_deg, f.lon_deg);
+  ASSERT_TRUE(back.cov_ne_m2);
+  EXPECT_EQ(*back.cov_ne_m2, *f.cov_ne_m2);
+  // Without a covariance the field is absent, and stays so.
+  f.cov_ne_m2.reset();
+  EXPECT_EQ(track_data(f), R"({"t":12.3,"track_id":"17","lat":58.41075182,"lon":15.62160549})");
+  EXPECT_FALSE(decode_track(track_message(track_data(f))).cov_ne_m2);
+}
+
+TEST(FleetTrack, MalformedTrackDataIsReportedWithWhatWasExpected) {
+  const std::pair<const char*, const char*> bad[] = {
+      {R"({"track_id":"1","lat":58,"lon":15})", "\"t\": expected a number"},
+      {R"({"t":"1","track_id":"1","lat":58,"lon":15})", "\"t\": expected a number"},
+      {R"({"t":1,"lat":58,"lon":15})", "\"track_id\": expected a string"},
+      {R"({"t":1,"track_id":7,"lat":58,"lon":15})", "\"track_id\": expected a string"},
+      {R"({"t":1,"track_id":"","lat":58,"lon":15})", "\"track_id\": expected 1-64 bytes"},
+      {R"({"t":1,"track_id":"a,b","lat":58,"lon":15})", "no control character, comma or quote"},
+      {R"({"t":1,"track_id":"a\nb","lat":58,"lon":15})", "no control character, comma or quote"},
+      {R"({"t":1,"track_id":"1","lat":91,"lon":15})", "\"lat\": expected a number in [-90, 90]"},
+      {R"({"t":1,"track_id":"1","lat":58})", "\"lon\": expected a number"},
+      {R"({"t":1,"track_id":"1","lat":58,"lon":-181})", "\"lon\": expected a number in [-180, 180]"},
+      {R"({"t":1,"track_id":"1","lat":58,"lon":15,"cov_ne_m2":[1,0]})", "\"cov_ne_m2\": expected [nn, ne, ee]"},
+      {R"({"t":1,"track_id":"1","lat":58,"lon":15,"cov_ne_m2":[1,"0",1]})", "\"cov_ne_m2\": expected numbers"},
+      {R"({"t":1,"track_id":"1","lat":58,"lon":15,"cov_ne_m2":[-1,0,1]})", "nn, ee >= 0"},
+  };
+  for (const auto& [data, expected] : bad) {
+    try {
+      decode_track(track_message(data));
+      ADD_FAILURE() << "accepted " << data;
+    } catch (const PayloadError& e) {
+      EXPECT_NE(e.expected.find(expected), std::string::npos) << data << " -> " << e.what();
+      EXPECT_NE(std::string(e.what()).find("kestrel/v1/traffic/uav-0/track"), std::string::npos) << e.what();
+    }
+  }
+  Message other = track_message(R"({"t":1,"track_id":"1","lat":58,"lon":15})");
+  other.kind = Kind::event;
+  EXPECT_THROW(decode_track(other), PayloadError);
+  TrackFix nan_time;
+  nan_time.t_s = std::numeric_limits<double>::quiet_NaN();
+  nan_time.track_id = "1";
+  EXPECT_THROW(track_data(nan_time), std::invalid_argument);
 }
 
 }  // namespace
