@@ -39,7 +39,8 @@ constexpr const char* kUsage =
     "  --mqtt HOST:PORT [--fleet F] [--name V]: also publish each event on the fleet bus (docs/FLEET.md)\n"
     "\n"
     "       kestrel traffic --roads R --from-mqtt HOST:PORT [--fleet F] [--client-id ID]\n"
-    "                       [--until-offline] [--count N] [--idle S] [--hold S] [--matcher-lag S]\n"
+    "                       [--until-offline] [--count N] [--idle S] [--hold S] [--track-rate HZ]\n"
+    "                       [--matcher-lag S]\n"
     "                       [--chronicles FILE...] [--events OUT.jsonl] [--geojson OUT.geojson] [--explain]\n"
     "                       [--mqtt HOST:PORT [--name V]]\n"
     "  online: subscribes to the `track` messages of fleet F (default: default) and reasons on them as they\n"
@@ -49,7 +50,10 @@ constexpr const char* kUsage =
     "  --count N: after N track messages; --idle S: S seconds (real time) without one\n"
     "  --hold S: a position waits until one S newer (track time) has arrived (default 1), to be put back in\n"
     "  time order; older ones are late (left out, reported)\n"
-    "  --matcher-lag S: the map matcher as `kestrel mission traffic --matcher-lag S` runs it (default: as --tracks)\n"
+    "  --track-rate HZ: how often the tracks report (default 10): the reorder bound is fitted to it as\n"
+    "  --tracks fits it to the file's slowest track\n"
+    "  --matcher-lag S: the map matcher as `kestrel mission traffic --matcher-lag S` runs it, reorder bound\n"
+    "  0.3 s (default: as --tracks)\n"
     "  --mqtt: publish each event back on the bus, as vehicle --name (default traffic)\n"
     "exit status: 0 ok, 1 failed, 2 bad usage or input\n";
 
@@ -62,7 +66,7 @@ int traffic_from_mqtt(const Args& a);  // cmd_traffic_mqtt.cpp
 int cmd_traffic(const Words& words) {
   Args a(words,
          {"roads", "tracks", "matched", "chronicles", "events", "geojson", "mqtt", "fleet", "name", "from-mqtt", "client-id",
-          "count", "idle", "hold", "matcher-lag"},
+          "count", "idle", "hold", "matcher-lag", "track-rate"},
          {"explain", "skip-bad-rows", "strict", "until-offline"});
   if (a.help()) {
     std::fputs(kUsage, stdout);
@@ -71,7 +75,7 @@ int cmd_traffic(const Words& words) {
   if (!a.positionals().empty()) throw UsageError("unexpected argument '" + a.positionals()[0] + "'\n" + kUsage);
   if (!a.get("roads")) throw UsageError(std::string("--roads is required\n") + kUsage);
   if (a.get("from-mqtt")) return traffic_from_mqtt(a);
-  for (const char* o : {"client-id", "count", "idle", "hold", "matcher-lag"})
+  for (const char* o : {"client-id", "count", "idle", "hold", "matcher-lag", "track-rate"})
     if (a.get(o)) throw UsageError(std::string("--") + o + " goes with --from-mqtt HOST:PORT");
   if (a.flag("until-offline")) throw UsageError("--until-offline goes with --from-mqtt HOST:PORT");
   auto roads = a.get("roads");

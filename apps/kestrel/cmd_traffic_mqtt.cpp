@@ -60,6 +60,9 @@ int traffic_from_mqtt(const Args& a) {
   oo.explain = a.flag("explain");
   oo.hold_s = non_negative(a, "hold", oo.hold_s, 60);
   if (a.get("matcher-lag")) oo.matcher_lag_s = non_negative(a, "matcher-lag", 0, 30);
+  const double rate = a.number("track-rate", 10);
+  if (!(rate >= 0.01 && rate <= 1000)) throw UsageError("--track-rate must be within [0.01, 1000] Hz");
+  oo.fix_interval_s = 1 / rate;
   if (a.get("name") && !a.get("mqtt")) throw UsageError("--name goes with --mqtt HOST:PORT (publishing the events)");
 
   // Inputs first: nothing is written or subscribed for bad input.

@@ -45,9 +45,11 @@ struct OnlineTraffic::Impl {
     reasoning::finalize_chronicles(set, vocab);
     const gis::MatcherConfig mc = matcher_of(o);
     traffic::TrafficConfig tc;
-    // Offline the bound is fitted to the file's slowest track; online the rate is not known in advance,
-    // so it is fitted to 1 Hz (a larger bound only delays events: nothing faster is late).
-    tc.reorder.max_delay_s = o.matcher_lag_s >= 0 ? 0.3 : std::max(tc.reorder.max_delay_s, traffic::gis_feed_delay_s(mc, 1.0));
+    // Offline the bound is fitted to the file's slowest track; online to the rate the caller gives. It
+    // matters beyond lateness: an event comes out when the pipeline's watermark passes it, and where a car
+    // was at its end is looked up among the car's recent positions at that moment.
+    tc.reorder.max_delay_s =
+        o.matcher_lag_s >= 0 ? 0.3 : std::max(tc.reorder.max_delay_s, traffic::gis_feed_delay_s(mc, o.fix_interval_s));
     pipe = std::make_unique<traffic::TrafficPipeline>(ctx, sym, set, tc);
     feed = std::make_unique<traffic::GisMatchFeed>(net, sym, mc);
     writer = std::make_unique<traffic::EventWriter>(

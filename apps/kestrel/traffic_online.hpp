@@ -22,10 +22,12 @@ namespace kestrel::cli {
 struct OnlineTrafficOptions {
   std::vector<std::string> chronicle_files;  ///< empty: the standard traffic chronicles
   double hold_s = 1.0;                        ///< the hold buffer's bound (track time)
-  /// < 0: the matcher and reorder bound of `kestrel traffic --tracks` (gis::MatcherConfig defaults;
-  /// the bound fitted to 1 Hz tracks, enough for any faster); >= 0: those of `kestrel mission traffic
-  /// --matcher-lag S` (this lag, at least 2 fixes, no grouping, reorder bound 0.3 s).
+  /// < 0: the matcher and reorder bound of `kestrel traffic --tracks` (gis::MatcherConfig defaults; the
+  /// bound fitted, as there to the file's slowest track, to tracks reporting every `fix_interval_s`);
+  /// >= 0: those of `kestrel mission traffic --matcher-lag S` (this lag, at least 2 fixes, no grouping,
+  /// reorder bound 0.3 s).
   double matcher_lag_s = -1;
+  double fix_interval_s = 0.1;
   bool explain = false;
 };
 

@@ -11,3 +11,8 @@ add_test(NAME fleet.lockstep_broker_restart
 set_tests_properties(fleet.lockstep_broker_restart PROPERTIES LABELS "cli;scenario" TIMEOUT 600)
 add_test(NAME cli.fleet_options COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fleet_cli_test.py $<TARGET_FILE:kestrel>)
 set_tests_properties(cli.fleet_options PROPERTIES LABELS "cli" TIMEOUT 180)
+# `kestrel traffic --from-mqtt` on tracks published out of order, twice, malformed: the events equal the
+# offline run's on the same file; --until-offline, --count, SIGTERM; events published back.
+add_test(NAME cli.fleet_traffic_online
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fleet_traffic_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.fleet_traffic_online PROPERTIES LABELS "cli" TIMEOUT 300)

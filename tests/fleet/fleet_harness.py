@@ -124,6 +124,39 @@ class Watch:
             self.proc.kill()
 
 
+def _mqtt_packet(kind, body):
+    n, size = len(body), b""
+    while True:
+        n, digit = n >> 7, n & 0x7F
+        size += bytes([digit | (0x80 if n else 0)])
+        if not n:
+            return bytes([kind]) + size + body
+
+
+def _mqtt_string(b):
+    return len(b).to_bytes(2, "big") + b
+
+
+def raw_publish(broker, messages, client_id="test-raw"):
+    """A plain MQTT 3.1.1 client (no fleet code): publishes each (topic, payload) at QoS 0, in order, on
+    one connection, then disconnects: arbitrary payloads, duplicates, disorder, as a test needs them."""
+    s = socket.create_connection(("127.0.0.1", broker.port), timeout=10)
+    s.sendall(_mqtt_packet(0x10, _mqtt_string(b"MQTT") + bytes([4, 0x02, 0, 30]) + _mqtt_string(client_id.encode())))
+    ack = s.recv(4)
+    check(len(ack) == 4 and ack[0] == 0x20 and ack[3] == 0, f"raw MQTT client connected: {ack!r}")
+    for topic, payload in messages:
+        body = payload if isinstance(payload, bytes) else payload.encode()
+        s.sendall(_mqtt_packet(0x30, _mqtt_string(topic.encode()) + body))
+    s.sendall(_mqtt_packet(0xE0, b""))
+    s.close()
+
+
+def envelope(kind, fleet, vehicle, session, seq, t_s, data):
+    """A fleet payload as fleet::encode writes it (docs/FLEET.md, "Payloads")."""
+    return json.dumps({"schema": 1, "kind": kind, "fleet": fleet, "vehicle": vehicle, "session": session,
+                       "seq": seq, "t_s": t_s, "data": data})
+
+
 def transitions_of(trace):
     """The macrosteps of a chart trace that exited or entered states: what goes on the transition topic."""
     out = []
