@@ -48,12 +48,21 @@ constexpr const char* kHelp =
 // The value the CSV holds: what a subscriber reading the bus must see to run as on tracks.csv.
 double as_written(const std::string& text) { return std::strtod(text.c_str(), nullptr); }
 
-// An event of events.jsonl with where it happened (its first car's tracked position), for the bus.
-std::string with_where(const tasks::TrafficEventRecord& e) {
+// An event of events.jsonl with where it happened, for the bus: a crossing's event at the crossing's
+// centre (as `kestrel traffic` places it), the others where their first car was tracked when it came out.
+std::string with_where(const tasks::TrafficEventRecord& e, const gis::RoadNetwork& roads) {
   auto j = nlohmann::ordered_json::parse(e.json, nullptr, false);
-  if (!j.is_object() || j.contains("lat") || !std::isfinite(e.lat_deg) || !std::isfinite(e.lon_deg)) return e.json;
-  j["lat"] = std::round(e.lat_deg * 1e7) / 1e7;
-  j["lon"] = std::round(e.lon_deg * 1e7) / 1e7;
+  if (!j.is_object() || j.contains("lat")) return e.json;
+  double lat = e.lat_deg, lon = e.lon_deg;
+  if (const auto c = j.find("crossing"); c != j.end() && c->is_string())
+    for (const auto& x : roads.crossings())
+      if (x.id == c->get<std::string>()) {
+        const gis::LatLonAlt g = roads.to_wgs84(x.centre);
+        lat = g.lat_deg, lon = g.lon_deg;
+      }
+  if (!std::isfinite(lat) || !std::isfinite(lon)) return e.json;
+  j["lat"] = std::round(lat * 1e7) / 1e7;
+  j["lon"] = std::round(lon * 1e7) / 1e7;
   return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 
@@ -152,7 +161,7 @@ int mission_traffic(const Words& words) {
   sinks.event = [&](const tasks::TrafficEventRecord& e) {
     events.log->line(e.json);
     latency.log->line(num(e.emitted_s, 3) + "," + e.name + "," + num(e.latency_s, 3) + "," + num(e.after_event_s, 3));
-    if (!bus.empty()) bus.front()->event(e.emitted_s, with_where(e));
+    if (!bus.empty()) bus.front()->event(e.emitted_s, with_where(e, roads));
   };
   sinks.telemetry = [&](const std::string& line) { telemetry.log->line(line); };
   sinks.trace = bus.empty() ? static_cast<hcsm::TraceSink*>(&trace_sink) : bus.front()->trace(&trace_sink);

@@ -16,3 +16,9 @@ set_tests_properties(cli.fleet_options PROPERTIES LABELS "cli" TIMEOUT 180)
 add_test(NAME cli.fleet_traffic_online
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fleet_traffic_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
 set_tests_properties(cli.fleet_traffic_online PROPERTIES LABELS "cli" TIMEOUT 300)
+# The traffic loop across processes: `kestrel mission traffic --mqtt` (two UAVs, a small SUMO scene made
+# at test time; exit 77 without SUMO) and `kestrel traffic --from-mqtt` on one broker killed and restarted
+# mid-mission: every track once, the online events equal the offline run's, outputs unchanged by the bus.
+add_test(NAME fleet.scenario_traffic_online
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fleet_traffic_scenario_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+set_tests_properties(fleet.scenario_traffic_online PROPERTIES LABELS "cli;scenario" TIMEOUT 600 SKIP_RETURN_CODE 77)
