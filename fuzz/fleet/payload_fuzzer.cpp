@@ -3,6 +3,8 @@
 // a crash, a hang or another exception. A decoded message must satisfy what decode() promises (its
 // topic's kind, fleet and vehicle, a valid session, seq >= 1, finite t_s, an object "data"), and
 // encoding it again must decode to the same message (the codec is its own inverse on what it accepts).
+// A decoded `track` message goes on through decode_track: a fix or a PayloadError, and an accepted fix
+// satisfies what decode_track promises and survives track_data/decode_track unchanged.
 //
 // Input: the topic up to the first newline, the payload after it; without a newline the whole input
 // is the payload of kestrel/v1/f/v/transition.
@@ -14,6 +16,7 @@
 #include <string_view>
 
 #include "kestrel/fleet/message.hpp"
+#include "kestrel/fleet/track.hpp"
 
 namespace {
 using namespace kestrel::fleet;
@@ -23,6 +26,26 @@ void require(bool ok, const char* what) {
   std::fprintf(stderr, "fleet payload fuzzer: %s\n", what);
   std::abort();
 }
+void check_track(const Message& m) {
+  TrackFix f;
+  try {
+    f = decode_track(m);
+  } catch (const PayloadError& e) {
+    require(!e.expected.empty(), "a track PayloadError without what was expected");
+    return;
+  }
+  require(std::isfinite(f.t_s) && f.lat_deg >= -90 && f.lat_deg <= 90 && f.lon_deg >= -180 && f.lon_deg <= 180,
+          "decode_track accepted a fix out of range");
+  require(!f.track_id.empty() && f.track_id.size() <= 64 && f.track_id.find_first_of(",\"\n\r") == std::string::npos,
+          "decode_track accepted an invalid track id");
+  Message again = m;
+  again.data = track_data(f);  // must not throw for an accepted fix
+  const TrackFix back = decode_track(again);
+  require(back.t_s == f.t_s && back.track_id == f.track_id && back.lat_deg == f.lat_deg && back.lon_deg == f.lon_deg &&
+              back.cov_ne_m2 == f.cov_ne_m2,
+          "track_data(decode_track(x)) does not decode to the same fix");
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -50,5 +73,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   require(again.seq == m.seq && again.session == m.session && again.data == m.data && again.kind == m.kind,
           "encode(decode(x)) does not decode to the same message");
   require(again.t_s == m.t_s, "t_s changed through encode and decode");
+  if (m.kind == Kind::track) check_track(m);
   return 0;
 }
