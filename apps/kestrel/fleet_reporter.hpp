@@ -1,9 +1,8 @@
 // The CLI's glue between a flight and the fleet bus (docs/FLEET.md): `--mqtt HOST:PORT [--fleet F]
 // [--name V]` on `kestrel mission run`, `kestrel mission traffic`, `kestrel sim serve` and `kestrel traffic`.
 // A FleetReporter turns what a run streams — telemetry samples, chart macrosteps, saliency and traffic
-// events, tracked positions — into
-// fleet messages on one fleet::Publisher; publishing only queues, so the flight never waits for the
-// network. finish() drains, says offline and prints the publisher's figures on stderr as one line
+// events, tracked positions — into fleet messages on one fleet::Publisher; publishing only queues, so
+// the flight never waits for the network. finish() drains, says offline and prints the publisher's figures on stderr as one line
 // `kestrel fleet: {...}`.
 #pragma once
 
