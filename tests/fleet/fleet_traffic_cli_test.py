@@ -10,7 +10,8 @@ another session while still held (repeats), malformed messages among them, and o
    the topic); the run stops by itself (--until-offline) once both publishing sessions said offline.
 2. With --mqtt the events are published back (vehicle --name): a `fleet watch` gets each once, equal
    to the written ones.
-3. --count N stops after N tracks; SIGTERM stops cleanly (exit 0, the events file complete).
+3. --count N stops after N tracks; SIGTERM stops cleanly (exit 0, the events file complete, the held
+   positions reasoned on); --idle S stops S seconds after the last track.
 4. Bad options exit 2 before anything is subscribed.
 
 usage: fleet_traffic_cli_test.py KESTREL_BINARY SOURCE_DIR
@@ -131,6 +132,14 @@ def main():
         proc.wait(timeout=30)
         check(proc.returncode == 0 and os.path.exists(events), f"SIGTERM: exit {proc.returncode}, events file written")
         check(summary(err).get("positions") == 40, f"SIGTERM: the held positions released: {summary(err)}")
+        proc, err, events = subscriber(kestrel, roads, broker, tmp, "idle", "--idle", "1")
+        raw_publish(broker, track_messages(rows[:20], "cam-e", "s5"))
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            check(False, "--idle 1: still running 30 s after the last track")
+        check(proc.returncode == 0 and summary(err).get("positions") == 20, f"--idle 1: {summary(err)}")
 
         # 4: bad options.
         for bad in (["--from-mqtt", "nohost"], ["--from-mqtt", broker.address(), "--hold", "-1"],
