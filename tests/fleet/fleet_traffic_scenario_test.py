@@ -7,6 +7,7 @@ it) publishes; `kestrel traffic --from-mqtt` in another process reasons on its `
 the mission thawed while the broker is down (it tracks on, its publisher queues) and the broker back
 0.5 s later.
 
+0. Bad fleet options exit 2 before anything is written.
 1. The mission's outputs are byte-identical without --mqtt, with it (broker killed and restarted) and
    with --mqtt to a port where no broker listens.
 2. Every tracked position arrives at the watcher exactly once, in tracks.csv order and value, some of
@@ -66,6 +67,12 @@ def main():
         return out, subprocess.Popen(mission + ["--out", out, *extra], stdout=subprocess.DEVNULL,
                                      stderr=open(out + ".err", "w"))
 
+    for bad, what in ((["--mqtt", "nope"], "HOST:PORT"), (["--fleet", FLEET], "--fleet goes with --mqtt"),
+                      (["--mqtt", "127.0.0.1:1", "--name", "a/b"], "--name expects")):
+        out = os.path.join(tmp, "bad")
+        r = subprocess.run(mission + ["--out", out, *bad], capture_output=True, text=True, timeout=120)
+        check(r.returncode == 2 and what in r.stderr and not os.path.exists(out),
+              f"mission traffic {bad}: exit {r.returncode} {r.stderr!r}, nothing written")
     base, p = fly("base")
     p.wait(timeout=300)
     check(p.returncode == 0, f"mission without --mqtt: exit {p.returncode}")
