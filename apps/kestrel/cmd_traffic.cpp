@@ -6,18 +6,15 @@
 // or is killed never leaves a file that looks complete. With --from-mqtt (cmd_traffic_mqtt.cpp) the tracks
 // come from the fleet bus instead, online.
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
-#include <system_error>
 
 #include "cli.hpp"
 #include "commands.hpp"
 #include "fleet_reporter.hpp"
-#include "kestrel/core/atomic_file.hpp"
-#include "kestrel/traffic/event_json.hpp"
 #include "kestrel/traffic/run.hpp"
+#include "traffic_online.hpp"
 
 namespace kestrel::cli {
 namespace {
@@ -94,16 +91,11 @@ int cmd_traffic(const Words& words) {
   o.explain = a.flag("explain");
   o.csv.skip_bad_rows = a.flag("skip-bad-rows");
 
-  const std::optional<std::string> events_path = a.get("events");
-  const std::string partial = events_path ? *events_path + ".partial" : std::string();
   // OUT never holds the events of another run or of an unfinished one: it goes now, the events grow in
   // OUT.partial once the inputs are read, and OUT.partial becomes OUT when the run has finished.
-  if (events_path) {
-    std::error_code ec;
-    std::filesystem::remove(*events_path, ec);
-    std::filesystem::remove(partial, ec);
-  }
-  std::unique_ptr<core::LineLog> log;
+  // --mqtt: every event also goes to the fleet bus (docs/FLEET.md), as vehicle --name (default traffic).
+  auto bus = fleet_reporters(a, {a.get_or("name", "traffic")});
+  TrafficEventOut out(a.get("events"), a.get("geojson"), bus.empty() ? nullptr : bus.front().get(), false);
   std::size_t skipped = 0;
   std::uint64_t late = 0;
   Progress progress("traffic");
@@ -114,31 +106,9 @@ int cmd_traffic(const Words& words) {
   sinks.ready = [&] {
     if (skipped > kSkippedShown)
       std::fprintf(stderr, "kestrel traffic: warning: %zu more malformed rows skipped\n", skipped - kSkippedShown);
-    if (!events_path) return;
-    try {
-      log = std::make_unique<core::LineLog>(partial);
-    } catch (const std::runtime_error&) {
-      throw InputError(*events_path + ": cannot open for writing");
-    }
+    out.open();
   };
-  const std::optional<std::string> geojson_path = a.get("geojson");
-  std::vector<std::string> for_geojson;
-  if (geojson_path) {
-    std::error_code ec;
-    std::filesystem::remove(*geojson_path, ec);  // never the file of another run
-  }
-  // --mqtt: every event also goes to the fleet bus (docs/FLEET.md), as vehicle --name (default traffic).
-  auto bus = fleet_reporters(a, {a.get_or("name", "traffic")});
-  sinks.event = [&](const std::string& json) {
-    if (geojson_path) for_geojson.push_back(json);
-    if (!bus.empty()) bus.front()->event(event_time_s(json), json);
-    if (log) {
-      log->line(json);
-    } else {
-      std::fwrite(json.data(), 1, json.size(), stdout);
-      std::fputc('\n', stdout);
-    }
-  };
+  sinks.event = [&](const std::string& json) { out.event(json); };
   sinks.late = [&](std::string_view track, double t_s) {
     if (++late <= 10)
       std::fprintf(stderr, "kestrel traffic: warning: late position of track %.*s at t=%.3f (beyond the reorder bound)\n",
@@ -149,13 +119,7 @@ int cmd_traffic(const Words& words) {
   const traffic::TrafficRunReport report = traffic::run(o, sinks);
   progress.finish();
   for (auto& b : bus) b->finish();
-  if (log) {
-    log.reset();
-    std::filesystem::rename(partial, *events_path);
-  } else if (std::fflush(stdout) != 0) {
-    throw std::runtime_error("writing the events failed");
-  }
-  if (geojson_path) core::write_file_atomic(*geojson_path, traffic::events_geojson(for_geojson));
+  out.finish();
   std::fprintf(stderr, "kestrel traffic: %s\n", report.summary_json().c_str());
   return kExitOk;
 }

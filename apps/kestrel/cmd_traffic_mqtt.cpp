@@ -8,7 +8,6 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -17,11 +16,9 @@
 
 #include "cli.hpp"
 #include "fleet_reporter.hpp"
-#include "kestrel/core/atomic_file.hpp"
 #include "kestrel/fleet/subscriber.hpp"
 #include "kestrel/fleet/track.hpp"
 #include "kestrel/gis/road_network.hpp"
-#include "kestrel/traffic/event_json.hpp"
 #include "traffic_online.hpp"
 
 namespace kestrel::cli {
@@ -74,36 +71,11 @@ int traffic_from_mqtt(const Args& a) {
   }
   auto bus = a.get("mqtt") ? fleet_reporters(a, {a.get_or("name", "traffic")}) : std::vector<std::unique_ptr<FleetReporter>>{};
 
-  const std::optional<std::string> events_path = a.get("events"), geojson_path = a.get("geojson");
-  std::unique_ptr<core::LineLog> log;
-  if (events_path) {
-    std::error_code ec;
-    std::filesystem::remove(*events_path, ec);  // never the events of another run
-    try {
-      log = std::make_unique<core::LineLog>(*events_path + ".partial");
-    } catch (const std::runtime_error&) {
-      throw InputError(*events_path + ": cannot open for writing");
-    }
-  }
-  if (geojson_path) {
-    std::error_code ec;
-    std::filesystem::remove(*geojson_path, ec);
-  }
-  std::vector<std::string> for_geojson;
+  TrafficEventOut out(a.get("events"), a.get("geojson"), bus.empty() ? nullptr : bus.front().get(), true);
+  out.open();
   std::uint64_t late_shown = 0;
   OnlineTraffic online(
-      roads, oo,
-      [&](const std::string& json) {
-        if (geojson_path) for_geojson.push_back(json);
-        if (!bus.empty()) bus.front()->event(event_time_s(json), json);
-        if (log) {
-          log->line(json);
-        } else {
-          std::fwrite(json.data(), 1, json.size(), stdout);
-          std::fputc('\n', stdout);
-          std::fflush(stdout);
-        }
-      },
+      roads, oo, [&](const std::string& json) { out.event(json); },
       [&](const fleet::TrackFix& f) {
         if (++late_shown <= 10)
           std::fprintf(stderr, "kestrel traffic: warning: late position of track %s at t=%.3f (beyond --hold)\n",
@@ -174,13 +146,7 @@ int traffic_from_mqtt(const Args& a) {
   if (!failure.empty()) throw std::runtime_error("writing the events failed: " + failure);
   online.finish();
   for (auto& b : bus) b->finish();
-  if (log) {
-    log.reset();
-    std::filesystem::rename(*events_path + ".partial", *events_path);
-  } else if (std::fflush(stdout) != 0) {
-    throw std::runtime_error("writing the events failed");
-  }
-  if (geojson_path) core::write_file_atomic(*geojson_path, traffic::events_geojson(for_geojson));
+  out.finish();
   std::string summary = online.summary_json();
   summary.pop_back();  // the closing brace: the bus's figures follow
   std::fprintf(stderr,

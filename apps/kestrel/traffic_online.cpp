@@ -2,12 +2,17 @@
 #include "traffic_online.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
 #include <map>
 #include <tuple>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
+#include "cli.hpp"
+#include "fleet_reporter.hpp"
+#include "kestrel/core/atomic_file.hpp"
 #include "kestrel/gis/map_matching.hpp"
 #include "kestrel/reasoning/chronicle.hpp"
 #include "kestrel/traffic/event_json.hpp"
@@ -35,6 +40,47 @@ gis::MatcherConfig matcher_of(const OnlineTrafficOptions& o) {
 }
 
 }  // namespace
+
+TrafficEventOut::TrafficEventOut(std::optional<std::string> events, std::optional<std::string> geojson, FleetReporter* bus,
+                                 bool flush_each)
+    : events_(std::move(events)), geojson_(std::move(geojson)), bus_(bus), flush_each_(flush_each) {
+  std::error_code ec;
+  if (events_) std::filesystem::remove(*events_, ec), std::filesystem::remove(*events_ + ".partial", ec);
+  if (geojson_) std::filesystem::remove(*geojson_, ec);
+}
+
+TrafficEventOut::~TrafficEventOut() = default;
+
+void TrafficEventOut::open() {
+  if (!events_ || log_) return;
+  try {
+    log_ = std::make_unique<core::LineLog>(*events_ + ".partial");
+  } catch (const std::runtime_error&) {
+    throw InputError(*events_ + ": cannot open for writing");
+  }
+}
+
+void TrafficEventOut::event(const std::string& json) {
+  if (geojson_) for_geojson_.push_back(json);
+  if (bus_) bus_->event(event_time_s(json), json);
+  if (log_) {
+    log_->line(json);
+  } else {
+    std::fwrite(json.data(), 1, json.size(), stdout);
+    std::fputc('\n', stdout);
+    if (flush_each_) std::fflush(stdout);
+  }
+}
+
+void TrafficEventOut::finish() {
+  if (log_) {
+    log_.reset();
+    std::filesystem::rename(*events_ + ".partial", *events_);
+  } else if (std::fflush(stdout) != 0) {
+    throw std::runtime_error("writing the events failed");
+  }
+  if (geojson_) core::write_file_atomic(*geojson_, traffic::events_geojson(for_geojson_));
+}
 
 struct OnlineTraffic::Impl {
   Impl(const gis::RoadNetwork& n, const OnlineTrafficOptions& o) : net(n), opt(o), ctx(traffic::make_road_context(n, sym)) {

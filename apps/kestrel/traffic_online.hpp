@@ -11,13 +11,43 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "kestrel/fleet/track.hpp"
 #include "kestrel/gis/road_network.hpp"
 
+namespace kestrel::core {
+class LineLog;
+}
+
 namespace kestrel::cli {
+
+class FleetReporter;
+
+/// Where `kestrel traffic` puts its events, offline and online: stdout (flushed per line when
+/// `flush_each`), or `events` — OUT.partial while running, renamed OUT when the run has finished, so a
+/// run that fails or is killed never leaves a file that looks complete; with `geojson` also a
+/// FeatureCollection of Points written at the end; with `bus` each event on the fleet bus. The
+/// constructor removes OUT, OUT.partial and GEOJSON (never the files of another run).
+class TrafficEventOut {
+ public:
+  TrafficEventOut(std::optional<std::string> events, std::optional<std::string> geojson, FleetReporter* bus, bool flush_each);
+  ~TrafficEventOut();
+  /// Creates OUT.partial (nothing without `events`); core::InputError when it cannot.
+  void open();
+  void event(const std::string& json);
+  /// OUT.partial becomes OUT, the GeoJSON is written; std::runtime_error when writing stdout failed.
+  void finish();
+
+ private:
+  std::optional<std::string> events_, geojson_;
+  FleetReporter* bus_;
+  bool flush_each_;
+  std::unique_ptr<core::LineLog> log_;
+  std::vector<std::string> for_geojson_;
+};
 
 struct OnlineTrafficOptions {
   std::vector<std::string> chronicle_files;  ///< empty: the standard traffic chronicles

@@ -157,20 +157,9 @@ TEST(FleetSeenSet, DeliversEachSequenceNumberOnce) {
   EXPECT_TRUE(s.insert(5));
 }
 
-}  // namespace
-}  // namespace kestrel::fleet
-
-namespace kestrel::fleet {
-namespace {
-
 Message track_message(const std::string& data) {
-  Message m;
+  Message m = sample();
   m.kind = Kind::track;
-  m.fleet = "traffic";
-  m.vehicle = "uav-0";
-  m.session = "s1";
-  m.seq = 7;
-  m.t_s = 12.3;
   m.data = data;
   return m;
 }
@@ -184,7 +173,7 @@ TEST(FleetTrack, RoundTripsThroughThePayloadExactly) {
   f.cov_ne_m2 = std::array<double, 3>{0.3721, -0.0125, 0.4102};
   const Message sent = track_message(track_data(f));
   const std::string topic = topic_string({sent.fleet, sent.vehicle, sent.kind});
-  EXPECT_EQ(topic, "kestrel/v1/traffic/uav-0/track");
+  EXPECT_EQ(topic, "kestrel/v1/f/uav1/track");
   const TrackFix back = decode_track(decode(topic, encode(sent)));
   EXPECT_EQ(back.t_s, f.t_s);
   EXPECT_EQ(back.track_id, "17");
@@ -220,7 +209,7 @@ TEST(FleetTrack, MalformedTrackDataIsReportedWithWhatWasExpected) {
       ADD_FAILURE() << "accepted " << data;
     } catch (const PayloadError& e) {
       EXPECT_NE(e.expected.find(expected), std::string::npos) << data << " -> " << e.what();
-      EXPECT_NE(std::string(e.what()).find("kestrel/v1/traffic/uav-0/track"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("kestrel/v1/f/uav1/track"), std::string::npos) << e.what();
     }
   }
   Message other = track_message(R"({"t":1,"track_id":"1","lat":58,"lon":15})");
