@@ -122,7 +122,10 @@ struct OnlineTraffic::Impl {
     for (const auto& p : positions) pipe->push(p, events);
     last_t = f.t_s;
     last_of[f.track_id] = f.t_s;
-    ++st.positions;
+    // A track's last time older than the last one passed on can no longer tell a repeat from a late
+    // position (both are left out): forget it, so that many short tracks do not grow the table.
+    if (++st.positions % 4096 == 0)
+      for (auto it = last_of.begin(); it != last_of.end();) it = it->second < last_t ? last_of.erase(it) : std::next(it);
     drain();
   }
 
