@@ -34,7 +34,7 @@ import threading
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from fleet_harness import (Broker, Watch, check, finish, fleet_stats, free_port,  # noqa: E402
+from fleet_harness import (Broker, Watch, check, check_transitions, finish, fleet_stats, free_port,  # noqa: E402
                            transitions_of, wait_for)
 
 FLEET = "roads"
@@ -142,13 +142,11 @@ def main():
     check(not watch.of("uav-1", "track"), "tracks come from uav-0 only (the mission's one tracker)")
     if stats and len(stats["first_seq"]) >= 2:
         check(any(s >= stats["first_seq"][1] for s in seqs), "no track was published after the broker's restart")
-    trace = transitions_of(os.path.join(live, "trace.jsonl"))
-    moves = sorted(watch.of("uav-0", "transition"), key=lambda m: m["seq"])
-    check([(m["t_s"], m["data"]["entered"], m["data"]["exited"]) for m in moves] ==
-          [(e["t"], e["entered"], e["exited"]) for e in trace], "the chart's transitions differ from its trace")
+    # The chart may make no transition after its start (it follows only a reckless overtake): none is
+    # required after the restart, the tracks are.
+    check_transitions("uav-0", watch.of("uav-0", "transition"), transitions_of(os.path.join(live, "trace.jsonl")), stats,
+                      require_after=False)
     check(not watch.of("uav-1", "transition"), "the chart's transitions come from uav-0 only (the mission's one chart)")
-    check(stats and stats["unsent"] == 0 and stats["refused"] == 0 and stats["connects"] >= 2,
-          f"uav-0 reconnected after the restart, sent everything: {stats}")
     mission_events = [json.loads(x) for x in open(os.path.join(live, "events.jsonl"))]
     bus_events = sorted(watch.of("uav-0", "event"), key=lambda m: m["seq"])
     check([no_where(m["data"]) for m in bus_events] == mission_events, "the bus's events differ from events.jsonl")
