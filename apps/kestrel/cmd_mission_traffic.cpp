@@ -12,6 +12,8 @@
 #include <memory>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cli.hpp"
 #include "commands.hpp"
 #include "fleet_reporter.hpp"
@@ -23,8 +25,6 @@
 #include "kestrel/hcsm/trace.hpp"
 #include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/traffic_mission.hpp"
-
-#include <nlohmann/json.hpp>
 
 namespace kestrel::cli {
 namespace {
