@@ -16,6 +16,7 @@ kestrel_module(NAME traffic
     src/relations.cpp
     src/gis_feed.cpp
     src/event_json.cpp
+    src/event_place.cpp
     src/run.cpp
   DEPS kestrel::reasoning kestrel::gis kestrel::core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

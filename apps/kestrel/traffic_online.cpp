@@ -16,6 +16,7 @@
 #include "kestrel/gis/map_matching.hpp"
 #include "kestrel/reasoning/chronicle.hpp"
 #include "kestrel/traffic/event_json.hpp"
+#include "kestrel/traffic/event_place.hpp"
 #include "kestrel/traffic/gis_feed.hpp"
 #include "kestrel/traffic/pipeline.hpp"
 #include "kestrel/traffic/run.hpp"
@@ -100,20 +101,7 @@ struct OnlineTraffic::Impl {
     feed = std::make_unique<traffic::GisMatchFeed>(net, sym, mc);
     writer = std::make_unique<traffic::EventWriter>(
         set, sym, [this](traffic::Symbol c) -> const std::vector<traffic::Symbol>& { return pipe->tracks_of(c); });
-    for (const auto& x : net.crossings()) crossing_at[sym.intern(x.id)] = net.to_wgs84(x.centre);
-    // Where an event happened, as traffic::run places it: a crossing's at its centre, the others where
-    // their first car was observed at the event's end.
-    writer->set_where([this](traffic::Symbol car, traffic::Symbol crossing, double t, double& lat, double& lon) {
-      if (auto it = crossing_at.find(crossing); crossing != traffic::kNoSymbol && it != crossing_at.end()) {
-        lat = it->second.lat_deg, lon = it->second.lon_deg;
-        return true;
-      }
-      double e = 0, n = 0;
-      if (car == traffic::kNoSymbol || !pipe->position_at(car, t, e, n)) return false;
-      const gis::LatLonAlt g = net.to_wgs84({e, n, 0});
-      lat = g.lat_deg, lon = g.lon_deg;
-      return true;
-    });
+    writer->set_where(traffic::event_place(net, sym, *pipe));  // as traffic::run places them
   }
 
   void pass_on(const fleet::TrackFix& f) {
@@ -154,7 +142,6 @@ struct OnlineTraffic::Impl {
   std::unique_ptr<traffic::TrafficPipeline> pipe;
   std::unique_ptr<traffic::GisMatchFeed> feed;
   std::unique_ptr<traffic::EventWriter> writer;
-  std::unordered_map<traffic::Symbol, gis::LatLonAlt> crossing_at;
   std::function<void(const std::string&)> on_event;
   std::function<void(const fleet::TrackFix&)> on_late;
   std::map<Key, fleet::TrackFix> held;

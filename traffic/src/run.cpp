@@ -8,6 +8,7 @@
 #include "kestrel/gis/map_matching.hpp"
 #include "kestrel/reasoning/chronicle.hpp"
 #include "kestrel/traffic/event_json.hpp"
+#include "kestrel/traffic/event_place.hpp"
 #include "kestrel/traffic/gis_feed.hpp"
 
 namespace kestrel::traffic {
@@ -121,33 +122,7 @@ TrafficRunReport run(const TrafficRunOptions& o, const TrafficSinks& sinks) {
                                           gis_feed_delay_s(gis::MatcherConfig{}, slowest_fix_interval(track_rows.rows)));
   TrafficPipeline pipe(ctx, sym, set, config);
   EventWriter writer(set, sym, [&](Symbol c) -> const std::vector<Symbol>& { return pipe.tracks_of(c); });
-  // Where an event happened: a crossing's events at the crossing's centre, the others where their first
-  // car was seen at the event's end (an overtake: the overtaker as it was in front).
-  std::unordered_map<Symbol, gis::LatLonAlt> crossing_at;
-  for (const auto& x : net.crossings()) crossing_at[sym.intern(x.id)] = net.to_wgs84(x.centre);
-  writer.set_where([&](Symbol car, Symbol crossing, double t, double& lat, double& lon) {
-    if (auto it = crossing_at.find(crossing); crossing != kNoSymbol && it != crossing_at.end()) {
-      lat = it->second.lat_deg;
-      lon = it->second.lon_deg;
-      return true;
-    }
-    double e = 0, n = 0;
-    if (car == kNoSymbol) return false;
-    if (!pipe.position_at(car, t, e, n)) {  // matched input without lat/lon: the car's place on its road
-      Symbol road = kNoSymbol;
-      double s = 0;
-      if (!pipe.road_position_of(car, road, s)) return false;
-      const auto r = net.find_road(sym.text(road));
-      if (!r) return false;
-      const gis::Enu p = net.point_at(*r, s);
-      e = p.e_m;
-      n = p.n_m;
-    }
-    const gis::LatLonAlt g = net.to_wgs84({e, n, 0});
-    lat = g.lat_deg;
-    lon = g.lon_deg;
-    return true;
-  });
+  writer.set_where(event_place(net, sym, pipe));
   if (sinks.late) pipe.on_late([&](const RoadPosition& p) { sinks.late(sym.text(p.track), p.t_s); });
   if (sinks.ready) sinks.ready();
   std::vector<Event> events;
