@@ -70,9 +70,10 @@ std::vector<TrafficUav> place_traffic_uavs(const TrafficMissionConfig& c) {
   const double h = w * c.image_height_px / c.image_width_px;
   const int cols = std::max(1, static_cast<int>(std::ceil((e1 - e0) / (w * (1 - c.overlap)) - 1e-9)));
   const int rows = std::max(1, static_cast<int>(std::ceil((n1 - n0) / (h * (1 - c.overlap)) - 1e-9)));
-  if (cols * rows > c.max_uavs)
-    throw AreaError(c.area.source + ": covering the area at " + std::to_string(c.alt_m) + " m takes " +
-                    std::to_string(cols * rows) + " UAVs, more than " + std::to_string(c.max_uavs));
+  const int needed = cols * rows + (c.follower ? 1 : 0);
+  if (needed > c.max_uavs)
+    throw AreaError(c.area.source + ": covering the area at " + std::to_string(c.alt_m) + " m takes " + std::to_string(needed) +
+                    " UAVs" + (c.follower ? " (with the follower)" : "") + ", more than " + std::to_string(c.max_uavs));
   std::vector<TrafficUav> out;
   for (int r = 0; r < rows; ++r)
     for (int k = 0; k < cols; ++k) {
@@ -85,6 +86,15 @@ std::vector<TrafficUav> place_traffic_uavs(const TrafficMissionConfig& c) {
       u.position.alt_m = c.ground_alt_m + c.alt_m;
       out.push_back(u);
     }
+  if (c.follower) {
+    TrafficUav u;
+    u.id = static_cast<int>(out.size());
+    u.footprint_w_m = w, u.footprint_h_m = h;
+    u.position = frame.to_geodetic(gis::Enu{0, 0, c.ground_alt_m + c.alt_m});
+    u.position.alt_m = c.ground_alt_m + c.alt_m;
+    u.follower = true;
+    out.push_back(u);
+  }
   return out;
 }
 
@@ -208,7 +218,8 @@ TrafficMissionResult run_traffic_mission(const TrafficMissionConfig& c, const gi
     now = t0 + static_cast<double>(k) * dt;
     if (now > t1 + 1e-9) break;
     chart_run.step(hcsm::Time(static_cast<std::int64_t>(std::llround(now * 1e6))));
-    // The PTU: nadir, or (chart state `follow`) the UAV nearest the target onto the target.
+    // The PTU: nadir, or (chart state `follow`) the follower's (else the UAV nearest the target) onto the
+    // target. The follower's cameras are rendered and tracked only while it follows.
     const bool follow = chart_run.is_active("follow");
     std::optional<gis::LatLonAlt> target;
     if (follow) {
@@ -222,15 +233,17 @@ TrafficMissionResult run_traffic_mission(const TrafficMissionConfig& c, const gi
     }
     int nearest = -1;
     double nearest_m = 1e300;
-    if (target)
+    if (target && c.follower) nearest = static_cast<int>(uavs.size()) - 1;
+    else if (target)
       for (size_t i = 0; i < uavs.size(); ++i) {
         const gis::Enu d = gis::LocalFrame(uavs[i].pose.position).to_enu(*target);
         if (std::hypot(d.e_m, d.n_m) < nearest_m) nearest_m = std::hypot(d.e_m, d.n_m), nearest = static_cast<int>(i);
       }
     renderer.set_objects(vision::vehicle_objects(fcd.at(now), renderer.scene(), c.engine_c));
-    for (size_t i = 0; i < uavs.size(); ++i) {
+    views.resize(uavs.size() - (c.follower && nearest < 0 ? 1 : 0));
+    for (auto& u : uavs) u.ptu = {0, 90};
+    for (size_t i = 0; i < views.size(); ++i) {
       Uav& u = uavs[i];
-      u.ptu = {0, 90};
       if (static_cast<int>(i) == nearest) {
         const gis::Enu d = gis::LocalFrame(u.pose.position).to_enu(*target);
         u.ptu.pan_deg = std::atan2(d.e_m, d.n_m) / kDeg;

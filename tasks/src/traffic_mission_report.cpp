@@ -44,8 +44,9 @@ void write_traffic_picture(const std::filesystem::path& file, const gis::RoadNet
   for (const auto& v : c.area.vertices) ring.push_back(px(v));
   cv::polylines(img, ring, true, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
   for (const auto& u : r.uavs) {
-    cv::rectangle(img, px_en(u.centre_e_m - u.footprint_w_m / 2, u.centre_n_m + u.footprint_h_m / 2),
-                  px_en(u.centre_e_m + u.footprint_w_m / 2, u.centre_n_m - u.footprint_h_m / 2), cv::Scalar(200, 120, 40), 1);
+    if (!u.follower)  // the follower's footprint moves with its PTU
+      cv::rectangle(img, px_en(u.centre_e_m - u.footprint_w_m / 2, u.centre_n_m + u.footprint_h_m / 2),
+                    px_en(u.centre_e_m + u.footprint_w_m / 2, u.centre_n_m - u.footprint_h_m / 2), cv::Scalar(200, 120, 40), 1);
     cv::drawMarker(img, px_en(u.centre_e_m, u.centre_n_m), cv::Scalar(200, 120, 40), cv::MARKER_TRIANGLE_UP, 14, 2);
   }
   for (const auto& [id, pts] : r.tracks) {
@@ -77,12 +78,12 @@ std::string traffic_summary_json(const TrafficMissionConfig& c, const TrafficMis
   j["uavs"] = nlohmann::ordered_json::array();
   for (const auto& u : r.uavs)
     j["uavs"].push_back({{"id", u.id}, {"lat", u.position.lat_deg}, {"lon", u.position.lon_deg}, {"alt_m", u.position.alt_m},
-                         {"footprint_m", {u.footprint_w_m, u.footprint_h_m}}});
+                         {"footprint_m", {u.footprint_w_m, u.footprint_h_m}}, {"follower", u.follower}});
   j["alt_agl_m"] = c.alt_m;
   j["rate_hz"] = c.rate_hz;
   j["frames"] = r.frames;
   j["mission_s"] = r.mission_s;
-  j["tracker"] = {{"started", r.tracker.started}, {"lost", r.tracker.lost}, {"reacquired", r.tracker.reacquired},
+  j["tracker"] = {{"started", r.tracker.started}, {"lost", r.tracker.lost}, {"reacquired", r.tracker.reacquired}, {"reidentified", r.tracker.reidentified},
                   {"dropped", r.tracker.dropped}, {"merged", r.tracker.merged}};
   j["pipeline"] = {{"positions", r.traffic.positions}, {"late", r.traffic.late}, {"outliers", r.traffic.outliers},
                    {"off_road", r.traffic.off_road}, {"cars", r.traffic.cars}, {"relinks", r.traffic.relinks}};

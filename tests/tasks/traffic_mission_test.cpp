@@ -23,10 +23,16 @@ Area square(double half_m) {
 TEST(TrafficMission, UavFootprintsCoverTheArea) {
   TrafficMissionConfig c;
   c.area = square(120);
-  const auto uavs = place_traffic_uavs(c);
-  // 640x480 at 90 degrees from 80 m: 160 m x 120 m, 10 % overlap -> 2 x 3.
-  ASSERT_EQ(uavs.size(), 6u);
+  auto uavs = place_traffic_uavs(c);
+  // 640x480 at 90 degrees from 80 m: 160 m x 120 m, 10 % overlap -> 2 x 3, and the follower last, over
+  // the centre: the chart's follow turns its PTU, never a grid UAV's.
+  ASSERT_EQ(uavs.size(), 7u);
+  EXPECT_TRUE(uavs.back().follower);
+  EXPECT_NEAR(uavs.back().centre_e_m, 0, 1e-9);
+  EXPECT_NEAR(uavs.back().centre_n_m, 0, 1e-9);
+  uavs.pop_back();
   for (const auto& u : uavs) {
+    EXPECT_FALSE(u.follower);
     EXPECT_NEAR(u.footprint_w_m, 160, 1e-6);
     EXPECT_NEAR(u.footprint_h_m, 120, 1e-6);
     EXPECT_NEAR(u.position.alt_m, 80, 1e-9);
@@ -39,9 +45,19 @@ TEST(TrafficMission, UavFootprintsCoverTheArea) {
         covered = covered || (std::abs(e - u.centre_e_m) <= u.footprint_w_m / 2 && std::abs(n - u.centre_n_m) <= u.footprint_h_m / 2);
       EXPECT_TRUE(covered) << e << ", " << n;
     }
+  // Without the follower the grid alone (the grid UAV nearest the target follows).
+  c.follower = false;
+  EXPECT_EQ(place_traffic_uavs(c).size(), 6u);
   c.area = square(40);
   EXPECT_EQ(place_traffic_uavs(c).size(), 1u);
+  c.follower = true;
+  EXPECT_EQ(place_traffic_uavs(c).size(), 2u);
   c.area = square(1000);
+  EXPECT_THROW(place_traffic_uavs(c), AreaError);
+  // 3 x 4 and the follower: 13; 12 allowed refuses it.
+  c.area = square(200);
+  EXPECT_EQ(place_traffic_uavs(c).size(), 13u);
+  c.max_uavs = 12;
   EXPECT_THROW(place_traffic_uavs(c), AreaError);
 }
 

@@ -6,6 +6,7 @@ kestrel_test(NAME vision_saliency_test SRCS saliency_test.cpp DEPS kestrel::visi
 kestrel_test(NAME vision_render_test SRCS render_test.cpp DEPS kestrel::vision opencv_aruco)
 kestrel_test(NAME vision_calibration_test SRCS calibration_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_tracker_test SRCS tracker_test.cpp DEPS kestrel::vision)
+kestrel_test(NAME vision_tracker_identity_test SRCS tracker_identity_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_fcd_test SRCS fcd_test.cpp DEPS kestrel::vision)
 
 # CLI tests of the geometry verbs (label cli): render a scene and calibration views, calibrate on

@@ -7,87 +7,14 @@
 #include <cmath>
 #include <map>
 
-#include "kestrel/gis/road_network_builder.hpp"
-#include "kestrel/vision/render.hpp"
-#include "kestrel/vision/tracker.hpp"
+#include "tracker_rig.hpp"
 
 namespace kestrel::vision {
 namespace {
 
-const gis::LatLonAlt kCentre{58.4108, 15.6214, 50.0};
-
-struct Car {
-  double e0_m, n_m, speed_mps;
-  cv::Vec3b colour;
-  double e_at(double t) const { return e0_m + speed_mps * t; }
-};
-
-// A straight east-west road through the centre, two cameras nadir at 80 m.
-struct Rig {
-  gis::RoadNetwork roads;
-  CameraModel thermal = CameraModel::from_fov("thermal", {640, 480}, 90);
-  CameraModel colour = CameraModel::from_fov("colour", {640, 480}, 90);
-  std::unique_ptr<Renderer> renderer;
-  int th = 0, co = 0;
-  VehiclePose pose{{kCentre.lat_deg, kCentre.lon_deg, kCentre.alt_m + 80}, 0, 0, 0};
-  gis::LocalFrame frame{kCentre};
-
-  Rig() {
-    gis::RoadNetworkBuilder b;
-    gis::RawRoad r;
-    r.id = "main";
-    r.width_m = 12.8;
-    r.lanes_forward = r.lanes_backward = 2;
-    r.points = {frame.to_geodetic(gis::Enu{-150, 0, 0}), frame.to_geodetic(gis::Enu{150, 0, 0})};
-    b.add_road(r);
-    gis::ImportReport report;
-    roads = std::move(b).build(report);
-    Scene s;
-    s.origin = kCentre;
-    s.seed = 3;
-    s.half_extent_m = 160;
-    s.ground_res_m = 0.1;
-    s.add_roads(roads);
-    renderer = std::make_unique<Renderer>(s);
-    th = renderer->add_camera(thermal, Band::Thermal);
-    co = renderer->add_camera(colour, Band::Colour);
-  }
-
-  std::vector<TrackerView> frames(double t, const std::vector<Car>& cars, const std::vector<SceneObject>& extra = {}) {
-    std::vector<SceneObject> objects = extra;
-    for (const auto& c : cars) {
-      SceneObject o;
-      o.kind = ObjectKind::Car;
-      o.e_m = c.e_at(t);
-      o.n_m = c.n_m;
-      o.heading_deg = c.speed_mps >= 0 ? 90 : 270;
-      o.temperature_c = 60;
-      o.colour_bgr = c.colour;
-      objects.push_back(o);
-    }
-    renderer->set_objects(objects);
-    TrackerView v;
-    v.thermal_camera = &thermal;
-    v.colour_camera = &colour;
-    v.vehicle = pose;
-    renderer->render(th, pose, {}, t, v.thermal);
-    renderer->render(co, pose, {}, t, v.colour);
-    return {v};
-  }
-
-  TrackerConfig config() const {
-    TrackerConfig c;
-    c.ground_alt_m = kCentre.alt_m;
-    c.sigmas.pixel_px = 1;
-    c.sigmas.yaw_deg = 0.5;
-    return c;
-  }
-
-  cv::Point2d en(const gis::LatLonAlt& p) const {
-    const auto e = frame.to_enu(p);
-    return {e.e_m, e.n_m};
-  }
-};
+using test::Car;
+using test::kCentre;
+using test::Rig;
 
 const cv::Vec3b kRed(40, 40, 200), kBlue(200, 60, 30), kYellow(30, 200, 230);
 
@@ -109,7 +36,7 @@ TEST(Tracker, StartsOnCarsOnTheRoadOnlyAndGeolocatesThem) {
       const cv::Point2d en = rig.en(p.position);
       EXPECT_LT(std::abs(en.y), 5) << "a track off the road (the parked car?)";
       double err = 1e9;
-      for (const auto& c : cars) err = std::min(err, std::hypot(en.x - c.e_at(t), en.y - c.n_m));
+      for (const auto& c : cars) err = std::min(err, std::hypot(en.x - c.e_at(t), en.y - c.n_at(t)));
       worst_m = std::max(worst_m, err);
       EXPECT_GT(p.cov_ne_m2(0, 0), 0);
       EXPECT_GT(p.cov_ne_m2(1, 1), 0);
@@ -194,7 +121,7 @@ TEST(Tracker, SeveralTargetsKeepDistinctIdentitiesWhilePassing) {
       int best = -1;
       double best_d = 2.0;
       for (int i = 0; i < 3; ++i) {
-        const double d = std::hypot(en.x - cars[static_cast<size_t>(i)].e_at(t), en.y - cars[static_cast<size_t>(i)].n_m);
+        const double d = std::hypot(en.x - cars[static_cast<size_t>(i)].e_at(t), en.y - cars[static_cast<size_t>(i)].n_at(t));
         if (d < best_d) best = i, best_d = d;
       }
       ++votes[p.track_id][best];

@@ -19,6 +19,8 @@ struct Track {
   int view = -1;  ///< the view that measured it last
   bool lost = false;
   double last_seen_s = 0;
+  bool measured = false;  ///< in this frame
+  cv::Point2d heading;    ///< unit vector of its last motion (kept while it stands; zero: never moved)
 };
 
 // One view's camera poses for this frame.
@@ -78,9 +80,13 @@ struct VehicleTracker::Impl {
   }
 
   // The colour blob of the car whose warm spot is at ground `en`; `model` is the car's colour model
-  // (nullopt: take it from the pixels there). Returns the blob when its area is car-sized.
+  // (nullopt: take it from the pixels there). Returns the blob when its area is car-sized and its centre
+  // where this car's is; `paint` (when given) is set when a car-sized blob of the model's colour is there
+  // at all (a dark car on dark asphalt joins the road: its centre is then not the car's).
   std::optional<detail::ColourBlob> colour_measure(const TrackerView& v, const ViewPose& vp, cv::Point2d en,
-                                                   const std::optional<cv::Vec3f>& model) const {
+                                                   const std::optional<cv::Vec3f>& model, cv::Point2d heading = {},
+                                                   bool* paint = nullptr) const {
+    if (paint) *paint = false;
     if (!v.colour_camera || v.colour.empty()) return std::nullopt;
     const auto px = world_to_pixel(*v.colour_camera, vp.colour, ground_at(en));
     if (!px || !v.colour_camera->inside(*px)) return std::nullopt;
@@ -91,17 +97,36 @@ struct VehicleTracker::Impl {
     const int half = static_cast<int>(std::ceil(0.5 * cfg.colour_window_m * k));
     const cv::Rect window(static_cast<int>(std::lround(px->x)) - half, static_cast<int>(std::lround(px->y)) - half, 2 * half + 1,
                           2 * half + 1);
+    // The heading in the image (a track's): pieces of paint join along it only.
+    cv::Point2d axis;
+    if (heading != cv::Point2d())
+      if (const auto ahead = world_to_pixel(*v.colour_camera, vp.colour, ground_at(en + heading))) {
+        const cv::Point2d d = *ahead - *px;
+        if (cv::norm(d) > 1e-6) axis = d * (1.0 / cv::norm(d));
+      }
     auto blob = detail::colour_blob(v.colour, window, *px, *m, cfg.colour_min_threshold, cfg.colour_max_threshold, 2.5 * k,
-                                    {cfg.car_max_length_m * k, cfg.car_max_width_m * k});
+                                    {cfg.car_max_length_m * k, cfg.car_max_width_m * k}, axis);
     if (!blob) return std::nullopt;
     const double area_m2 = blob->rect_area_px / (k * k);
-    if (area_m2 < cfg.colour_min_area_m2 || area_m2 > cfg.colour_max_area_m2) return std::nullopt;
+    // At least a car's area of the model's colour: the paint may be this car's (larger: a car of the
+    // road's colour, its paint joined with the asphalt).
+    if (area_m2 < cfg.colour_min_area_m2) return std::nullopt;
+    if (paint) *paint = true;
+    if (area_m2 > cfg.colour_max_area_m2) return std::nullopt;
+    // The paint of the car whose engine this is: its centre next to the warm spot, where the heading
+    // puts the centre (a neighbour's paint, a lane away, or paint joined across the gap to the car ahead
+    // is not this car's).
+    const auto centre = ground_of(*v.colour_camera, vp.colour, blob->centroid);
+    if (!centre) return std::nullopt;
+    if (heading == cv::Point2d() ? cv::norm(*centre - en) > cfg.colour_warm_max_m
+                                 : cv::norm(*centre - (en - heading * cfg.thermal_lead_m)) > cfg.colour_centre_max_m)
+      return std::nullopt;
     return blob;
   }
 
   // Geolocates the measurement (colour centre, else the warm spot moved back by the engine's lead).
   std::optional<TrackPoint> locate(const TrackerView& v, int view, const detail::WarmBlob& warm,
-                                   const std::optional<detail::ColourBlob>& colour, cv::Point2d velocity) const {
+                                   const std::optional<detail::ColourBlob>& colour, cv::Point2d heading) const {
     std::optional<GeolocatedPoint> g;
     if (colour) g = geolocate_with_covariance(*v.colour_camera, v.vehicle, v.ptu, colour->centroid, ground, cfg.sigmas);
     else g = geolocate_with_covariance(*v.thermal_camera, v.vehicle, v.ptu, warm.centroid, ground, cfg.sigmas);
@@ -112,9 +137,8 @@ struct VehicleTracker::Impl {
     p.view = view;
     p.thermal_px = warm.centroid;
     p.colour = colour.has_value();
-    const double speed = cv::norm(velocity);
-    if (!colour && speed > 1.0) {
-      const cv::Point2d en = enu_of(p.position) - velocity * (cfg.thermal_lead_m / speed);
+    if (!colour && heading != cv::Point2d()) {
+      const cv::Point2d en = enu_of(p.position) - heading * cfg.thermal_lead_m;
       const double alt = p.position.alt_m;
       p.position = wgs_of(en);
       p.position.alt_m = alt;
@@ -128,15 +152,16 @@ struct VehicleTracker::Impl {
     return false;
   }
 
-  // Measures one track; true when found.
+  // Measures one track; true when found. `extra_m` widens the gate (the re-identification pass: then
+  // only a blob the track's colour model finds is taken).
   bool measure(Track& tr, double t, const std::vector<TrackerView>& views, std::vector<cv::Point2d>& claimed,
-               std::vector<TrackPoint>& out) {
+               std::vector<TrackPoint>& out, double extra_m = 0) {
     const cv::Point2d pred = tr.filter.predict_at(t);
     // The gate: the blob's own spread, the velocity's uncertainty over the prediction (large for a new
     // track) and the growth while unseen.
     const double sigma_v = std::sqrt(std::max(tr.filter.p[0][2], tr.filter.p[1][2]));
     const double gate_m = cfg.gate_m + 3 * sigma_v * std::max(0.0, t - tr.filter.t_s) +
-                          cfg.gate_growth_mps * std::max(0.0, t - tr.last_seen_s - 0.1);
+                          cfg.gate_growth_mps * std::max(0.0, t - tr.last_seen_s - 0.1) + extra_m;
     // The views that see the prediction: the track's own view first while it is well inside, then by
     // the distance from the image centre.
     std::vector<std::pair<double, size_t>> order;
@@ -187,16 +212,17 @@ struct VehicleTracker::Impl {
       std::optional<cv::Point2d> g;
       for (const auto& [d, b] : cands) {
         g = ground_of(cam, poses[vi].thermal, b->centroid);
-        colour = colour_measure(v, poses[vi], *g, tr.colour);
+        bool paint = false;
+        colour = colour_measure(v, poses[vi], *g, tr.colour, tr.heading, &paint);
         // A car of another colour is not this one: with a colour model and a colour camera, the model
-        // must find its blob there.
-        if (tr.colour && v.colour_camera && !v.colour.empty() && !colour) continue;
+        // must find its paint there (where its centre is not the car's, the warm spot gives the position).
+        if (tr.colour && v.colour_camera && !v.colour.empty() && !paint) continue;
+        if (extra_m > 0 && !colour) continue;
         best = b;
         break;
       }
       if (!best) continue;
-      const cv::Point2d vel(tr.filter.v[0], tr.filter.v[1]);
-      auto p = locate(v, static_cast<int>(vi), *best, colour, vel);
+      auto p = locate(v, static_cast<int>(vi), *best, colour, tr.heading);
       if (!p) continue;
       claimed.push_back(*g);
       if (colour) {
@@ -205,12 +231,16 @@ struct VehicleTracker::Impl {
       }
       const cv::Point2d en = enu_of(p->position);
       tr.filter.update(t, en.x, en.y, cfg.position_sigma_m, cfg.accel_sigma_mps2);
+      const cv::Point2d vel(tr.filter.v[0], tr.filter.v[1]);
+      const double speed = cv::norm(vel), sigma_speed = std::sqrt(std::max(tr.filter.p[0][2], tr.filter.p[1][2]));
+      if (speed > cfg.heading_min_speed_mps && sigma_speed < 0.3 * speed) tr.heading = vel * (1.0 / speed);
       if (tr.lost) ++stats.reacquired;
       tr.lost = false;
       ++tr.hits;
       tr.view = static_cast<int>(vi);
       tr.misses = 0;
       tr.last_seen_s = t;
+      tr.measured = true;
       p->t_s = t;
       p->track_id = tr.id;
       out.push_back(*p);
@@ -227,7 +257,8 @@ struct VehicleTracker::Impl {
     if (!g) return std::nullopt;
     for (const auto& c : claimed)
       if (cv::norm(*g - c) < cfg.min_separation_m) return std::nullopt;
-    const auto colour = colour_measure(v, poses[vi], *g, std::nullopt);
+    bool paint = false;
+    const auto colour = colour_measure(v, poses[vi], *g, std::nullopt, {}, &paint);
     if (check) {
       const double k = px_per_m(cam, poses[vi].thermal, *g);
       if (k <= 0) return std::nullopt;
@@ -246,7 +277,7 @@ struct VehicleTracker::Impl {
         for (const auto& x : roads->crossings()) in_crossing = in_crossing || std::hypot(x.centre.e_m - local.e_m, x.centre.n_m - local.n_m) < 15;
         if (hit->distance_m > half && !in_crossing) return std::nullopt;
       }
-      if (v.colour_camera && !v.colour.empty() && !colour) return std::nullopt;  // not homogeneous: not a car
+      if (v.colour_camera && !v.colour.empty() && !paint) return std::nullopt;  // not homogeneous: not a car
     }
     auto p = locate(v, static_cast<int>(vi), b, colour, {0, 0});
     if (!p) return std::nullopt;
@@ -292,8 +323,13 @@ struct VehicleTracker::Impl {
     for (size_t i = 0; i < tracks.size(); ++i)
       for (size_t j = i + 1; j < tracks.size(); ++j) {
         if (tracks[i].lost || tracks[j].lost) continue;
+        // Both measured in this frame (on two blobs apart): two cars, however near.
+        if (tracks[i].measured && tracks[j].measured) continue;
         if (cv::norm(tracks[i].filter.predict_at(t) - tracks[j].filter.predict_at(t)) < cfg.merge_m) {
-          Track& gone = tracks[j].hits > tracks[i].hits ? tracks[i] : tracks[j];
+          // The one not measured goes, else the one with the shorter streak.
+          Track& gone = tracks[i].measured != tracks[j].measured ? (tracks[i].measured ? tracks[j] : tracks[i])
+                        : tracks[j].hits > tracks[i].hits                ? tracks[i]
+                                                                        : tracks[j];
           gone.lost = true;
           gone.last_seen_s = -1e9;  // dropped below
           ++stats.merged;
@@ -313,17 +349,22 @@ std::vector<TrackPoint> VehicleTracker::step(double t_s, const std::vector<Track
   m.compute_poses(views);
   std::vector<TrackPoint> out;
   std::vector<cv::Point2d> claimed;
-  // Live tracks first (oldest first), then lost ones: a live track keeps its car.
-  for (int pass = 0; pass < 2; ++pass)
+  // Live tracks first (oldest first), then lost ones: a live track keeps its car; then the tracks not
+  // found with a colour model look further (before new tracks start on what they did not find).
+  for (auto& tr : m.tracks) tr.measured = false;
+  for (int pass = 0; pass < 3; ++pass)
     for (auto& tr : m.tracks) {
-      if (tr.lost != (pass == 1)) continue;
-      if (m.measure(tr, t_s, views, claimed, out)) continue;
-      tr.hits = 0;
-      if (!tr.lost && ++tr.misses >= m.cfg.max_misses) {
-        tr.lost = true;
-        ++m.stats.lost;
-      }
+      if (tr.measured || (pass < 2 && tr.lost != (pass == 1)) || (pass == 2 && !tr.colour)) continue;
+      if (m.measure(tr, t_s, views, claimed, out, pass == 2 ? m.cfg.reid_gate_m : 0) && pass == 2) ++m.stats.reidentified;
     }
+  for (auto& tr : m.tracks) {
+    if (tr.measured) continue;
+    tr.hits = 0;
+    if (!tr.lost && ++tr.misses >= m.cfg.max_misses) {
+      tr.lost = true;
+      ++m.stats.lost;
+    }
+  }
   if (m.cfg.init_every > 0 && m.stats.frames % static_cast<std::uint64_t>(m.cfg.init_every) == 0) m.initialise(t_s, views, claimed, out);
   m.merge(t_s);
   const auto before = m.tracks.size();

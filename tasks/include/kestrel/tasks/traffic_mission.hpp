@@ -7,8 +7,10 @@
 // frame time at which it came out minus the time of the newest position the pipeline had processed:
 // the last position it can have needed) and raised into the mission chart as `traffic.<name>`. The chart
 // (tasks/charts/traffic_watch.scxml) may point a UAV's PTU at a car: while its state `follow` is active
-// the UAV nearest to the car held in its datamodel variable `target` (a track id) turns its PTU onto the
-// car's tracked position. Everything is deterministic; results are values, files are the caller's.
+// the follower — one UAV more than the grid, hovering over the area's centre — turns its PTU onto the
+// tracked position of the car held in the datamodel variable `target` (a track id), and its cameras join
+// the tracker's views; the grid's cameras stay nadir, so following costs no coverage. Everything is
+// deterministic; results are values, files are the caller's.
 #pragma once
 
 #include <cstdint>
@@ -42,7 +44,10 @@ struct TrafficMissionConfig {
   int image_width_px = 640, image_height_px = 480;
   double hfov_deg = 90;
   double overlap = 0.1;               ///< footprints overlap by this fraction
-  int max_uavs = 16;
+  int max_uavs = 16;                  ///< the grid and the follower together
+  /// One UAV more, over the area's centre, for the chart's follow (false: the grid UAV nearest the target
+  /// follows it, and its part of the area goes unwatched meanwhile).
+  bool follower = true;
   double start_s = -1, end_s = -1;    ///< simulated span (default: the FCD's)
   // What each UAV believes of its pose: true + bias (drawn once per UAV from `seed`) + white noise.
   double position_bias_m = 0.3, attitude_bias_deg = 0.15, yaw_bias_deg = 0.3, attitude_noise_deg = 0.05;
@@ -61,6 +66,7 @@ struct TrafficUav {
   int id = 0;
   gis::LatLonAlt position;
   double centre_e_m = 0, centre_n_m = 0, footprint_w_m = 0, footprint_h_m = 0;
+  bool follower = false;  ///< the follower (not part of the covering grid; last in the list)
 };
 
 /// One reported event.
@@ -108,8 +114,8 @@ struct TrafficMissionResult {
   double mission_s = 0;
 };
 
-/// Places the UAVs over the area (a grid of footprints at alt_m). Throws AreaError if more than max_uavs
-/// are needed.
+/// Places the UAVs over the area (a grid of footprints at alt_m, then the follower when
+/// config.follower). Throws AreaError if more than max_uavs are needed.
 std::vector<TrafficUav> place_traffic_uavs(const TrafficMissionConfig& config);
 
 /// Runs the mission over `fcd` on `roads`. Throws core::InputError for a chart that does not load.

@@ -11,9 +11,12 @@
 //   - the position is the colour centre geolocated through the camera model, or (no colour blob) the
 //     thermal spot moved back by `thermal_lead_m` along the track's motion; its covariance is
 //     geolocation.hpp's first-order covariance from the pose, PTU, calibration and pixel sigmas.
-// A track whose thermal blob is not found in two consecutive frames is lost: it reports nothing but keeps
+// A track not found in its gate looks `reid_gate_m` further for a blob of its colour before new tracks
+// start (a car's identity kept across a lane change or the hand-over between views). A track whose
+// thermal blob is not found in two consecutive frames is lost: it reports nothing but keeps
 // predicting and searching (its gate growing) for `reacquire_s`; found again it resumes under the same id
-// (short occlusions), otherwise it is dropped. Initialisation is automatic (every `init_every` frames: a
+// (short occlusions), otherwise it is dropped. Two tracks near each other are merged only when one of
+// them was not measured (two measured in the same frame are two cars). Initialisation is automatic (every `init_every` frames: a
 // car-sized warm blob, on a road of the GIS network, within `max_range_m` of the camera, not already
 // tracked, with a colour blob of car size around it) or manual (a pixel). The tracker reads no clock:
 // frames carry their stamps.
@@ -60,12 +63,21 @@ struct TrackerConfig {
   int max_misses = 2;               ///< lost after this many consecutive missed frames
   double reacquire_s = 3;           ///< a lost track searches this long before it is dropped
   double thermal_lead_m = 1.5;      ///< the engine's distance ahead of the car's centre
+  /// A track not measured in its gate this frame looks this much further for a blob its colour model
+  /// finds (a lane change, a car at the hand-over between views) before any new track is started.
+  double reid_gate_m = 4;
   // Colour blob.
   double colour_window_m = 9;       ///< side of the colour search window on the ground
   double colour_min_threshold = 18, colour_max_threshold = 70;  ///< HSV distance bounds of the adaptive threshold
   double colour_model_rate = 0.1;   ///< the colour model's update per frame
   double colour_min_area_m2 = 3, colour_max_area_m2 = 16;  ///< the blob's minimum-area rectangle
-  double car_max_length_m = 6, car_max_width_m = 2.6;       ///< pieces of paint join up to this
+  /// Pieces of paint join up to this (along and across the track's heading once it is known): a car is
+  /// 4.4 m here; 5.2 m stops at the gap (2.5 m in a queue) to the car ahead.
+  double car_max_length_m = 5.2, car_max_width_m = 2.6;
+  /// The colour centre this near the warm spot (heading unknown), or this near where the heading puts the
+  /// centre (thermal_lead_m behind it); else it is another car's paint.
+  double colour_warm_max_m = 2.6, colour_centre_max_m = 1.5;
+  double heading_min_speed_mps = 1.5;  ///< a track's heading follows its velocity above this (kept below)
   // Automatic initialisation.
   int init_every = 5;               ///< frames between searches for new cars (0: manual only)
   double warm_min_area_m2 = 0.6, warm_max_area_m2 = 6;   ///< the engine's warm blob
@@ -97,6 +109,7 @@ struct TrackPoint {
 
 struct TrackerStats {
   std::uint64_t frames = 0, started = 0, lost = 0, reacquired = 0, dropped = 0, merged = 0;
+  std::uint64_t reidentified = 0;  ///< measurements found only by the re-identification pass
 };
 
 class VehicleTracker {
