@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """`kestrel mission traffic` end to end through the CLI (issue 16's contract) on a small SUMO scene made
-at test time (scripts/traffic/mission_scene.py: a crossing, 40 s, seed 11, a 100 m x 100 m area: one UAV).
+at test time (scripts/traffic/mission_scene.py: a crossing, 40 s, seed 11, a 100 m x 100 m area: one UAV,
+and the follower for the chart's follow).
 
 1. The run writes every output: tracks.csv (t,track_id,lat,lon, times non-decreasing), positions.csv with
    positive covariances, events.jsonl (each line the `kestrel traffic` contract: "type", a car parameter
@@ -79,7 +80,9 @@ def main():
         fail("scene.png is not a PNG")
     summary = json.load(open(os.path.join(out, "summary.json")))
     t = summary["truth"]
-    if len(summary["uavs"]) != 1 or not (0 < t["rms_m"] <= 2.0) or t["seen_fraction"] < 0.8:
+    grid = [u for u in summary["uavs"] if not u["follower"]]
+    if len(grid) != 1 or len(summary["uavs"]) != 2 or not summary["uavs"][-1]["follower"] or \
+            not (0 < t["rms_m"] <= 2.0) or t["seen_fraction"] < 0.8:
         fail("summary: %s" % json.dumps(summary))
     if summary["tracker"]["started"] < 3:
         fail("too few tracks: %s" % summary["tracker"])

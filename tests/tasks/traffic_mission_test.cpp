@@ -1,9 +1,13 @@
 // The traffic-watch mission's parts: the UAVs placed so their footprints cover the area, too many refused;
-// the mission chart following the overtaker of a reckless overtake for a minute, then watching again.
+// the mission chart following the overtaker of a reckless overtake for a minute, then watching again; in a
+// (short, rendered) mission the follow turns the follower's PTU onto the car while the grid's stay nadir.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
+#include "kestrel/gis/road_network_builder.hpp"
 #include "kestrel/hcsm/chart.hpp"
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/tasks/traffic_mission.hpp"
@@ -84,6 +88,55 @@ TEST(TrafficMission, ChartFollowsTheRecklessOvertakerForAMinute) {
   run.enqueue({"target.lost", hcsm::Value()});
   run.step(seconds(71));
   EXPECT_TRUE(run.is_active("watch")) << "a lost target ends the follow";
+}
+
+TEST(TrafficMission, TheFollowerPointsItsPtuAtTheTargetAndTheGridStaysNadir) {
+  const gis::LocalFrame f({58.4108, 15.6214, 0});
+  gis::RoadNetworkBuilder b;
+  gis::RawRoad road;
+  road.id = "main";
+  road.width_m = 12.8;
+  road.lanes_forward = road.lanes_backward = 2;
+  road.points = {f.to_geodetic(gis::Enu{-150, 0, 0}), f.to_geodetic(gis::Enu{150, 0, 0})};
+  b.add_road(road);
+  gis::ImportReport report;
+  const gis::RoadNetwork roads = std::move(b).build(report);
+  // One car driving east at 10 m/s from 20 m west of the centre, for 3 s (SUMO steps of 0.1 s; the
+  // position is the front bumper, half a car ahead).
+  std::vector<vision::FcdStep> steps;
+  for (int k = 0; k <= 30; ++k) {
+    vision::FcdStep s;
+    s.t_s = 0.1 * k;
+    const gis::LatLonAlt p = f.to_geodetic(gis::Enu{-20 + 1.0 * k + 2.25, -1.6, 0});
+    s.vehicles.push_back({"car0", "car", p.lon_deg, p.lat_deg, 90, 10, 4.5});
+    steps.push_back(s);
+  }
+  const vision::FcdScene fcd(std::move(steps));
+  TrafficMissionConfig c;
+  c.area = square(40);
+  c.chart = std::filesystem::path(KESTREL_SOURCE_DIR) / "tests/tasks/data/traffic_follow_first.scxml";
+  std::vector<nlohmann::json> telemetry;
+  TrafficMissionSinks sinks;
+  sinks.telemetry = [&](const std::string& line) { telemetry.push_back(nlohmann::json::parse(line)); };
+  const auto r = run_traffic_mission(c, roads, fcd, sinks);
+  ASSERT_EQ(r.uavs.size(), 2u);
+  ASSERT_TRUE(r.uavs.back().follower);
+  ASSERT_EQ(r.follows.size(), 1u);
+  EXPECT_NEAR(r.follows[0].first, 0, 1e-9);
+  EXPECT_NEAR(r.follows[0].second, 1.5, 0.11);
+  ASSERT_EQ(telemetry.size(), 4u);  // t = 0, 1, 2, 3
+  // At 1 s (following): the follower looks at the car (west-south-west of the centre, ~10 m away),
+  // the grid UAV straight down.
+  const auto& at1 = telemetry[1];
+  EXPECT_NEAR(at1["t"].get<double>(), 1, 1e-9);
+  EXPECT_EQ(at1["uavs"][0]["tilt_deg"].get<double>(), 90);
+  const double pan = at1["uavs"][1]["pan_deg"].get<double>(), tilt = at1["uavs"][1]["tilt_deg"].get<double>();
+  EXPECT_LT(tilt, 89) << "the follower's PTU not turned";
+  EXPECT_GT(tilt, 70);
+  EXPECT_NEAR(pan, -100, 15) << "not towards the car (west, a little south)";
+  // After the follow: everything nadir again.
+  for (const auto& u : telemetry[3]["uavs"]) EXPECT_EQ(u["tilt_deg"].get<double>(), 90);
+  EXPECT_GT(r.truth.seen_fraction, 0.9) << "the car was tracked";
 }
 
 }  // namespace

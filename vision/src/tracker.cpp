@@ -97,15 +97,8 @@ struct VehicleTracker::Impl {
     const int half = static_cast<int>(std::ceil(0.5 * cfg.colour_window_m * k));
     const cv::Rect window(static_cast<int>(std::lround(px->x)) - half, static_cast<int>(std::lround(px->y)) - half, 2 * half + 1,
                           2 * half + 1);
-    // The heading in the image (a track's): pieces of paint join along it only.
-    cv::Point2d axis;
-    if (heading != cv::Point2d())
-      if (const auto ahead = world_to_pixel(*v.colour_camera, vp.colour, ground_at(en + heading))) {
-        const cv::Point2d d = *ahead - *px;
-        if (cv::norm(d) > 1e-6) axis = d * (1.0 / cv::norm(d));
-      }
     auto blob = detail::colour_blob(v.colour, window, *px, *m, cfg.colour_min_threshold, cfg.colour_max_threshold, 2.5 * k,
-                                    {cfg.car_max_length_m * k, cfg.car_max_width_m * k}, axis);
+                                    {cfg.car_max_length_m * k, cfg.car_max_width_m * k});
     if (!blob) return std::nullopt;
     const double area_m2 = blob->rect_area_px / (k * k);
     // At least a car's area of the model's colour: the paint may be this car's (larger: a car of the
@@ -114,8 +107,8 @@ struct VehicleTracker::Impl {
     if (paint) *paint = true;
     if (area_m2 > cfg.colour_max_area_m2) return std::nullopt;
     // The paint of the car whose engine this is: its centre next to the warm spot, where the heading
-    // puts the centre (a neighbour's paint, a lane away, or paint joined across the gap to the car ahead
-    // is not this car's).
+    // puts the centre (a neighbour's paint a lane away, or paint joined with a neighbour's across a lane or
+    // the gap to the car ahead, is not this car's centre).
     const auto centre = ground_of(*v.colour_camera, vp.colour, blob->centroid);
     if (!centre) return std::nullopt;
     if (heading == cv::Point2d() ? cv::norm(*centre - en) > cfg.colour_warm_max_m
@@ -323,13 +316,11 @@ struct VehicleTracker::Impl {
     for (size_t i = 0; i < tracks.size(); ++i)
       for (size_t j = i + 1; j < tracks.size(); ++j) {
         if (tracks[i].lost || tracks[j].lost) continue;
-        // Both measured in this frame (on two blobs apart): two cars, however near.
-        if (tracks[i].measured && tracks[j].measured) continue;
+        // Measured in this frame (two tracks on two blobs apart: two cars, however near; one measured and
+        // one missing: a car missed once, beside another): not one car.
+        if (tracks[i].measured || tracks[j].measured) continue;
         if (cv::norm(tracks[i].filter.predict_at(t) - tracks[j].filter.predict_at(t)) < cfg.merge_m) {
-          // The one not measured goes, else the one with the shorter streak.
-          Track& gone = tracks[i].measured != tracks[j].measured ? (tracks[i].measured ? tracks[j] : tracks[i])
-                        : tracks[j].hits > tracks[i].hits                ? tracks[i]
-                                                                        : tracks[j];
+          Track& gone = tracks[j].hits > tracks[i].hits ? tracks[i] : tracks[j];
           gone.lost = true;
           gone.last_seen_s = -1e9;  // dropped below
           ++stats.merged;

@@ -41,11 +41,9 @@ struct ColourBlob {
 /// The colour blob around `seed` in `window`: pixels closer to `model` than a threshold set between the
 /// model and the window's mean colour (half their distance, clamped to [min_thr, max_thr]); the
 /// connected component nearest `seed` (within `max_seed_px`) joined by the next nearest ones while their
-/// minimum-area rectangle fits `max_car_px` (length, width) — with `axis` (the car's heading in the image,
-/// a unit vector; zero: unknown) the union's extent along and across it; its centre is the rectangle's.
+/// minimum-area rectangle fits `max_car_px` (length, width); its centre is the rectangle's.
 std::optional<ColourBlob> colour_blob(const cv::Mat& bgr, cv::Rect window, cv::Point2d seed, const cv::Vec3f& model,
-                                      double min_thr, double max_thr, double max_seed_px, cv::Size2d max_car_px,
-                                      cv::Point2d axis = {});
+                                      double min_thr, double max_thr, double max_seed_px, cv::Size2d max_car_px);
 
 /// A constant-velocity Kalman filter per axis (east, north).
 struct GroundFilter {

@@ -95,7 +95,7 @@ std::optional<cv::Vec3f> patch_colour(const cv::Mat& bgr, cv::Point2d px, int r)
 
 std::optional<ColourBlob> colour_blob(const cv::Mat& bgr, cv::Rect window, cv::Point2d seed, const cv::Vec3f& model,
                                       double min_thr, double max_thr, double max_seed_px,
-                                      cv::Size2d max_car_px, cv::Point2d axis) {
+                                      cv::Size2d max_car_px) {
   window &= cv::Rect(0, 0, bgr.cols, bgr.rows);
   if (window.area() <= 4) return std::nullopt;
   const cv::Mat cone = cone_image(bgr(window));
@@ -138,17 +138,7 @@ std::optional<ColourBlob> colour_blob(const cv::Mat& bgr, cv::Rect window, cv::P
     const auto& more = pts[static_cast<size_t>(order[k].second)];
     joined.insert(joined.end(), more.begin(), more.end());
     const cv::RotatedRect r = cv::minAreaRect(joined);
-    double lo = std::min(r.size.width, r.size.height), hi = std::max(r.size.width, r.size.height);
-    if (axis != cv::Point2d()) {
-      // The car's heading is known: its length along it, its width across (two cars side by side,
-      // diagonally offset, fit a rotated rectangle of a car's size but not one along the heading).
-      double a0 = 1e300, a1 = -1e300, c0 = 1e300, c1 = -1e300;
-      for (const auto& q : joined) {
-        const double a = q.x * axis.x + q.y * axis.y, c = q.y * axis.x - q.x * axis.y;
-        a0 = std::min(a0, a), a1 = std::max(a1, a), c0 = std::min(c0, c), c1 = std::max(c1, c);
-      }
-      hi = a1 - a0 + 1, lo = c1 - c0 + 1;
-    }
+    const double lo = std::min(r.size.width, r.size.height), hi = std::max(r.size.width, r.size.height);
     if (hi > max_car_px.width || lo > max_car_px.height) continue;
     blob.swap(joined);
     rect = r;

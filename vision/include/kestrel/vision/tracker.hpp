@@ -15,8 +15,8 @@
 // start (a car's identity kept across a lane change or the hand-over between views). A track whose
 // thermal blob is not found in two consecutive frames is lost: it reports nothing but keeps
 // predicting and searching (its gate growing) for `reacquire_s`; found again it resumes under the same id
-// (short occlusions), otherwise it is dropped. Two tracks near each other are merged only when one of
-// them was not measured (two measured in the same frame are two cars). Initialisation is automatic (every `init_every` frames: a
+// (short occlusions), otherwise it is dropped. Two tracks near each other are merged only when neither
+// was measured in the frame (two measured in it are two cars). Initialisation is automatic (every `init_every` frames: a
 // car-sized warm blob, on a road of the GIS network, within `max_range_m` of the camera, not already
 // tracked, with a colour blob of car size around it) or manual (a pixel). The tracker reads no clock:
 // frames carry their stamps.
@@ -59,7 +59,7 @@ struct TrackerConfig {
   double gate_m = 3.5;              ///< a blob's distance from the prediction (grows while lost)
   double gate_growth_mps = 4;       ///< gate growth per second unseen (plus 3 sigma of the velocity times the step)
   double claim_m = 2;               ///< a blob measured by one track is not another's within this
-  double merge_m = 2.5;             ///< two live tracks this close are one car (the younger is dropped)
+  double merge_m = 2.5;             ///< two live tracks this close, neither measured, are one car (the shorter streak goes)
   int max_misses = 2;               ///< lost after this many consecutive missed frames
   double reacquire_s = 3;           ///< a lost track searches this long before it is dropped
   double thermal_lead_m = 1.5;      ///< the engine's distance ahead of the car's centre
@@ -71,8 +71,8 @@ struct TrackerConfig {
   double colour_min_threshold = 18, colour_max_threshold = 70;  ///< HSV distance bounds of the adaptive threshold
   double colour_model_rate = 0.1;   ///< the colour model's update per frame
   double colour_min_area_m2 = 3, colour_max_area_m2 = 16;  ///< the blob's minimum-area rectangle
-  /// Pieces of paint join up to this (along and across the track's heading once it is known): a car is
-  /// 4.4 m here; 5.2 m stops at the gap (2.5 m in a queue) to the car ahead.
+  /// Pieces of paint join while their minimum-area rectangle fits this: a car is 4.4 m here; 5.2 m stops
+  /// at the gap (2.5 m in a queue) to the car ahead.
   double car_max_length_m = 5.2, car_max_width_m = 2.6;
   /// The colour centre this near the warm spot (heading unknown), or this near where the heading puts the
   /// centre (thermal_lead_m behind it); else it is another car's paint.
