@@ -262,6 +262,9 @@ TrafficMissionResult run_traffic_mission(const TrafficMissionConfig& c, const gi
       v.vehicle.pitch_deg = u.bias_pitch + c.attitude_noise_deg * unit(rng);
       v.vehicle.yaw_deg = u.bias_yaw + c.attitude_noise_deg * unit(rng);
       v.ptu = u.ptu;
+      // The follower measures the tracks it sees (the target beyond the grid); new cars are the grid's
+      // (its oblique view of distant cars would start tracks off the area).
+      v.start_tracks = !(c.follower && i + 1 == uavs.size());
     }
     const auto points = tracker.step(now, views);
     truth.frame(now, fcd.at(now), points, dt);

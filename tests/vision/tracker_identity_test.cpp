@@ -1,7 +1,7 @@
 // The vehicle tracker's identities in the situations that switched them in the whole loop (docs/TRAFFIC.md
 // "The loop closed"): a car driving from one UAV's footprint into the neighbour's keeps its id (the
 // hand-over, the two UAVs believing slightly different poses); a car changing lanes in one step (as SUMO
-// moves it) keeps its id; two cars side by side closer than the merge distance stay two; two cars of the
+// moves it) keeps its id; a view that starts no tracks (the follower's) still measures them; two cars side by side closer than the merge distance stay two; two cars of the
 // same colour, one passing the other a lane apart, keep theirs,
 // and each track stays on one car.
 #include <gtest/gtest.h>
@@ -64,6 +64,35 @@ TEST(TrackerIdentity, ACarDrivingIntoTheNeighboursFootprintKeepsItsId) {
   }
   EXPECT_EQ(votes.ids_of_car.count(-1), 0u) << "a position on no car";
   EXPECT_EQ(tr.stats().started, 2u);
+}
+
+TEST(TrackerIdentity, AViewThatStartsNoTracksStillMeasuresThem) {
+  // Two UAVs over the same stretch; the second's view (a follower's) starts no tracks: the car is
+  // started in the first and measured in either — and with only the second view nothing is started.
+  Rig rig({RigUav{-72, 0, 0.3, -0.2, 0.3}, RigUav{72, 0, -0.2, 0.3, -0.3}});
+  VehicleTracker tr(&rig.roads, kCentre, rig.config());
+  const std::vector<Car> cars{{-40, -1.6, 14, kRed}};
+  Votes votes;
+  std::set<int> measured_in;
+  for (int k = 0; k < 60; ++k) {
+    const double t = k * 0.1;
+    auto views = rig.frames(t, cars);
+    views[1].start_tracks = false;
+    const auto pts = tr.step(t, views);
+    votes.add(rig, cars, pts, t);
+    for (const auto& p : pts) measured_in.insert(p.view);
+  }
+  EXPECT_EQ(votes.ids_of_car[0].size(), 1u);
+  EXPECT_GE(votes.frames_of_car[0], 58);
+  EXPECT_EQ(measured_in, (std::set<int>{0, 1})) << "measured in the second view too";
+  VehicleTracker only_second(&rig.roads, kCentre, rig.config());
+  const std::vector<Car> east{{40, -1.6, 14, kRed}};  // under the second UAV only
+  for (int k = 0; k < 10; ++k) {
+    auto views = rig.frames(k * 0.1, east);
+    views[1].start_tracks = false;
+    EXPECT_TRUE(only_second.step(k * 0.1, views).empty());
+  }
+  EXPECT_EQ(only_second.stats().started, 0u);
 }
 
 TEST(TrackerIdentity, ALaneChangeInOneStepKeepsTheId) {

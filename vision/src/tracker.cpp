@@ -156,8 +156,10 @@ struct VehicleTracker::Impl {
     const double gate_m = cfg.gate_m + 3 * sigma_v * std::max(0.0, t - tr.filter.t_s) +
                           cfg.gate_growth_mps * std::max(0.0, t - tr.last_seen_s - 0.1) + extra_m;
     // The views that see the prediction: the track's own view first while it is well inside, then by
-    // the distance from the image centre.
+    // the distance from the image centre; a view seeing the ground there much coarser than the sharpest
+    // (an oblique one: a PTU turned towards a distant car) only after all the others.
     std::vector<std::pair<double, size_t>> order;
+    std::vector<double> res;
     for (size_t vi = 0; vi < views.size(); ++vi) {
       const CameraModel& cam = *views[vi].thermal_camera;
       const auto px = world_to_pixel(cam, poses[vi].thermal, ground_at(pred));
@@ -166,7 +168,11 @@ struct VehicleTracker::Impl {
       const double m = std::min({px->x, px->y, s.width - 1 - px->x, s.height - 1 - px->y});
       const double from_centre = std::hypot(px->x - 0.5 * (s.width - 1), px->y - 0.5 * (s.height - 1));
       order.emplace_back(static_cast<int>(vi) == tr.view && m >= cfg.view_margin_px ? -1.0 : from_centre, vi);
+      res.push_back(px_per_m(cam, poses[vi].thermal, pred));
     }
+    const double sharpest = res.empty() ? 0 : *std::max_element(res.begin(), res.end());
+    for (size_t i = 0; i < order.size(); ++i)
+      if (res[i] < cfg.coarse_view_ratio * sharpest) order[i].first += 1e6;
     std::sort(order.begin(), order.end());
     for (const auto& [rank, vi] : order) {
       const TrackerView& v = views[vi];
@@ -295,6 +301,7 @@ struct VehicleTracker::Impl {
 
   void initialise(double t, const std::vector<TrackerView>& views, std::vector<cv::Point2d>& claimed, std::vector<TrackPoint>& out) {
     for (size_t vi = 0; vi < views.size(); ++vi) {
+      if (!views[vi].start_tracks) continue;
       const cv::Mat& th = views[vi].thermal;
       const int level = std::min(254, static_cast<int>(cv::mean(th)[0]) + 2 * cfg.min_contrast);
       for (const auto& b : detail::frame_blobs(th, level)) {

@@ -50,6 +50,7 @@ struct TrackerView {
   cv::Mat colour;
   VehiclePose vehicle;
   PtuAngles ptu;
+  bool start_tracks = true;  ///< automatic initialisation in this view (false: it only measures tracks)
 };
 
 struct TrackerConfig {
@@ -93,6 +94,8 @@ struct TrackerConfig {
   /// obliquely a roof on the ground plane would be off by its height times the ray's slope.
   double target_height_m = 0.9;
   int view_margin_px = 24;          ///< a track stays with its view while this far inside the image
+  /// A view seeing the ground at a track coarser than this times the sharpest view there is tried last.
+  double coarse_view_ratio = 0.75;
 };
 
 /// One tracked position (the `t,track_id,lat,lon` stream plus its covariance).
