@@ -38,33 +38,30 @@ def inside(poly, x, y):
     return inn
 
 
-def positions(fcd_path):
-    """{(round(t, 1), vehicle): (lon, lat)} of every step."""
-    out = {}
+def fcd_rows(fcd_path):
+    """(round(t, 1), vehicle, lon, lat, angle) of every vehicle of every step."""
     t = None
     for ev, el in ET.iterparse(fcd_path, events=("start", "end")):
         if ev == "start" and el.tag == "timestep":
             t = round(float(el.get("time")), 1)
         elif ev == "end" and el.tag == "vehicle":
-            out[(t, el.get("id"))] = (float(el.get("x")), float(el.get("y")))
+            yield t, el.get("id"), float(el.get("x")), float(el.get("y")), float(el.get("angle"))
             el.clear()
-    return out
+
+
+def positions(fcd_path):
+    """{(round(t, 1), vehicle): (lon, lat)} of every step."""
+    return {(t, v): (lon, lat) for t, v, lon, lat, _ in fcd_rows(fcd_path)}
 
 
 def centres(fcd_path):
     """{round(t, 1): [(vehicle, lat, lon)]}: the car centres (half a 4.5 m car behind the front bumper)."""
     out = {}
-    t = None
-    for ev, el in ET.iterparse(fcd_path, events=("start", "end")):
-        if ev == "start" and el.tag == "timestep":
-            t = round(float(el.get("time")), 1)
-            out[t] = []
-        elif ev == "end" and el.tag == "vehicle":
-            lon, lat, a = float(el.get("x")), float(el.get("y")), math.radians(float(el.get("angle")))
-            lat -= 2.25 * math.cos(a) / 111132.0
-            lon -= 2.25 * math.sin(a) / (111132.0 * math.cos(math.radians(lat)))
-            out[t].append((el.get("id"), lat, lon))
-            el.clear()
+    for t, v, lon, lat, angle in fcd_rows(fcd_path):
+        a = math.radians(angle)
+        lat -= 2.25 * math.cos(a) / 111132.0
+        lon -= 2.25 * math.sin(a) / (111132.0 * math.cos(math.radians(lat)))
+        out.setdefault(t, []).append((v, lat, lon))
     return out
 
 
