@@ -53,3 +53,7 @@ if(KESTREL_SUMO AND Python3_FOUND)
             -DBIAS_MODEL=track -P ${CMAKE_CURRENT_SOURCE_DIR}/sumo_scenario.cmake)
   set_tests_properties(traffic_sumo_rural_scenario_track_bias PROPERTIES LABELS scenario TIMEOUT 300)
 endif()
+
+# scripts/traffic/score_mission.py --switches (the whole loop's identity-switch diagnostic) on a made-up run.
+add_test(NAME traffic_score_mission_switches COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/score_mission_switches_test.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(traffic_score_mission_switches PROPERTIES LABELS "unit")
