@@ -25,6 +25,7 @@
 #include "kestrel/hcsm/trace.hpp"
 #include "kestrel/tasks/area.hpp"
 #include "kestrel/tasks/traffic_mission.hpp"
+#include "kestrel/traffic/event_json.hpp"
 
 namespace kestrel::cli {
 namespace {
@@ -38,7 +39,7 @@ constexpr const char* kHelp =
     "  UAVs hover at --alt (default 80 m) over a grid of camera footprints covering the area (640x480,\n"
     "  --fov 90 deg); frames at --rate (default 10 Hz) are rendered, tracked, geolocated and reasoned on\n"
     "  online; the chart (default traffic_watch.scxml) receives traffic.<event> and may point a PTU.\n"
-    "  Writes DIR/tracks.csv, positions.csv, events.jsonl, event_latency.csv, telemetry.jsonl, trace.jsonl,\n"
+    "  Writes DIR/tracks.csv, positions.csv, events.jsonl (and events.geojson), event_latency.csv, telemetry.jsonl, trace.jsonl,\n"
     "  tracks_map.csv, scene.png, summary.json.\n"
     "  --mqtt: every UAV publishes on the fleet bus (docs/FLEET.md) as V-0, V-1, ... (default uav-0, ...):\n"
     "  telemetry, state and status each; V-0 also the chart's transitions, every tracked position (track)\n"
@@ -47,24 +48,6 @@ constexpr const char* kHelp =
 
 // The value the CSV holds: what a subscriber reading the bus must see to run as on tracks.csv.
 double as_written(const std::string& text) { return std::strtod(text.c_str(), nullptr); }
-
-// An event of events.jsonl with where it happened, for the bus: a crossing's event at the crossing's
-// centre (as `kestrel traffic` places it), the others where their first car was tracked when it came out.
-std::string with_where(const tasks::TrafficEventRecord& e, const gis::RoadNetwork& roads) {
-  auto j = nlohmann::ordered_json::parse(e.json, nullptr, false);
-  if (!j.is_object() || j.contains("lat")) return e.json;
-  double lat = e.lat_deg, lon = e.lon_deg;
-  if (const auto c = j.find("crossing"); c != j.end() && c->is_string())
-    for (const auto& x : roads.crossings())
-      if (x.id == c->get<std::string>()) {
-        const gis::LatLonAlt g = roads.to_wgs84(x.centre);
-        lat = g.lat_deg, lon = g.lon_deg;
-      }
-  if (!std::isfinite(lat) || !std::isfinite(lon)) return e.json;
-  j["lat"] = std::round(lat * 1e7) / 1e7;
-  j["lon"] = std::round(lon * 1e7) / 1e7;
-  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
-}
 
 // A line log written as NAME.partial and renamed to NAME when the run has finished.
 struct PartialLog {
@@ -161,7 +144,7 @@ int mission_traffic(const Words& words) {
   sinks.event = [&](const tasks::TrafficEventRecord& e) {
     events.log->line(e.json);
     latency.log->line(num(e.emitted_s, 3) + "," + e.name + "," + num(e.latency_s, 3) + "," + num(e.after_event_s, 3));
-    if (!bus.empty()) bus.front()->event(e.emitted_s, with_where(e, roads));
+    if (!bus.empty()) bus.front()->event(e.emitted_s, e.json);  // with lat/lon, as in events.jsonl
   };
   sinks.telemetry = [&](const std::string& line) { telemetry.log->line(line); };
   sinks.trace = bus.empty() ? static_cast<hcsm::TraceSink*>(&trace_sink) : bus.front()->trace(&trace_sink);
@@ -184,6 +167,9 @@ int mission_traffic(const Words& words) {
   std::string map = "track_id,vehicle\n";
   for (const auto& [track, vehicle] : r.truth.track_vehicle) map += track + "," + vehicle + "\n";
   core::write_file_atomic(out / "tracks_map.csv", map);
+  std::vector<std::string> lines;  // the events again as GeoJSON Points, as `kestrel traffic --geojson` writes them
+  for (const auto& e : r.events) lines.push_back(e.json);
+  core::write_file_atomic(out / "events.geojson", traffic::events_geojson(lines));
   tasks::write_traffic_picture(out / "scene.png", roads, cfg, r);
   const std::string summary = tasks::traffic_summary_json(cfg, r);
   core::write_file_atomic(out / "summary.json", summary);

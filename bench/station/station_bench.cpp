@@ -30,6 +30,12 @@ namespace websocket = beast::websocket;
 using tcp = asio::ip::tcp;
 using namespace kestrel;
 
+double process_cpu() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
 double thread_cpu() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -140,18 +146,28 @@ void BM_StationViewerCost(benchmark::State& state) {
   watched_server.start();
   Viewers viewers(watched_server.port(), n, true);
   while (watched.viewers() < static_cast<size_t>(n)) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  // One flight: its wall time, and the CPU time the rest of the process (the station's I/O thread and
+  // the viewers' client thread; the other station idles) spent meanwhile, as a share of the flight
+  // thread's own. That share is the viewers' whole cost: where a core is free for it (this 2-core
+  // machine), it cannot slow the flight; on a machine with no core to spare it bounds the slowdown.
+  struct Flight {
+    double wall_s, others_pct;
+  };
   const auto fly = [](station::Station& st) {
+    const double p0 = process_cpu();
     const auto t0 = std::chrono::steady_clock::now();
     st.start_mission("{}");
     st.wait();
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double flight = st.last_flight_cpu_s();
+    return Flight{wall, 100.0 * (process_cpu() - p0 - flight) / flight};
   };
   fly(bare);  // untimed warm-up of both
   fly(watched);
-  std::vector<double> ratios;
+  std::vector<double> ratios, others_watched, others_bare;
   long k = 0;
   for (auto _ : state) {
-    double with = 0, without = 0;
+    Flight with{}, without{};
     if (k++ % 2 == 0) {
       without = fly(bare);
       with = fly(watched);
@@ -159,22 +175,27 @@ void BM_StationViewerCost(benchmark::State& state) {
       with = fly(watched);
       without = fly(bare);
     }
-    ratios.push_back(with / without - 1.0);
+    ratios.push_back(with.wall_s / without.wall_s - 1.0);
+    others_watched.push_back(with.others_pct);
+    others_bare.push_back(without.others_pct);
   }
-  std::vector<double> sorted = ratios;
-  std::sort(sorted.begin(), sorted.end());
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t m = v.size();
+    return m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
+  };
   double mean = 0;
   for (double r : ratios) mean += r;
   mean /= static_cast<double>(ratios.size());
-  const size_t m = sorted.size();
-  const double median = m % 2 ? sorted[m / 2] : 0.5 * (sorted[m / 2 - 1] + sorted[m / 2]);
   state.counters["viewers"] = n;
-  state.counters["slowdown_median_pct"] = 100.0 * median;
+  state.counters["slowdown_median_pct"] = 100.0 * median(ratios);
   state.counters["slowdown_mean_pct"] = 100.0 * mean;
-  state.counters["slowdown_min_pct"] = 100.0 * sorted.front();
-  state.counters["slowdown_max_pct"] = 100.0 * sorted.back();
+  state.counters["slowdown_min_pct"] = 100.0 * *std::min_element(ratios.begin(), ratios.end());
+  state.counters["slowdown_max_pct"] = 100.0 * *std::max_element(ratios.begin(), ratios.end());
+  state.counters["others_cpu_pct_watched"] = median(others_watched);
+  state.counters["others_cpu_pct_bare"] = median(others_bare);
 }
-BENCHMARK(BM_StationViewerCost)->ArgNames({"viewers", "interval_ms"})->Args({20, 0})->Args({20, 50})->Iterations(12)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StationViewerCost)->ArgNames({"viewers", "interval_ms"})->Args({20, 0})->Args({20, 50})->Iterations(30)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_SarMissionBare(benchmark::State& state) {
   tasks::SarConfig c;

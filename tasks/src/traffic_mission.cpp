@@ -15,6 +15,7 @@
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/reasoning/chronicle.hpp"
 #include "kestrel/traffic/event_json.hpp"
+#include "kestrel/traffic/event_place.hpp"
 #include "kestrel/traffic/gis_feed.hpp"
 #include "kestrel/vision/traffic_scene.hpp"
 #include "traffic_mission_internal.hpp"
@@ -169,6 +170,7 @@ TrafficMissionResult run_traffic_mission(const TrafficMissionConfig& c, const gi
   traffic::TrafficPipeline pipe(ctx, sym, set, tcfg);
   traffic::GisMatchFeed feed(roads, sym, mc);
   traffic::EventWriter writer(set, sym, [&](traffic::Symbol car) -> const std::vector<traffic::Symbol>& { return pipe.tracks_of(car); });
+  writer.set_where(traffic::event_place(roads, sym, pipe));  // lat/lon in events.jsonl, as `kestrel traffic`
 
   detail::TruthScorer truth(frame, c.area, c.truth_gate_m);
   std::vector<traffic::Event> events;
@@ -193,6 +195,8 @@ TrafficMissionResult run_traffic_mission(const TrafficMissionConfig& c, const gi
         const auto id = static_cast<std::uint32_t>(std::strtoul(cars.front().second.c_str(), nullptr, 10));
         if (const auto p = tracker.position_of(id)) r.lat_deg = p->lat_deg, r.lon_deg = p->lon_deg;
       }
+      if (explained.contains("lat") && explained.contains("lon") && explained["lat"].is_number())
+        r.lat_deg = explained["lat"].get<double>(), r.lon_deg = explained["lon"].get<double>();
       chart_run.enqueue({"traffic." + r.name, hcsm::Value(std::move(data))});
       if (sinks.event) sinks.event(r);
       res.events.push_back(std::move(r));

@@ -16,8 +16,8 @@ the mission thawed while the broker is down (it tracks on, its publisher queues)
    telemetry, state and status.
 3. The online reasoning got every position (none late) and wrote exactly the events `kestrel traffic
    --tracks DIR/tracks.csv` writes offline, byte for byte; and the same events (types, cars, times,
-   order) as the mission's own events.jsonl, which has no lat/lon (the mission's reasoning places them
-   only on the bus). It stopped by itself (--until-offline) after the mission said offline.
+   order, and place: both put an event where traffic::event_place says) as the mission's own
+   events.jsonl, whose lines the bus carries unchanged. It stopped by itself (--until-offline) after the mission said offline.
 
 usage: fleet_traffic_scenario_test.py KESTREL_BINARY SOURCE_DIR   (exit 77 without SUMO)
 """
@@ -39,7 +39,7 @@ from fleet_harness import (Broker, Watch, check, check_transitions, finish, flee
 
 FLEET = "roads"
 OUTPUTS = ["tracks.csv", "positions.csv", "events.jsonl", "event_latency.csv", "telemetry.jsonl", "trace.jsonl",
-           "tracks_map.csv", "summary.json", "scene.png"]
+           "tracks_map.csv", "summary.json", "scene.png", "events.geojson"]
 
 
 def no_where(e):
@@ -149,7 +149,8 @@ def main():
     check(not watch.of("uav-1", "transition"), "the chart's transitions come from uav-0 only (the mission's one chart)")
     mission_events = [json.loads(x) for x in open(os.path.join(live, "events.jsonl"))]
     bus_events = sorted(watch.of("uav-0", "event"), key=lambda m: m["seq"])
-    check([no_where(m["data"]) for m in bus_events] == mission_events, "the bus's events differ from events.jsonl")
+    check([m["data"] for m in bus_events] == mission_events, "the bus's events differ from events.jsonl")
+    check(all("lat" in e and "lon" in e for e in mission_events), "every event of events.jsonl says where it happened")
     check(all("lat" in m["data"] for m in bus_events if "crossing" in m["data"]), "every crossing event says where")
     for v in ("uav-0", "uav-1"):
         check(len(watch.of(v, "telemetry")) > 100 and watch.of(v, "state"), f"{v}: telemetry and state")
@@ -162,15 +163,14 @@ def main():
     check(offline.returncode == 0 and offline.stdout, "offline kestrel traffic")
     got = open(online_events).read() if os.path.exists(online_events) else ""
     check(got == offline.stdout, f"online events differ from offline ones:\n{got}\nvs\n{offline.stdout}")
-    check([no_where(json.loads(x)) for x in got.splitlines()] == mission_events,
+    check([no_where(json.loads(x)) for x in got.splitlines()] == [no_where(e) for e in mission_events],
           "online events differ from the mission's events.jsonl (lat/lon aside)")
-    # Where: a crossing's events at its centre, on the bus as offline; the others where the mission's
-    # tracker had the car when the event came out (offline: where the pipeline saw it at the event's end).
+    # Where: one rule (traffic::event_place) for the mission, the bus and the offline run - a crossing's
+    # events at its centre, the others where the first car was observed at the event's end.
     for m, x in zip(bus_events, got.splitlines()):
         e = json.loads(x)
-        if "crossing" in e:
-            check((m["data"].get("lat"), m["data"].get("lon")) == (e.get("lat"), e.get("lon")),
-                  f"{e['type']}: at the crossing's centre on the bus as offline")
+        check((m["data"].get("lat"), m["data"].get("lon")) == (e.get("lat"), e.get("lon")),
+              f"{e['type']} at t={e.get('t', e.get('t_end'))}: at the same place on the bus as offline")
     summary = [x for x in open(online_err).read().splitlines() if x.startswith("kestrel traffic: {")]
     s = json.loads(summary[-1][len("kestrel traffic: "):]) if summary else {}
     check(s.get("positions") == len(rows) and s.get("tracks_received") == len(rows), f"every position reasoned on once: {s}")

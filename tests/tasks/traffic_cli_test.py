@@ -16,6 +16,7 @@ usage: traffic_cli_test.py KESTREL_BINARY SOURCE_DIR
 """
 import csv
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -49,7 +50,7 @@ def main():
         fail("mission traffic exited %d: %s %s" % (r.returncode, r.stdout, r.stderr))
     names = set(os.listdir(out))
     want = {"tracks.csv", "positions.csv", "events.jsonl", "event_latency.csv", "telemetry.jsonl", "trace.jsonl",
-            "scene.png", "summary.json", "tracks_map.csv"}
+            "scene.png", "summary.json", "tracks_map.csv", "events.geojson"}
     if want - names:
         fail("missing outputs: %s" % sorted(want - names))
     if any(n.endswith(".partial") for n in names):
@@ -72,6 +73,25 @@ def main():
         cars = [v for v in e.values() if isinstance(v, dict) and "car" in v and "tracks" in v]
         if "type" not in e or not cars:
             fail("event not in the contract: %s" % e)
+    # Where each happened (traffic::event_place, as `kestrel traffic` says it): on the watched ground,
+    # within 150 m of the area's centre (the area is 100 m x 100 m; a car may be just outside it).
+    ring = json.load(open(os.path.join(scene, "area.geojson")))
+    ring = ring.get("features", [ring])[0].get("geometry", ring) if "features" in ring else ring.get("geometry", ring)
+    pts = ring["coordinates"][0]
+    clat, clon = sum(p[1] for p in pts) / len(pts), sum(p[0] for p in pts) / len(pts)
+    for e in events:
+        if not (isinstance(e.get("lat"), float) and isinstance(e.get("lon"), float)):
+            fail("event without lat/lon: %s" % e)
+        dn, de = (e["lat"] - clat) * 111320.0, (e["lon"] - clon) * 111320.0 * math.cos(math.radians(clat))
+        if math.hypot(dn, de) > 150:
+            fail("event %.0f m from the area's centre: %s" % (math.hypot(dn, de), e))
+    gj = json.load(open(os.path.join(out, "events.geojson")))
+    feats = gj.get("features", [])
+    if gj.get("type") != "FeatureCollection" or len(feats) != len(events):
+        fail("events.geojson: %d features for %d events" % (len(feats), len(events)))
+    for f, e in zip(feats, events):
+        if f["geometry"] != {"type": "Point", "coordinates": [e["lon"], e["lat"]]} or f["properties"]["type"] != e["type"]:
+            fail("events.geojson feature %s is not the event %s" % (f, e))
     with open(os.path.join(out, "event_latency.csv")) as f:
         lat = [float(x["latency_s"]) for x in csv.DictReader(f)]
     if len(lat) != len(events) or max(lat) > 1.0:

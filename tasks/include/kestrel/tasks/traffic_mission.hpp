@@ -78,7 +78,7 @@ struct TrafficEventRecord {
   /// needed): the newest position out of the matcher minus the reorder bound.
   double latency_s = 0;
   double after_event_s = 0; ///< emitted_s - the newest time among the events it was recognised from
-  double lat_deg = 0, lon_deg = 0;  ///< where its first car was tracked when it came out (NaN: unknown)
+  double lat_deg = 0, lon_deg = 0;  ///< where it happened, as in `json` (traffic::event_place); else where its first car was tracked when it came out (NaN: unknown)
 };
 
 struct TrafficMissionSinks {
