@@ -41,6 +41,15 @@ struct Votes {
       ++frames_of_car[best];
     }
   }
+  /// `frames` frames of 0.1 s from t = 0, every position the tracker gives voted for its nearest car.
+  static Votes of_flight(Rig& rig, VehicleTracker& tr, const std::vector<Car>& cars, int frames) {
+    Votes v;
+    for (int k = 0; k < frames; ++k) {
+      const double t = k * 0.1;
+      v.add(rig, cars, tr.step(t, rig.frames(t, cars)), t);
+    }
+    return v;
+  }
 };
 
 TEST(TrackerIdentity, ACarDrivingIntoTheNeighboursFootprintKeepsItsId) {
@@ -105,11 +114,7 @@ TEST(TrackerIdentity, ALaneChangeInOneStepKeepsTheId) {
   car.lane_change_s = 1.95;
   car.n_after_m = -1.8;
   const std::vector<Car> cars{car};
-  Votes votes;
-  for (int k = 0; k < 50; ++k) {
-    const double t = k * 0.1;
-    votes.add(rig, cars, tr.step(t, rig.frames(t, cars)), t);
-  }
+  Votes votes = Votes::of_flight(rig, tr, cars, 50);
   EXPECT_EQ(votes.ids_of_car[0].size(), 1u) << "a new id after the lane change";
   EXPECT_GE(votes.frames_of_car[0], 48);
   EXPECT_EQ(tr.stats().started, 1u);
@@ -120,11 +125,7 @@ TEST(TrackerIdentity, TwoCarsSideBySideAreNotMergedIntoOne) {
   VehicleTracker tr(&rig.roads, kCentre, rig.config());
   // A tight pass: the faster car 2.4 m beside the slower (closer than the merge distance), both seen.
   const std::vector<Car> cars{{-30, -1.6, 8, kRed}, {-50, -4.0, 16, kBlue}};
-  Votes votes;
-  for (int k = 0; k < 50; ++k) {
-    const double t = k * 0.1;
-    votes.add(rig, cars, tr.step(t, rig.frames(t, cars)), t);
-  }
+  Votes votes = Votes::of_flight(rig, tr, cars, 50);
   for (int c = 0; c < 2; ++c) {
     EXPECT_EQ(votes.ids_of_car[c].size(), 1u) << "car " << c << " under " << votes.ids_of_car[c].size() << " ids";
     EXPECT_GE(votes.frames_of_car[c], 45) << "car " << c;
@@ -137,11 +138,7 @@ TEST(TrackerIdentity, SameColouredCarsPassingKeepTheirIds) {
   VehicleTracker tr(&rig.roads, kCentre, rig.config());
   // Two red cars a lane apart (3.2 m), the faster overtaking the slower; a third red one the other way.
   const std::vector<Car> cars{{-40, -1.6, 8, kRed}, {-60, -4.8, 18, kRed}, {50, 1.6, -13, kRed}};
-  Votes votes;
-  for (int k = 0; k < 50; ++k) {
-    const double t = k * 0.1;
-    votes.add(rig, cars, tr.step(t, rig.frames(t, cars)), t);
-  }
+  Votes votes = Votes::of_flight(rig, tr, cars, 50);
   for (int c = 0; c < 3; ++c) {
     EXPECT_EQ(votes.ids_of_car[c].size(), 1u) << "car " << c << " under " << votes.ids_of_car[c].size() << " ids";
     EXPECT_GE(votes.frames_of_car[c], 45) << "car " << c;
