@@ -15,6 +15,7 @@ PACKAGES=(
   # libraries (cmake/KestrelDeps.cmake, gis/CMakeLists.txt)
   libeigen3-dev libopencv-dev libgeographiclib-dev libboost-dev libsqlite3-dev libpugixml-dev
   libopencv-contrib-dev opencv-data  # vision/: ArUco (opencv_aruco), Haar cascades (detect_thesis.cpp)
+  opencv-doc  # tests/vision: vtest.avi, OpenCV's pedestrian video, for the Haar confirmation test (detect_test.cpp)
   libapriltag-dev  # vision/src/markers*.cpp: the AprilTag families of the marker detector
   nlohmann-json3-dev duktape-dev libosmium2-dev libprotozero-dev libbz2-dev zlib1g-dev libexpat1-dev
   libtiff-dev libgeotiff-dev

@@ -66,7 +66,9 @@ set(KESTREL_VISION_CAR_F1_FLOOR 0.27)  # measured 0.311
 set(KESTREL_VISION_THESIS_PERSON_F1_FLOOR 0.015)  # measured 0.026
 kestrel_test(NAME vision_image_io_test SRCS image_io_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_thermal_test SRCS thermal_test.cpp DEPS kestrel::vision)
-kestrel_test(NAME vision_detect_test SRCS detect_test.cpp DEPS kestrel::vision)
+kestrel_test(NAME vision_detect_test SRCS detect_test.cpp DEPS kestrel::vision opencv_videoio)
+# The Haar confirmation test reads OpenCV's pedestrian video from Debian's opencv-doc.
+target_compile_definitions(vision_detect_test PRIVATE KESTREL_OPENCV_SAMPLES="/usr/share/doc/opencv-doc/examples/data")
 kestrel_test(NAME vision_hituav_tracking_test SRCS hituav_tracking_test.cpp DEPS kestrel::vision)
 
 if(TARGET kestrel)

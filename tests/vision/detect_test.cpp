@@ -1,11 +1,13 @@
 // The detectors: eq. 2.1-2.2 sizing, the thesis pipeline's ellipse filter on drawn blobs, META.csv
 // errors, and the learned detector on a held-out HIT-UAV frame (boxes in the frame, calibrated
 // scores in (0, 1], people found where the annotation has them).
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "kestrel/core/input_error.hpp"
 #include "kestrel/vision/detect_learned.hpp"
@@ -141,6 +143,78 @@ TEST(Thesis, HaarConfirmationOnTheColourFrameDropsCandidatesWithNoBodyInIt) {
   EXPECT_EQ(det->detect(f, kv::FrameMeta{80, 90}, cv::Mat()).size(), 1u);
   const cv::Mat ground(576, 768, CV_8UC3, cv::Scalar(90, 110, 100));  // PAL colour frame
   EXPECT_TRUE(det->detect(f, kv::FrameMeta{80, 90}, ground).empty());
+}
+
+namespace {
+// Candidates as the thermal camera would give them, in frames of OpenCV's pedestrian video vtest.avi
+// (768 x 576, PAL, a campus seen from a first floor; Debian's opencv-doc): the boxes of people
+// (annotated by hand for this test, fully visible, 64-90 px tall) and of body-hot things that are no
+// person (vans, a car, sunlit road and grass, walls, windows).
+struct Candidates {
+  int frame;
+  std::vector<kv::Box> people, others;
+};
+const std::vector<Candidates> kVtest = {
+    {0,
+     {{253, 220, 283, 308}, {500, 155, 530, 232}, {640, 240, 685, 322}},
+     {{655, 45, 722, 100}, {735, 55, 767, 95}, {560, 330, 592, 410}, {100, 400, 135, 480}, {340, 60, 372, 112},
+      {600, 20, 640, 100}, {20, 300, 55, 380}}},
+    {150,
+     {{388, 195, 418, 280}, {433, 193, 466, 277}, {588, 228, 630, 318}},
+     {{655, 45, 722, 100}, {200, 330, 235, 410}, {520, 250, 555, 330}, {300, 140, 330, 220}, {60, 170, 95, 250}}},
+    {300,
+     {{187, 158, 218, 234}, {238, 158, 268, 222}, {297, 158, 325, 225}, {312, 210, 345, 298}, {583, 158, 610, 236},
+      {617, 160, 645, 232}},
+     {{450, 280, 485, 360}, {650, 300, 690, 380}, {100, 230, 135, 300}, {660, 400, 700, 480}}},
+};
+
+// A radiometric frame registered with the colour one (same size and axis): 5 C ground with a 33 C
+// ellipse inscribed in each box, so every box is a body-temperature, body-sized candidate.
+kv::ThermalFrame warm_candidates(cv::Size size, const std::vector<kv::Box>& boxes) {
+  kv::ThermalFrame f;
+  f.celsius = cv::Mat(size, CV_32FC1, cv::Scalar(5.0));
+  for (const kv::Box& b : boxes)
+    cv::ellipse(f.celsius, cv::Point((b.xmin + b.xmax) / 2, (b.ymin + b.ymax) / 2),
+                cv::Size(b.width() / 2 - 2, b.height() / 2 - 2), 0, 0, 360, cv::Scalar(33.0), cv::FILLED);
+  f.celsius.convertTo(f.grey8, CV_8U, 6.0);
+  return f;
+}
+}  // namespace
+
+TEST(Thesis, HaarConfirmationKeepsPeopleAndDropsOtherWarmThingsInARealColourVideo) {
+  // Algorithm 1's confirmation step on real colour imagery: every candidate passes the thermal stage
+  // (body temperature, eq. 2.1-2.2 size at 20 m); the cascades must then keep most of the people and
+  // drop nearly all of the rest. Measured when written: 8 of 12 people kept, 0 of 16 others.
+  cv::VideoCapture video(std::string(KESTREL_OPENCV_SAMPLES) + "/vtest.avi");
+  ASSERT_TRUE(video.isOpened()) << "vtest.avi: Debian's opencv-doc (scripts/setup.sh installs it)";
+  auto det = kv::make_thesis_detector();
+  int people = 0, kept = 0, others = 0, confirmed_others = 0, frame_no = 0;
+  cv::Mat colour;
+  for (const Candidates& c : kVtest) {
+    while (frame_no <= c.frame) {
+      ASSERT_TRUE(video.read(colour)) << "vtest.avi ended before frame " << c.frame;
+      ++frame_no;
+    }
+    std::vector<kv::Box> all = c.people;
+    all.insert(all.end(), c.others.begin(), c.others.end());
+    const kv::ThermalFrame thermal = warm_candidates(colour.size(), all);
+    // Without the colour frame every candidate is reported: the thermal stage alone cannot tell.
+    const auto unconfirmed = det->detect(thermal, kv::FrameMeta{20, 90}, cv::Mat());
+    ASSERT_EQ(unconfirmed.size(), all.size()) << "frame " << c.frame;
+    const auto dets = det->detect(thermal, kv::FrameMeta{20, 90}, colour);
+    auto found = [&](const kv::Box& b) {
+      return std::any_of(dets.begin(), dets.end(), [&](const kv::Detection& d) {
+        return d.cls == kv::ObjectClass::kPerson && kv::iou(d.box, b) > 0.5;
+      });
+    };
+    for (const kv::Box& b : c.people) people += 1, kept += found(b);
+    for (const kv::Box& b : c.others) others += 1, confirmed_others += found(b);
+  }
+  EXPECT_EQ(people, 12);
+  EXPECT_GE(kept, 7) << "people confirmed by the cascades";
+  RecordProperty("people_kept", kept);
+  RecordProperty("others_confirmed", confirmed_others);
+  EXPECT_LE(confirmed_others, 1) << "of " << others << " warm things that are no person";
 }
 
 TEST(Thesis, AMissingCascadeFolderIsAnInputError) {
