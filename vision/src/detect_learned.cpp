@@ -5,6 +5,10 @@
 #include <cmath>
 #include <fstream>
 
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 #include <nlohmann/json.hpp>
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
@@ -15,6 +19,20 @@
 namespace kestrel::vision {
 
 namespace {
+
+// Flush-to-zero and denormals-are-zero for the forward pass only (restored after): activations that
+// decay towards zero in the net's deep layers otherwise fall into the slow subnormal path of the x86
+// FPU. Only values below 1.2e-38 change (to zero).
+class DenormalsAreZero {
+ public:
+#if defined(__SSE__)
+  DenormalsAreZero() : saved_(_mm_getcsr()) { _mm_setcsr(saved_ | 0x8040u); }
+  ~DenormalsAreZero() { _mm_setcsr(saved_); }
+
+ private:
+  unsigned saved_;
+#endif
+};
 
 struct ClassCalibration {
   double a = 1, b = 0, threshold = 0.5;
@@ -45,8 +63,8 @@ class LearnedDetector final : public Detector {
     } catch (const nlohmann::json::exception& e) {
       throw core::InputError(json_path, std::string("a detector calibration JSON: ") + e.what());
     }
-    if (width_ <= 0 || height_ <= 0 || width_ % 16 || height_ % 16 || stride_ <= 0)
-      throw core::InputError(json_path, "an input size that is a multiple of 16 and a positive stride");
+    if (width_ <= 0 || height_ <= 0 || width_ % 32 || height_ % 32 || stride_ <= 0)
+      throw core::InputError(json_path, "an input size that is a multiple of 32 and a positive stride");
     if (!std::filesystem::exists(onnx_path)) throw core::InputError(onnx_path, "the detector's ONNX model");
     try {
       net_ = cv::dnn::readNetFromONNX(onnx_path);
@@ -68,7 +86,10 @@ class LearnedDetector final : public Detector {
     const cv::Mat blob = cv::dnn::blobFromImage(input, scale_);
     net_.setInput(blob);
     std::vector<cv::Mat> outs;
-    net_.forward(outs, std::vector<cv::String>{"heat", "reg"});
+    {
+      const DenormalsAreZero daz;
+      net_.forward(outs, std::vector<cv::String>{"heat", "reg"});
+    }
     return decode(outs[0], outs[1], fit, g.size());
   }
 
