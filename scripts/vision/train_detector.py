@@ -15,7 +15,7 @@ Scores are made calibrated probabilities by Platt scaling per class, p = sigmoid
 on val detections labelled true/false positive at IoU >= 0.3; the operating threshold per class is the
 one that maximises F1 on val. Everything goes to a sidecar JSON beside the ONNX file.
 
-Reproducible from --seed on one CPU thread (torch.set_num_threads(1), deterministic algorithms).
+Reproducible from --seed for a given --threads (deterministic algorithms).
 Usage: /usr/bin/python3 scripts/vision/train_detector.py --data ../shared/data/thermal/hit-uav-trainval \
           --out vision/models/hituav_centernet --epochs 14 --seed 14
 (the committed model's exact recipe, with the stages it took, is in docs/VISION.md)
@@ -48,8 +48,48 @@ def conv_bn(cin, cout, k=3, s=1, d=1):
         nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
 
 
+def dws(c, cout=None, s=1):
+    """Depthwise-separable 3x3 block: depthwise 3x3 (+BN, ReLU), pointwise 1x1 (+BN, ReLU). No dilation:
+    OpenCV 4.6's dnn runs dilated depthwise convolutions on a slow generic path."""
+    cout = cout or c
+    return nn.Sequential(
+        nn.Conv2d(c, c, 3, s, padding=1, groups=c, bias=False), nn.BatchNorm2d(c), nn.ReLU(inplace=True),
+        nn.Conv2d(c, cout, 1, bias=False), nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
+
+
+class SeparableCenterNet8(nn.Module):
+    """The shipped net (arch "sep8"): output at stride 8, encoder to stride 32 of depthwise-separable
+    blocks, a three-level top-down decoder. About 2.5x faster than TinyCenterNet in OpenCV's dnn on one
+    core: the stride-4 maps (the costly ones there) exist only in the stem."""
+    stride = 8
+
+    def __init__(self, w=16, c8=32, c16=96, c32=192, n16=3, n32=3):
+        super().__init__()
+        self.stem = nn.Sequential(nn.Conv2d(1, w, 4, 4, bias=False), nn.BatchNorm2d(w), nn.ReLU(inplace=True))
+        self.s8 = nn.Sequential(dws(w, c8, s=2), dws(c8))
+        self.s16 = nn.Sequential(dws(c8, c16, s=2), *[dws(c16) for _ in range(n16)])
+        self.s32 = nn.Sequential(dws(c16, c32, s=2), *[dws(c32) for _ in range(n32)])
+        self.lat32 = conv_bn(c32, c16, k=1)
+        self.dec16 = dws(c16)
+        self.lat16 = conv_bn(c16, c8, k=1)
+        self.dec8 = dws(c8)
+        self.heat = nn.Conv2d(c8, NC, 1)
+        self.reg = nn.Conv2d(c8, 4, 1)
+        self.heat.bias.data.fill_(-4.0)
+
+    def forward(self, x):
+        f8 = self.s8(self.stem(x))
+        f16 = self.s16(f8)
+        f32 = self.s32(f16)
+        f16 = self.dec16(F.interpolate(self.lat32(f32), scale_factor=2.0, mode="nearest") + f16)
+        u8 = self.dec8(F.interpolate(self.lat16(f16), scale_factor=2.0, mode="nearest") + f8)
+        return self.heat(u8), self.reg(u8)
+
+
 class TinyCenterNet(nn.Module):
-    """Stem: a 4x4 stride-4 patch conv; an encoder to stride 16; a two-level top-down decoder."""
+    """Arch "tiny4" (the detector of sessions 4-9): a 4x4 stride-4 patch conv; an encoder to stride 16;
+    a two-level top-down decoder; output at stride 4."""
+    stride = 4
 
     def __init__(self, w=16):
         super().__init__()
@@ -95,34 +135,68 @@ def make_targets(boxes, dontcare, h, w):
     ignore = np.zeros((hs, ws), np.float32)
     reg = np.zeros((4, hs, ws), np.float32)
     regmask = np.zeros((hs, ws), np.float32)
-    ys, xs = np.mgrid[0:hs, 0:ws].astype(np.float32)
     for (x0, y0, x1, y1) in dontcare:
-        ignore[max(0, int(y0 / STRIDE)):int(y1 / STRIDE) + 1, max(0, int(x0 / STRIDE)):int(x1 / STRIDE) + 1] = 1
+        ignore[max(0, int(y0 / STRIDE)):max(0, int(y1 / STRIDE) + 1), max(0, int(x0 / STRIDE)):max(0, int(x1 / STRIDE) + 1)] = 1
     for (c, x0, y0, x1, y1) in boxes:
         bw, bh = (x1 - x0 + 1) / STRIDE, (y1 - y0 + 1) / STRIDE
         cx, cy = (x0 + x1 + 1) / 2 / STRIDE, (y0 + y1 + 1) / 2 / STRIDE
         ix, iy = int(cx), int(cy)
-        if not (0 <= ix < ws and 0 <= iy < hs):
+        if not (0 <= ix < ws and 0 <= iy < hs) or bw <= 0 or bh <= 0:
             continue
         sx, sy = max(0.5, bw / 6), max(0.5, bh / 6)
-        g = np.exp(-((xs - ix) ** 2 / (2 * sx * sx) + (ys - iy) ** 2 / (2 * sy * sy)))
-        heat[c] = np.maximum(heat[c], g)
+        rx, ry = int(3 * sx) + 1, int(3 * sy) + 1  # the Gaussian is drawn in its 3-sigma window only
+        xa, xb, ya, yb = max(0, ix - rx), min(ws, ix + rx + 1), max(0, iy - ry), min(hs, iy + ry + 1)
+        gy, gx = np.mgrid[ya:yb, xa:xb].astype(np.float32)
+        g = np.exp(-((gx - ix) ** 2 / (2 * sx * sx) + (gy - iy) ** 2 / (2 * sy * sy)))
+        heat[c, ya:yb, xa:xb] = np.maximum(heat[c, ya:yb, xa:xb], g)
         heat[c, iy, ix] = 1.0
         reg[:, iy, ix] = (math.log(bw), math.log(bh), cx - ix, cy - iy)
         regmask[iy, ix] = 1
     return heat, ignore, reg, regmask
 
 
-def sample_batch(frames, idx, rng, ch=256, cw=320):
+def augment_frame(img, boxes, dc, rng, strong):
+    """Scale jitter (a different altitude) on the whole frame; returns the float frame and its boxes."""
+    if strong:
+        s = math.exp(rng.uniform(math.log(0.7), math.log(1.4)))
+        img = cv2.resize(img, (max(1, round(640 * s)), max(1, round(512 * s))),
+                         interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
+        sx, sy = img.shape[1] / 640.0, img.shape[0] / 512.0
+        boxes = [(c, x0 * sx, y0 * sy, (x1 + 1) * sx - 1, (y1 + 1) * sy - 1) for (c, x0, y0, x1, y1) in boxes]
+        dc = [(x0 * sx, y0 * sy, (x1 + 1) * sx - 1, (y1 + 1) * sy - 1) for (x0, y0, x1, y1) in dc]
+    return img, boxes, dc
+
+
+def photometric(crop, rng, strong):
+    """Gain, offset and gamma (day and night frames differ), and in the strong recipe blur and noise."""
+    if not strong:
+        gain = 0.8 + 0.4 * rng.random()
+        return np.clip((crop - 0.5) * gain + 0.5 + 0.1 * (rng.random() - 0.5), 0, 1)
+    crop = np.clip(crop, 0, 1) ** math.exp(rng.uniform(-0.4, 0.4))
+    gain = math.exp(rng.uniform(math.log(0.6), math.log(1.6)))
+    crop = (crop - crop.mean()) * gain + crop.mean() + rng.uniform(-0.15, 0.15)
+    if rng.random() < 0.25:
+        crop = cv2.GaussianBlur(crop, (0, 0), rng.uniform(0.5, 1.2))
+    if rng.random() < 0.5:
+        crop = crop + np.random.default_rng(rng.getrandbits(32)).normal(0, rng.uniform(0.005, 0.03), crop.shape).astype(np.float32)
+    return np.clip(crop, 0, 1)
+
+
+def sample_batch(frames, idx, rng, ch=256, cw=320, strong=False):
     imgs, heats, igns, regs, masks = [], [], [], [], []
     for i in idx:
         _, img, boxes, dc = frames[i]
-        y0 = rng.randrange(0, (512 - ch) // STRIDE + 1) * STRIDE
-        x0 = rng.randrange(0, (640 - cw) // STRIDE + 1) * STRIDE
+        img, boxes, dc = augment_frame(img, boxes, dc, rng, strong)
+        H, W = img.shape
+        if H < ch or W < cw:  # a frame scaled down below the crop: zero-padded, as the C++ side pads
+            pad = np.zeros((max(H, ch), max(W, cw)), img.dtype)
+            pad[:H, :W] = img
+            img, H, W = pad, pad.shape[0], pad.shape[1]
+        y0 = rng.randrange(0, (H - ch) // STRIDE + 1) * STRIDE
+        x0 = rng.randrange(0, (W - cw) // STRIDE + 1) * STRIDE
         flip = rng.random() < 0.5
         crop = img[y0:y0 + ch, x0:x0 + cw].astype(np.float32) / 255.0
-        gain = 0.8 + 0.4 * rng.random()
-        crop = np.clip((crop - 0.5) * gain + 0.5 + 0.1 * (rng.random() - 0.5), 0, 1)
+        crop = photometric(crop, rng, strong)
 
         def shift(b):
             return (b[0] - x0, b[1] - y0, b[2] - x0, b[3] - y0)
@@ -138,7 +212,7 @@ def sample_batch(frames, idx, rng, ch=256, cw=320):
             bx = [(c, cw - 1 - b2, b1, cw - 1 - b0, b3) for (c, b0, b1, b2, b3) in bx]
             dcs = [(cw - 1 - b2, b1, cw - 1 - b0, b3) for (b0, b1, b2, b3) in dcs]
         h, ig, r, m = make_targets(bx, dcs, ch, cw)
-        imgs.append(np.ascontiguousarray(crop)[None])
+        imgs.append(np.ascontiguousarray(crop, dtype=np.float32)[None])
         heats.append(h); igns.append(ig); regs.append(r); masks.append(m)
     t = lambda a: torch.from_numpy(np.stack(a))  # noqa: E731
     return t(imgs), t(heats), t(igns), t(regs), t(masks)
@@ -256,14 +330,22 @@ def main():
     ap.add_argument("--epochs", type=int, default=30)
     ap.add_argument("--batch", type=int, default=8)
     ap.add_argument("--lr", type=float, default=2e-3)
-    ap.add_argument("--width", type=int, default=16)
+    ap.add_argument("--arch", choices=["sep8", "tiny4"], default="sep8",
+                    help="sep8: the shipped stride-8 separable net; tiny4: the stride-4 net of sessions 4-9")
+    ap.add_argument("--width", type=int, default=16, help="tiny4 only: its channel width")
+    ap.add_argument("--aug", choices=["strong", "light"], default="strong",
+                    help="strong: scale 0.7-1.4, gamma, gain 0.6-1.6, blur, noise; light: the tiny4 recipe")
+    ap.add_argument("--threads", type=int, default=1,
+                    help="torch CPU threads; a run is reproducible for a given seed and thread count")
+    ap.add_argument("--eval-every", type=int, default=1, help="choose on val every N epochs (and the last)")
     ap.add_argument("--seed", type=int, default=14)
     ap.add_argument("--time-budget-min", type=float, default=40.0)
     ap.add_argument("--init", help="start from these weights (STEM.pt of an earlier run): a second,"
                     " low-learning-rate stage when the first was cut by its time budget")
     args = ap.parse_args()
 
-    torch.set_num_threads(1)
+    global STRIDE
+    torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
     np.random.seed(args.seed)
     rng = random.Random(args.seed)
@@ -274,7 +356,8 @@ def main():
     val = load_split(args.data, "val")
     print(f"loaded {len(train)} train, {len(val)} val frames in {time.time() - t0:.0f} s", flush=True)
 
-    model = TinyCenterNet(args.width)
+    model = SeparableCenterNet8() if args.arch == "sep8" else TinyCenterNet(args.width)
+    STRIDE = model.stride
     if args.init:
         model.load_state_dict(torch.load(args.init))
         print(f"initialised from {args.init}", flush=True)
@@ -292,7 +375,8 @@ def main():
         rng.shuffle(order)
         lsum = 0.0
         for s in range(steps_per_epoch):
-            x, hg, ig, rg, rm = sample_batch(train, order[s * args.batch:(s + 1) * args.batch], rng)
+            x, hg, ig, rg, rm = sample_batch(train, order[s * args.batch:(s + 1) * args.batch], rng,
+                                          strong=args.aug == "strong")
             hl, rp = model(x)
             lh = focal_loss(hl, hg, ig)
             m = rm[:, None]
@@ -305,6 +389,10 @@ def main():
             opt.step()
             sched.step()
             lsum += float(loss)
+        if (ep + 1) % args.eval_every and ep + 1 < args.epochs:
+            print(f"epoch {ep + 1}/{args.epochs} loss {lsum / steps_per_epoch:.3f}  "
+                  f"[{(time.time() - start) / 60:.1f} min]", flush=True)
+            continue
         ev = evaluate(predict(model, val))
         score = ev["person"]["best_f1"] + ev["car"]["best_f1"]
         el = (time.time() - start) / 60
@@ -323,6 +411,7 @@ def main():
     ev = evaluate(preds)
     meta = {"model": os.path.basename(args.out) + ".onnx", "input": {"width": 640, "height": 512,
             "scale": 1.0 / 255.0}, "stride": STRIDE, "classes": CLASSES, "seed": args.seed,
+            "arch": args.arch, "threads": args.threads, "aug": args.aug,
             "epochs_run": ep + 1, "chosen_epoch": best_epoch, "params": nparam,
             "licence": "weights trained on HIT-UAV (CC BY 4.0), J. Suo et al., Scientific Data 10, 227 (2023)",
             "calibration": {}, "val": {}}
