@@ -9,7 +9,9 @@
 #                     UAV, the point mass. Depends on the flight stack's types, never the other way.
 #  - kestrel::kernel  the rest: executive and clocks, the flight node running charts, failsafes, links,
 #                     the command server, the nodes and `sim serve` (which put simulated UAVs behind
-#                     flight nodes). Boost.Asio stays inside src/ (pimpl).
+#                     flight nodes); the vision node hosts kestrel::vision's services (linked
+#                     privately: no kernel header but vision_node.hpp includes vision/). Boost.Asio
+#                     stays inside src/ (pimpl).
 kestrel_module(NAME flight
   SRCS
     src/io/vehicle_state.cpp src/flight_stack.cpp src/control_modes.cpp
@@ -39,7 +41,7 @@ kestrel_module(NAME simcamera
 
 kestrel_module(NAME kernel
   SRCS
-    src/clock.cpp src/flight_node.cpp src/sim_server.cpp src/nodes.cpp
+    src/clock.cpp src/flight_node.cpp src/sim_server.cpp src/nodes.cpp src/vision_node.cpp
     src/flight_node/signals.cpp src/flight_node/monitoring.cpp src/flight_node/commands.cpp
     src/exec/executive.cpp
     src/failsafe/geofence.cpp src/failsafe/failsafe.cpp
@@ -49,7 +51,7 @@ kestrel_module(NAME kernel
     src/mavlink/udp_socket.cpp src/mavlink/modes.cpp src/mavlink/mission_plan.cpp src/mavlink/mission_transfer.cpp
     src/mavlink/mavlink_server.cpp src/mavlink/mavlink_telemetry.cpp src/mavlink/mavlink_vehicle.cpp
   DEPS kestrel::flight kestrel::sim kestrel::hcsm kestrel::gis kestrel::reasoning kestrel::mavlink Eigen3::Eigen
-  PRIVATE_DEPS nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
+  PRIVATE_DEPS kestrel::vision nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
 
 # The include check: at configure time, and again whenever the flight stack or the kernel (which holds
 # the flight node) is re-archived after a change to one of their files.

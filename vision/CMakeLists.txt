@@ -29,6 +29,7 @@ kestrel_module(NAME vision
        src/yaml_subset.cpp
        src/geolocation.cpp
        src/saliency.cpp
+       src/body_filter.cpp
        src/render.cpp
        src/render_objects.cpp
        src/render_scene_io.cpp

@@ -15,10 +15,12 @@
 #include "kestrel/hcsm/interpreter.hpp"
 #include "kestrel/kernel/exec/executive.hpp"
 #include "kestrel/kernel/flight_node.hpp"
+#include "kestrel/kernel/home_frame.hpp"
 #include "kestrel/kernel/server/command_ids.hpp"
 #include "kestrel/kernel/server/command_server.hpp"
 #include "kestrel/kernel/server/inbox.hpp"
 #include "kestrel/kernel/sim/simulated_uav.hpp"
+#include "kestrel/kernel/vision_node.hpp"
 
 namespace kestrel::kernel {
 
@@ -89,8 +91,11 @@ KernelConfig load_kernel_config(const std::filesystem::path& file, const std::fi
     } else if (k == "realtime_priority") {
       if (!v.is_boolean()) fail(k, "'realtime_priority' must be true or false");
       c.realtime_priority = v.get<bool>();
+    } else if (k == "vision" && v.is_object()) {
+      c.vision = true;
+      c.vision_services = std::make_shared<const VisionServicesConfig>(parse_vision_services(v, file, line_of));
     } else if (k == "processes" || k == "vision") {
-      if (!v.is_boolean()) fail(k, "'" + k + "' must be true or false");
+      if (!v.is_boolean()) fail(k, "'" + k + "' must be true or false" + (k == "vision" ? " or an object {\"scene\": ...}" : ""));
       (k == "processes" ? c.processes : c.vision) = v.get<bool>();
     } else if (k == "transport") {
       if (!v.is_string() || (v.get<std::string>() != "tcp" && v.get<std::string>() != "udp"))
@@ -179,11 +184,29 @@ void run_flight_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_
   dh.node = &node, dh.dl = &dl, dh.log = &log, dh.now = &now_s;
   struct VisionHandler : link::LinkHandler {
     FlightNode* node;
+    link::Link* dl;
+    const NodeLog* log;
+    Time* now;
     void on_sample(const link::SampleMsg& s) override {
       if (s.name == "ptu.cmd" && s.values.size() == 2) node->set_ptu(s.values[0], s.values[1]);
     }
+    void on_event(const link::EventMsg& e) override {
+      // Bodies the vision node confirmed (or withdrew) go on to the deliberative node.
+      if (e.name != "vision.body_confirmed" && e.name != "vision.body_withdrawn") return;
+      json j = json::parse(e.data_json, nullptr, false);
+      if (!j.is_object()) return;
+      dl->send_event(e.name, e.data_json);
+      (*log)(json{{"node", "flight"}, {"t", to_seconds(*now)}, {"event", e.name}, {"body", j}}.dump());
+    }
   } vh;
-  vh.node = &node;
+  vh.node = &node, vh.dl = &dl, vh.log = &log, vh.now = &now_s;
+  const HomeFrame home_frame(uav.vehicle().home());
+  auto pose_of = [&](const VehicleState& s) {
+    const auto g = home_frame.to_geodetic(s.pos_ned_m);
+    constexpr double kDeg = 180 / 3.14159265358979323846;
+    return vision::VehiclePose{{g.lat_deg, g.lon_deg, home_frame.home().alt_m + g.alt_m},
+                               s.roll_rad * kDeg, s.pitch_rad * kDeg, s.yaw_rad * kDeg};
+  };
 
   Executive exec;
   std::string last_mode;
@@ -196,9 +219,12 @@ void run_flight_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_
                    node.tick(now, dt);
                    ++tick_no;
                    auto t = node.telemetry(now);
-                   if (tick_no % 10 == 0) {
-                     dl.send_sample("telemetry", t.t_s, telemetry_values(t));
-                     if (vl) vl->send_sample("flight.state", t.t_s, {t.on_ground ? 1.0 : 0.0, t.alt_m});
+                   if (tick_no % 10 == 0) dl.send_sample("telemetry", t.t_s, telemetry_values(t));
+                   if (vl && tick_no % 4 == 0) {  // the vision rate, 25 Hz
+                     VisionPoseSample p;
+                     p.t_s = t.t_s, p.believed = pose_of(node.estimate()), p.truth = pose_of(node.state());
+                     p.pan_deg = t.pan_deg, p.tilt_deg = t.tilt_deg, p.on_ground = t.on_ground, p.alt_m = t.alt_m;
+                     vl->send_sample("vision.pose", t.t_s, vision_pose_values(p));
                    }
                    bool on_ground = node.state().on_ground;
                    if (t.mode != last_mode || tick_no % 100 == 0 || on_ground != was_on_ground) {
@@ -266,6 +292,9 @@ void run_deliberative_node(const KernelConfig& c, std::unique_ptr<link::Transpor
       } else if (e.name == "mode") {
         json j = json::parse(e.data_json, nullptr, false);
         if (j.is_string()) mode = j.get<std::string>();
+      } else if (e.name == "vision.body_confirmed" || e.name == "vision.body_withdrawn") {
+        json j = json::parse(e.data_json, nullptr, false);
+        if (j.is_object()) (*log)(json{{"node", "deliberative"}, {"t", to_seconds(*now)}, {"event", e.name}, {"body", j}}.dump());
       }
     }
     void on_sample(const link::SampleMsg& s) override {
@@ -300,49 +329,6 @@ void run_deliberative_node(const KernelConfig& c, std::unique_ptr<link::Transpor
                    }
                    bool ground_up = ground_link.update(srv.link_activity(), to_seconds(now) / c.speed);
                    fl.send_sample("ground.clients", to_seconds(now), {ground_up ? 1.0 : 0.0});
-                 }});
-  ScaledClock clock(c.speed);
-  interp.start(clock.now());
-  exec.run_realtime(clock, stop);
-}
-
-void run_vision_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_flight, const std::atomic<bool>& stop,
-                     const NodeLog& log) {
-  link::LinkOptions lo;
-  lo.heartbeat_period_s = c.heartbeat_s;
-  link::Link fl("flight", std::move(to_flight), lo);
-  hcsm::HostBindings b;
-  b.function("point_ptu", [&fl](std::span<const hcsm::Value> a) {
-    if (a.size() == 2 && a[0].is_number() && a[1].is_number())
-      fl.send_sample("ptu.cmd", 0, {a[0].as_double(), a[1].as_double()});
-    return hcsm::Value(true);
-  });
-  hcsm::LoadOptions lo_chart;
-  lo_chart.bindings = &b;
-  auto chart = hcsm::load_chart(c.chart_dir / "vision_node.scxml", lo_chart);
-  hcsm::Interpreter interp(chart);
-  struct Handler : link::LinkHandler {
-    hcsm::Interpreter* interp;
-    const NodeLog* log;
-    std::optional<bool> on_ground;
-    void on_sample(const link::SampleMsg& s) override {
-      if (s.name != "flight.state" || s.values.empty()) return;
-      bool g = s.values[0] > 0.5;
-      if (on_ground != g) interp->enqueue({g ? "flight.landed" : "flight.airborne", hcsm::Value()});
-      on_ground = g;
-    }
-    void on_state(link::LinkState st) override {
-      bool up = st == link::LinkState::kUp;
-      interp->enqueue({up ? "link.flight_up" : "link.flight_lost", hcsm::Value()});
-      (*log)(std::string("{\"node\":\"vision\",\"event\":\"link.flight_") + (up ? "up" : "lost") + "\"}");
-      if (!up) on_ground.reset();
-    }
-  } h;
-  h.interp = &interp, h.log = &log;
-  Executive exec;
-  exec.add_loop({"vision", 25, [&](Time now, double) {
-                   fl.poll(now, h);
-                   interp.step(now);
                  }});
   ScaledClock clock(c.speed);
   interp.start(clock.now());

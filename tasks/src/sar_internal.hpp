@@ -24,12 +24,6 @@ double sar_usable_swath_m(const SarConfig& c, double alt_m);
 std::vector<Eigen::Vector2d> zone_polygon_en(const SarFenceZone& z, const gis::LatLonAlt& at);
 bool inside_zone(const SarFenceZone& z, double lat, double lon);
 
-/// The thesis-style body detector on a radiometric frame (degrees C) seen straight down from
-/// `range_m` (SarConfig::body_filter): warm regions, their moment ellipses in metres by eq. 2.1-2.2,
-/// kept when body-sized and body-shaped; the pixel is the region's centroid.
-std::vector<vision::PixelDetection> detect_bodies(const cv::Mat& celsius, double range_m, double hfov_deg,
-                                                  const BodyFilter& filter);
-
 /// The cameras of all UAVs over one rendered scene: a frame renders the thermal view from the true
 /// pose, detects people in it and geolocates them with the believed pose into a saliency map.
 class SarEyes {

@@ -23,6 +23,7 @@
 
 #include "kestrel/tasks/mission.hpp"
 #include "kestrel/tasks/sar_scene.hpp"
+#include "kestrel/vision/body_filter.hpp"
 
 namespace kestrel::tasks {
 
@@ -34,17 +35,8 @@ struct SarFenceZone {
   bool inclusion = true;
 };
 
-/// The thesis-style detector's limits (thesis 2.5.5: temperature, then an ellipse sized by eq. 2.1-2.2).
-struct BodyFilter {
-  double min_contrast_c = 5;      ///< warmer than the surroundings (mean over background_m) by this
-  double background_m = 4;
-  double saturated_c = 39.5;      ///< pixels this hot are engines, and what touches them is not a body
-  double upright_min_m = 0.3, upright_max_m = 0.95;  ///< standing, seen from above: small
-  double long_max_m = 2.4, long_min_ratio = 1.6;     ///< lying (or standing seen obliquely): long and narrow
-  double max_ratio = 6;
-  int edge_px = 12;               ///< regions this close to the image's edge are cut off: not taken
-  double footprint_margin_m = 1;  ///< the pose's uncertainty: the footprint counted (T_frame) is shrunk by it
-};
+/// The thesis-style detector's limits (vision::detect_bodies: temperature, then an ellipse sized by eq. 2.1-2.2).
+using BodyFilter = vision::BodyFilter;
 
 struct SarConfig {
   /// The shared mission settings: area, chart, speeds, camera field of view and overlap, vehicle,
@@ -64,7 +56,7 @@ struct SarConfig {
   bool fit_layers = true;
   int image_width_px = 320, image_height_px = 256;  ///< thermal camera (across track = width)
   double frame_rate_hz = 3;      ///< camera frames while scanning
-  std::string detector = "thesis";  ///< "thesis" (detect_bodies: threshold + ellipse filter) or "learned"
+  std::string detector = "thesis";  ///< "thesis" (vision::detect_bodies: threshold + ellipse filter) or "learned"
   BodyFilter body_filter;
   std::filesystem::path model_dir;  ///< the learned detector's model folder
   double min_separation_m = 10;  ///< monitored: any two UAVs closer than this is a violation
