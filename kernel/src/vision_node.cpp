@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <sstream>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -36,8 +36,13 @@ VisionServicesConfig parse_vision_services(const json& v, const std::filesystem:
     throw sim::ConfigError(file.string() + ":" + std::to_string(where(key)) + ": " + msg);
   };
   auto num = [&](const json& x, const std::string& key, double lo, double hi) {
+    auto text = [](double d) {
+      std::ostringstream o;
+      o << d;
+      return o.str();
+    };
     if (!x.is_number() || !(x.get<double>() >= lo && x.get<double>() <= hi))
-      fail(key, "'vision." + key + "' must be a number in [" + json(lo).dump() + ", " + json(hi).dump() + "]");
+      fail(key, "'vision." + key + "' must be a number in [" + text(lo) + ", " + text(hi) + "]");
     return x.get<double>();
   };
   auto path_of = [&](const json& x, const std::string& key) {

@@ -41,3 +41,9 @@ kestrel_test(NAME kernel_marker_landing_test SRCS landing_test.cpp DEPS kestrel:
 kestrel_test(NAME kernel_coop_test SRCS coop_test.cpp DEPS kestrel::simcamera LABELS "unit;scenario")
 add_test(NAME cli.mission_landing_marker COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mission_landing_cli_test.py $<TARGET_FILE:kestrel>)
 set_tests_properties(cli.mission_landing_marker PROPERTIES LABELS "cli;scenario" TIMEOUT 600)
+# issue 14: the kernel's vision node hosting the vision services (config, the services, three nodes
+# as threads over in-memory links flown over a small scene), and `kernel run` with node processes.
+kestrel_test(NAME kernel_vision_node_test SRCS vision_node_test.cpp DEPS kestrel::kernel kestrel::vision)
+add_test(NAME cli.kernel_run_vision
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/kernel_run_vision_cli_test.py $<TARGET_FILE:kestrel> ${CMAKE_SOURCE_DIR})
+set_tests_properties(cli.kernel_run_vision PROPERTIES LABELS "cli" TIMEOUT 180)
