@@ -42,6 +42,8 @@ config (JSON, see examples/kernel/):
   {"vehicle": "../vehicles/rmax.json", "home": [lat, lon], "speed": 1, "heartbeat_s": 0.1,
    "processes": true, "transport": "tcp", "vision": true, "server": {"port": 0, "token": "T"},
    "node_lost_land_s": 5}
+  "vision" may also be {"scene": "scene.json", "camera": {...}, "rate_hz": 5, "geojson": "bodies.geojson"}:
+  the vision node then renders, detects and geolocates bodies (docs/KERNEL.md, "Vision node").
 )";
 
 std::atomic<bool> g_stop{false};

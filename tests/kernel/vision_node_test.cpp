@@ -102,6 +102,11 @@ TEST(VisionNodeConfig, ASceneFileIsReadRelativeToTheConfigAndVisionTrueStillWork
   EXPECT_FALSE(p.vision_services);
   write(d / "off.json", kernel_config("false"));
   EXPECT_FALSE(kernel::load_kernel_config(d / "off.json", kCharts).vision);
+  // The shipped example with the services.
+  const auto ex = kernel::load_kernel_config(fs::path(KESTREL_SOURCE_DIR) / "examples/kernel/vision.json", kCharts);
+  ASSERT_TRUE(ex.vision_services);
+  EXPECT_EQ(ex.vision_services->camera.image_size(), cv::Size(640, 512));
+  EXPECT_FALSE(ex.vision_services->scene.objects.empty());
 }
 
 TEST(VisionNodeConfig, BadVisionInputIsAnErrorNamingTheFileAndTheLine) {
