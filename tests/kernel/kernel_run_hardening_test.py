@@ -9,16 +9,16 @@ usage: kernel_run_hardening_test.py KESTREL SOURCE_DIR
 """
 import json
 import os
-import queue
 import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 
 sys.path.insert(0, os.path.join(sys.argv[2], "scripts", "kernel"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from flight_client import FlightClient  # noqa: E402
+from kernel_run_lines import KernelRun  # noqa: E402
 
 kestrel, src = sys.argv[1], sys.argv[2]
 failures = []
@@ -34,23 +34,8 @@ cfg = {"vehicle": os.path.join(src, "examples/vehicles/quadrotor.json"), "speed"
        "processes": True, "vision": False, "server": {"port": 0, "token": "k"}}
 with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
     json.dump(cfg, f)
-p = subprocess.Popen([kestrel, "kernel", "run", "--config", f.name], stdout=subprocess.PIPE, text=True)
-lines = queue.Queue()
-threading.Thread(target=lambda: [lines.put(json.loads(l)) for l in p.stdout], daemon=True).start()
-seen = []
-
-
-def wait_for(pred, timeout):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            m = lines.get(timeout=0.1)
-        except queue.Empty:
-            continue
-        seen.append(m)
-        if pred(m):
-            return m
-    return None
+run = KernelRun(kestrel, f.name)
+p, seen, wait_for = run.proc, run.seen, run.wait_for
 
 
 try:

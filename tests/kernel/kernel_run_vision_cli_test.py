@@ -11,17 +11,16 @@ usage: kernel_run_vision_cli_test.py KESTREL SOURCE_DIR
 import json
 import math
 import os
-import queue
 import shutil
 import signal
 import subprocess
 import sys
 import tempfile
-import threading
-import time
 
 sys.path.insert(0, os.path.join(sys.argv[2], "scripts", "kernel"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from flight_client import FlightClient  # noqa: E402
+from kernel_run_lines import KernelRun  # noqa: E402
 
 kestrel, src = sys.argv[1], os.path.abspath(sys.argv[2])
 failures = []
@@ -68,23 +67,8 @@ for name, scene, want in [("missing.json", "nowhere.json", "cannot read the scen
 
 path = config("k.json", {"scene": "scene.json", "camera": {"width_px": 320, "height_px": 256, "hfov_deg": 50},
                          "rate_hz": 5, "geojson": "bodies.geojson"})
-p = subprocess.Popen([kestrel, "kernel", "run", "--config", path], stdout=subprocess.PIPE, text=True)
-lines = queue.Queue()
-threading.Thread(target=lambda: [lines.put(json.loads(l)) for l in p.stdout], daemon=True).start()
-seen = []
-
-
-def wait_for(pred, timeout):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        try:
-            m = lines.get(timeout=0.1)
-        except queue.Empty:
-            continue
-        seen.append(m)
-        if pred(m):
-            return m
-    return None
+run = KernelRun(kestrel, path)
+p, seen, wait_for = run.proc, run.seen, run.wait_for
 
 
 started = wait_for(lambda m: m.get("kernel") == "started", 10)
@@ -104,8 +88,7 @@ written = wait_for(lambda m: m.get("node") == "vision" and m.get("event") == "ma
 p.send_signal(signal.SIGTERM)
 p.wait(timeout=20)
 check(p.returncode == 0, f"kernel run exit status {p.returncode}")
-while not lines.empty():
-    seen.append(lines.get())
+run.drain()
 
 bodies = [m["body"] for m in seen if m.get("node") == "deliberative" and m.get("event") == "vision.body_confirmed"]
 for person in PEOPLE:
