@@ -92,6 +92,8 @@ VisionServicesConfig parse_vision_services(const json& v, const std::filesystem:
       c.ground_alt_m = num(x, k, -500, 9000);
     } else if (k == "geojson") {
       c.geojson = path_of(x, k);
+      if (!std::filesystem::is_directory(c.geojson.parent_path()))
+        fail(k, "'vision.geojson': no folder " + c.geojson.parent_path().string() + " to write the map in");
     } else if (k == "saliency") {
       if (!x.is_object()) fail(k, "'vision.saliency' must be an object");
       for (auto si = x.begin(); si != x.end(); ++si) {
@@ -184,10 +186,18 @@ void run_vision_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_
   bool scanning = false;
   double now_s = 0, last_frame_s = -1;
   std::optional<VisionPoseSample> pose;
+  // The map as GeoJSON, atomically; a failure (disk full, folder gone) is logged, never thrown at
+  // the chart or out of the node.
   auto write_map = [&]() {
     if (!services || c.vision_services->geojson.empty()) return false;
-    services->map().write_geojson(c.vision_services->geojson.string());
-    log(json{{"node", "vision"}, {"t", now_s}, {"event", "map_written"}, {"path", c.vision_services->geojson.string()},
+    const std::string path = c.vision_services->geojson.string();
+    try {
+      services->map().write_geojson(path);
+    } catch (const std::exception& e) {
+      log(json{{"node", "vision"}, {"t", now_s}, {"event", "map_not_written"}, {"path", path}, {"error", e.what()}}.dump());
+      return false;
+    }
+    log(json{{"node", "vision"}, {"t", now_s}, {"event", "map_written"}, {"path", path},
              {"bodies", services->map().bodies().size()}}
             .dump());
     return true;

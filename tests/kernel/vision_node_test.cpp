@@ -135,6 +135,9 @@ TEST(VisionNodeConfig, BadVisionInputIsAnErrorNamingTheFileAndTheLine) {
   EXPECT_NE(error_of(k).find("'vision.camera.width_px' must be an integer in [32, 4096]"), std::string::npos);
   write(k, kernel_config("{\"seed\": 3}"));
   EXPECT_NE(error_of(k).find("needs \"scene\""), std::string::npos) << error_of(k);
+  write(k, kernel_config("{\"scene\": \"scene.json\", \"geojson\": \"no/such/folder/map.geojson\"}"));
+  EXPECT_NE(error_of(k).find("'vision.geojson': no folder " + (d / "no/such/folder").string()), std::string::npos)
+      << error_of(k);
   write(k, kernel_config("\"yes\""));
   EXPECT_EQ(error_of(k), k + ":7: 'vision' must be true or false or an object {\"scene\": ...}");
 }
