@@ -94,6 +94,8 @@ bodies = [m["body"] for m in seen if m.get("node") == "deliberative" and m.get("
 for person in PEOPLE:
     near = [b for b in bodies if math.dist(en(b["lat"], b["lon"]), person) < 3]
     check(len(near) == 1, f"person at {person}: confirmed {len(near)} times in {bodies}")
+    for b in near:
+        print(f"person at {person}: confirmed {math.dist(en(b['lat'], b['lon']), person):.2f} m from it, certainty {b['certainty']:.2f}")
 check(len(bodies) == len(PEOPLE), f"{len(bodies)} bodies confirmed, {len(PEOPLE)} people")
 charts = [m for m in seen if m.get("node") == "vision" and "chart" in m]
 check(len(charts) == len(bodies) and all(m["states"] == ["scanning"] for m in charts), f"the chart's logs: {charts}")
