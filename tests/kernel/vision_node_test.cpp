@@ -102,6 +102,15 @@ TEST(VisionNodeConfig, ASceneFileIsReadRelativeToTheConfigAndVisionTrueStillWork
   EXPECT_FALSE(p.vision_services);
   write(d / "off.json", kernel_config("false"));
   EXPECT_FALSE(kernel::load_kernel_config(d / "off.json", kCharts).vision);
+  // A camera from its OpenCV YAML (calibrated intrinsics, kestrel vision calibrate's output).
+  vision::write_camera_yaml((d / "cam.yaml").string(), vision::CameraModel::from_fov("thermal", {400, 300}, 35));
+  write(d / "yaml.json", kernel_config("{\"scene\": \"scene.json\", \"camera\": \"cam.yaml\"}"));
+  const auto y = kernel::load_kernel_config(d / "yaml.json", kCharts);
+  EXPECT_EQ(y.vision_services->camera.image_size(), cv::Size(400, 300));
+  EXPECT_NEAR(y.vision_services->camera.hfov_deg(), 35, 1e-6);
+  write(d / "cam.yaml", "not a camera");
+  EXPECT_EQ(error_of(d / "yaml.json").rfind((d / "yaml.json").string() + ":7: 'vision.camera': ", 0), 0u)
+      << error_of(d / "yaml.json");
   // The shipped example with the services.
   const auto ex = kernel::load_kernel_config(fs::path(KESTREL_SOURCE_DIR) / "examples/kernel/vision.json", kCharts);
   ASSERT_TRUE(ex.vision_services);

@@ -9,7 +9,7 @@
 //
 // Config (the "vision" key of a kernel config, paths relative to the config file):
 //   "vision": true | false | {"scene": "scene.json", "seed": 7,
-//              "camera": {"width_px": 640, "height_px": 512, "hfov_deg": 40, "rate_hz": 5} | "camera.yaml",
+//              "camera": {"width_px": 640, "height_px": 512, "hfov_deg": 40} | "camera.yaml" (OpenCV YAML),
 //              "rate_hz": 5, "ground_alt_m": 0, "geojson": "bodies.geojson",
 //              "saliency": {"merge_radius_m": 3, "threshold": 0.5, "min_observation_s": 1}}
 #pragma once
