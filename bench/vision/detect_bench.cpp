@@ -1,5 +1,6 @@
 // Detection speed on one core: frames decoded before timing (decoding is benchmarked on its own),
 // cv::setNumThreads(1). Frames: the 18 HIT-UAV test frames, 640x512 8-bit, cycled.
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -51,6 +52,19 @@ void BM_LearnedDetect640x512(benchmark::State& state) {
   run(state, *det, false);
 }
 BENCHMARK(BM_LearnedDetect640x512)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// Another model beside the shipped one in the same run (the VM's speed drifts between runs):
+// KESTREL_BENCH_DETECTOR=STEM (STEM.onnx + STEM.json), e.g. an earlier model checked out to /tmp.
+void BM_LearnedDetectOther640x512(benchmark::State& state) {
+  const char* stem = std::getenv("KESTREL_BENCH_DETECTOR");
+  if (!stem || !*stem) {
+    state.SkipWithError("KESTREL_BENCH_DETECTOR is not set");
+    return;
+  }
+  auto det = kv::make_learned_detector(std::filesystem::path(stem));
+  run(state, *det, false);
+}
+BENCHMARK(BM_LearnedDetectOther640x512)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 void BM_ThesisDetect640x512(benchmark::State& state) {
   auto det = kv::make_thesis_detector();
