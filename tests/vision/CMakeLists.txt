@@ -8,6 +8,7 @@ kestrel_test(NAME vision_calibration_test SRCS calibration_test.cpp DEPS kestrel
 kestrel_test(NAME vision_tracker_test SRCS tracker_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_tracker_identity_test SRCS tracker_identity_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_fcd_test SRCS fcd_test.cpp DEPS kestrel::vision)
+kestrel_test(NAME vision_body_filter_test SRCS body_filter_test.cpp DEPS kestrel::vision)
 
 # CLI tests of the geometry verbs (label cli): render a scene and calibration views, calibrate on
 # the rendered views, geolocate; bad files exit 2 naming the file and what was expected.

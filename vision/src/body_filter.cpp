@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/imgproc.hpp>
@@ -13,7 +14,46 @@ namespace kestrel::vision {
 
 namespace {
 constexpr double kDegToRad = 3.14159265358979323846 / 180;
+
+/// Region `k` of `labels` (bounding box `box`, centroid (cu, cvv), mean temperature `region_c`) is
+/// warmer than the ring around it in every direction. The ring starts 2 px out (the optics' blur)
+/// and is surround_m wide; it is split into sectors by the angle from the centroid, and in each sector
+/// with pixels the upper quartile must be cooler than the region by surround_contrast_c. The edge of a band warmer
+/// than the ground (a road in the sun) thresholds into long body-sized fragments whose road side is
+/// as warm as they are; the ground along a cool road's edge likewise has ground on its far side; a
+/// body is warmer than whatever it lies on, all round.
+bool warmer_all_round(const cv::Mat& celsius, const cv::Mat& labels, int k, const cv::Rect& box, double cu, double cvv,
+                      double region_c, double gsd, const BodyFilter& f) {
+  const int r_in = 2, r_out = r_in + std::max(3, static_cast<int>(std::lround(f.surround_m / gsd)));
+  const int sectors = std::clamp(f.surround_sectors, 1, 64);
+  const cv::Rect outer = cv::Rect(box.x - r_out, box.y - r_out, box.width + 2 * r_out, box.height + 2 * r_out) &
+                         cv::Rect(0, 0, celsius.cols, celsius.rows);
+  const cv::Mat outside = labels(outer) != k;
+  cv::Mat dist;
+  cv::distanceTransform(outside, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  std::vector<std::vector<float>> ring(static_cast<size_t>(sectors));
+  constexpr double kTwoPi = 6.28318530717958647692;
+  for (int y = 0; y < outer.height; ++y) {
+    const float* d = dist.ptr<float>(y);
+    const float* t = celsius.ptr<float>(outer.y + y) + outer.x;
+    for (int x = 0; x < outer.width; ++x) {
+      if (d[x] <= r_in || d[x] > r_out) continue;
+      const double a = std::atan2(outer.y + y - cvv, outer.x + x - cu) + kTwoPi / 2;  // [0, 2 pi]
+      ring[static_cast<size_t>(std::min(sectors - 1, static_cast<int>(a / kTwoPi * sectors)))].push_back(t[x]);
+    }
+  }
+  // A sector's warm quarter: a road's continuation covering part of a sector (a sliver of road cut
+  // off between the ground and a car's cool halo still runs on along the road) counts, noise does not.
+  for (auto& r : ring) {
+    if (r.size() < 4) continue;
+    const auto q = r.begin() + static_cast<std::ptrdiff_t>(r.size() * 3 / 4);
+    std::nth_element(r.begin(), q, r.end());
+    if (region_c - *q < f.surround_contrast_c) return false;
+  }
+  return true;
 }
+
+}  // namespace
 
 std::vector<PixelDetection> detect_bodies(const cv::Mat& celsius, double range_m, double hfov_deg,
                                           const BodyFilter& f) {
@@ -56,8 +96,10 @@ std::vector<PixelDetection> detect_bodies(const cv::Mat& celsius, double range_m
     cv::Rect near(box.x - 2, box.y - 2, box.width + 4, box.height + 4);
     near &= cv::Rect(0, 0, celsius.cols, celsius.rows);
     if (cv::countNonZero(hot(near)) > 0) continue;
+    const double cu = box.x + m.m10 / m.m00, cvv = box.y + m.m01 / m.m00;
+    if (!warmer_all_round(celsius, labels, k, box, cu, cvv, cv::mean(celsius(box), region)[0], gsd, f)) continue;
     const double mean = cv::mean(contrast(box), region)[0];
-    out.push_back({"person", box.x + m.m10 / m.m00, box.y + m.m01 / m.m00, std::clamp(mean / 15.0, 0.0, 1.0)});
+    out.push_back({"person", cu, cvv, std::clamp(mean / 15.0, 0.0, 1.0)});
   }
   return out;
 }
