@@ -9,8 +9,11 @@
 #include <numbers>
 #include <sstream>
 
+#include "kestrel/gis/elevation.hpp"
 #include "kestrel/vision/body_filter.hpp"
+#include "kestrel/vision/geolocation.hpp"
 #include "kestrel/vision/render.hpp"
+#include "kestrel/vision/saliency.hpp"
 
 namespace kestrel::vision {
 namespace {
@@ -185,6 +188,60 @@ TEST(RoadBodiesCoarse, SmallFrameAtScanHeight) {
     const Frame f = render(r, cam, along(c, s, 0), 30, -20, 1 + s);
     expect_people_only(scene, f, detect_bodies(f.celsius, 30, 50, BodyFilter{}), name(c) + " at 320x256, 30 m", 0.8);
   }
+}
+
+// The kernel vision node's example scene (examples/kernel/vision_scene.json: a road 10 C warmer than
+// the ground along the flight, a person lying on it and one standing on its edge, a dummy beside it,
+// a body-hot warm patch and a car on it) flown straight over, north at 25 m and 5 m/s with the
+// example's 640 x 512 camera at 5 frames/s, the detections into the saliency map as the node does
+// (the example's merge radius 3 m, threshold 0.5, 1 s): each person and the dummy confirmed once
+// within 1 m, nothing else confirmed.
+TEST(RoadBodiesFlown, TheKernelExampleSceneWithItsRoadConfirmsThePeopleOnly) {
+  const Scene scene = read_scene_json(std::string(KESTREL_SOURCE_DIR) + "/examples/kernel/vision_scene.json");
+  ASSERT_FALSE(scene.roads.empty());
+  Renderer r(scene);
+  const CameraModel model = CameraModel::from_fov("thermal", {640, 512}, 50);
+  const int cam = r.add_camera(model, Band::Thermal);
+  SaliencyConfig sc;
+  sc.origin = scene.origin;
+  sc.merge_radius_m = 3, sc.threshold = 0.5, sc.min_observation_s = 1;
+  SaliencyMap map(sc);
+  const gis::FlatGround ground(scene.origin.alt_m);
+  const BodyFilter filter;
+  const PtuAngles nadir{0, 90};
+  const double height = 25;
+  cv::Mat grey, celsius;
+  for (int k = 0; k <= 150; ++k) {
+    const double t = k * 0.2;
+    const VehiclePose v{r.to_wgs84(0, -5 + k * 1.0, height), 0, 0, 0};
+    r.render(cam, v, nadir, t, grey);
+    grey.convertTo(celsius, CV_32F, (kMaxC - kMinC) / 255.0, kMinC);
+    const auto dets = detect_bodies(celsius, height, model.hfov_deg(), filter);
+    auto f = make_saliency_frame(model, camera_pose(model, v, nadir), ground, dets, t, 0.2);
+    shrink_footprint(f, model, height, scene.origin.alt_m, filter);
+    map.update(f);
+  }
+  int people = 0;
+  for (const auto& o : scene.objects) {
+    if (o.kind != ObjectKind::Person && o.kind != ObjectKind::Dummy) continue;
+    ++people;
+    int near = 0;
+    for (const auto& b : map.bodies())
+      near += b.confirmed && std::hypot(b.e_m - o.e_m, b.n_m - o.n_m) <= 1.0;
+    EXPECT_EQ(near, 1) << to_string(o.kind) << " at (" << o.e_m << ", " << o.n_m << ")";
+  }
+  EXPECT_EQ(people, 3);
+  int confirmed = 0;
+  for (const auto& b : map.bodies()) {
+    if (!b.confirmed) continue;
+    ++confirmed;
+    double best = 1e9;
+    for (const auto& o : scene.objects)
+      if (o.kind == ObjectKind::Person || o.kind == ObjectKind::Dummy)
+        best = std::min(best, std::hypot(b.e_m - o.e_m, b.n_m - o.n_m));
+    EXPECT_LE(best, 1.0) << "a body confirmed at (" << b.e_m << ", " << b.n_m << "), " << best << " m from any person";
+  }
+  EXPECT_EQ(confirmed, people);
 }
 
 }  // namespace
