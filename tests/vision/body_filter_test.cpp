@@ -175,7 +175,8 @@ INSTANTIATE_TEST_SUITE_P(Roads, RoadBodies,
                                            RoadCase{105, 3, 8}),
                          [](const ::testing::TestParamInfo<RoadCase>& i) {
                            return "at" + std::to_string(int(i.param.heading_deg)) + "deg_" +
-                                  std::to_string(int(i.param.width_m)) + "m_" + std::to_string(int(i.param.road_c)) + "C";
+                                  std::to_string(int(i.param.width_m)) + "m_" +
+                                  std::to_string(int(i.param.road_c)) + "C";
                          });
 
 // The search-and-rescue camera (320 x 256, 50 degrees) at its scan height over a sun-warm road.

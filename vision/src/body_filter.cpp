@@ -17,13 +17,13 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180;
 
 /// Region `k` of `labels` (bounding box `box`, centroid (cu, cvv), mean temperature `region_c`) is
 /// warmer than the ring around it in every direction. The ring starts 2 px out (the optics' blur)
-/// and is surround_m wide; it is split into sectors by the angle from the centroid, and in each sector
-/// with pixels the upper quartile must be cooler than the region by surround_contrast_c. The edge of a band warmer
-/// than the ground (a road in the sun) thresholds into long body-sized fragments whose road side is
-/// as warm as they are; the ground along a cool road's edge likewise has ground on its far side; a
-/// body is warmer than whatever it lies on, all round.
-bool warmer_all_round(const cv::Mat& celsius, const cv::Mat& labels, int k, const cv::Rect& box, double cu, double cvv,
-                      double region_c, double gsd, const BodyFilter& f) {
+/// and is surround_m wide; it is split into sectors by the angle from the centroid, and in each
+/// sector with pixels the upper quartile must be cooler than the region by surround_contrast_c.
+/// The edge of a band warmer than the ground (a road in the sun) thresholds into long body-sized
+/// fragments whose road side is as warm as they are; the ground along a cool road's edge likewise
+/// has ground on its far side; a body is warmer than whatever it lies on, all round.
+bool warmer_all_round(const cv::Mat& celsius, const cv::Mat& labels, int k, const cv::Rect& box, double cu,
+                      double cvv, double region_c, double gsd, const BodyFilter& f) {
   const int r_in = 2, r_out = r_in + std::max(3, static_cast<int>(std::lround(f.surround_m / gsd)));
   const int sectors = std::clamp(f.surround_sectors, 1, 64);
   const cv::Rect outer = cv::Rect(box.x - r_out, box.y - r_out, box.width + 2 * r_out, box.height + 2 * r_out) &
