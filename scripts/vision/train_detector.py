@@ -40,6 +40,9 @@ from voc_eval import CLASSES, VOC_TO_CLASS, read_voc, match_f1  # noqa: E402
 
 STRIDE = 4
 NC = len(CLASSES)
+# A class whose best val F1 is below this is switched off (threshold 1): its detections would be mostly
+# false (HIT-UAV's OtherVehicle, 12 val boxes, reached 0.065 at p >= 0.017 with the sep8 net).
+MIN_VAL_F1 = 0.25
 
 
 def conv_bn(cin, cout, k=3, s=1, d=1):
@@ -426,8 +429,8 @@ def main():
         thr_logit = ev[name]["best_logit"]
         thr_p = 1 / (1 + math.exp(-(a * thr_logit + b))) if thr_logit < 1e8 else 1.0
         meta["calibration"][name] = {"a": a, "b": b, "threshold": thr_p}
-        if ev[name]["best_f1"] < 0.05 or a <= 0:  # a class the net has not learnt is not reported
-            meta["calibration"][name].update(threshold=1.0, disabled="val F1 below 0.05: the class is not reported")
+        if ev[name]["best_f1"] < MIN_VAL_F1 or a <= 0:  # a class the net has not learnt is not reported
+            meta["calibration"][name].update(threshold=1.0, disabled=f"val F1 below {MIN_VAL_F1}: the class is not reported")
         meta["val"][name] = {"n_gt": ev[name]["n_gt"], "f1": ev[name]["best_f1"], "ece": e,
                              "n_detections": len(lab), "reliability": table}
         print(f"{name}: val F1 {ev[name]['best_f1']:.3f} at p >= {thr_p:.3f}; Platt a={a:.3f} b={b:.3f}; "
