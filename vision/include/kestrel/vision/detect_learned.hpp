@@ -1,7 +1,7 @@
 // The learned thermal detector: a small CenterNet-style fully-convolutional net (trained by
 // scripts/vision/train_detector.py on HIT-UAV's train split, chosen on its val split) run through
 // OpenCV's dnn module on one thread. The net gives per-class centre logits and box regressions at
-// stride 4; peaks (3x3 local maxima) become detections whose scores are calibrated probabilities
+// the stride STEM.json names (8 for the shipped net); peaks (3x3 local maxima) become detections whose scores are calibrated probabilities
 // (per-class Platt scaling fitted on val) kept at the per-class operating threshold chosen on val.
 // Model and calibration live side by side: STEM.onnx and STEM.json. The library compiles in no
 // location: the caller names the model folder (the CLI: <prefix>/share/kestrel/models installed,
