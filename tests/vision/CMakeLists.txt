@@ -62,8 +62,8 @@ endif()
 # vision tests (detection half): image readers, thermal imagery, META.csv, the detectors, and the
 # `kestrel vision detect` contract on HIT-UAV's held-out frames (scored by scripts/vision/score.py).
 # F1 floors a little under the figures measured on the 18 test frames (docs/VISION.md).
-set(KESTREL_VISION_PERSON_F1_FLOOR 0.62)  # measured 0.663 (sep8 net, session 10)
-set(KESTREL_VISION_CAR_F1_FLOOR 0.52)  # measured 0.574
+set(KESTREL_VISION_PERSON_F1_FLOOR 0.62)  # measured 0.646 (sep8 net, session 10)
+set(KESTREL_VISION_CAR_F1_FLOOR 0.55)  # measured 0.598
 set(KESTREL_VISION_THESIS_PERSON_F1_FLOOR 0.015)  # measured 0.026
 kestrel_test(NAME vision_image_io_test SRCS image_io_test.cpp DEPS kestrel::vision)
 kestrel_test(NAME vision_thermal_test SRCS thermal_test.cpp DEPS kestrel::vision)
