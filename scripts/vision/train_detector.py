@@ -7,17 +7,18 @@ infrared thermal dataset for Unmanned Aerial Vehicle-based object detection", Sc
 calibration and the operating thresholds). HIT-UAV's test split (the 18 frames in thermal/hit-uav) is
 never read here.
 
-The net takes a 640x512 8-bit grey frame scaled to [0,1] (1x1xHxW) and returns at stride 4
-  heat  (1x4xH/4xW/4): per-class centre logits, classes person, car, bicycle, vehicle
-  reg   (1x4xH/4xW/4): log box width and height in stride units, centre offset in the cell (x, y)
-Training uses random 256x320 crops of full-resolution frames (the net is fully convolutional).
+The net takes a 640x512 8-bit grey frame scaled to [0,1] (1x1xHxW) and returns at stride S (8 for
+--arch sep8, the shipped net; 4 for tiny4, the earlier one; written to the JSON as "stride")
+  heat  (1x4xH/SxW/S): per-class centre logits, classes person, car, bicycle, vehicle
+  reg   (1x4xH/SxW/S): log box width and height in stride units, centre offset in the cell (x, y)
+Training uses random 256x320 crops of (scale-jittered) frames (the net is fully convolutional).
 Scores are made calibrated probabilities by Platt scaling per class, p = sigmoid(a*logit + b), fitted
 on val detections labelled true/false positive at IoU >= 0.3; the operating threshold per class is the
 one that maximises F1 on val. Everything goes to a sidecar JSON beside the ONNX file.
 
 Reproducible from --seed for a given --threads (deterministic algorithms).
 Usage: /usr/bin/python3 scripts/vision/train_detector.py --data ../shared/data/thermal/hit-uav-trainval \
-          --out vision/models/hituav_centernet --epochs 14 --seed 14
+          --out /tmp/det/sep8 --epochs 110 --threads 2 --eval-every 2 --seed 14
 (the committed model's exact recipe, with the stages it took, is in docs/VISION.md)
 """
 import argparse
