@@ -22,7 +22,8 @@ namespace {
 
 // Flush-to-zero and denormals-are-zero for the forward pass only (restored after): activations that
 // decay towards zero in the net's deep layers otherwise fall into the slow subnormal path of the x86
-// FPU. Only values below 1.2e-38 change (to zero).
+// FPU. Only values below 1.2e-38 change (to zero). Its gain alone was not measured: the VM's
+// run-to-run noise (up to 1.6x) is larger.
 class DenormalsAreZero {
  public:
 #if defined(__SSE__)
