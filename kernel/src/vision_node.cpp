@@ -23,10 +23,16 @@ namespace kestrel::kernel {
 namespace {
 using nlohmann::json;
 
-// The synthetic thermal sensor's 8-bit span (vision::SensorEffects defaults): radiometric, grey
-// level g reads kMinC + g (kMaxC - kMinC) / 255 degrees.
-constexpr double kMinC = 5, kMaxC = 40;
 constexpr size_t kPoseValues = 17;
+
+/// A body as the chart sees it (the `body(id)` function's value and the events' data).
+hcsm::ValueMap body_value(const vision::Body& body) {
+  return {{"id", hcsm::Value(body.id)},
+          {"class", hcsm::Value(body.class_name)},
+          {"lat", hcsm::Value(body.position.lat_deg)},
+          {"lon", hcsm::Value(body.position.lon_deg)},
+          {"certainty", hcsm::Value(body.certainty())}};
+}
 
 }  // namespace
 
@@ -153,9 +159,7 @@ VisionServices::VisionServices(const VisionServicesConfig& config)
         sc.min_observation_s = config.min_observation_s;
         return sc;
       }()) {
-  vision::SensorEffects fx;
-  fx.thermal_min_c = kMinC, fx.thermal_max_c = kMaxC;
-  camera_ = renderer_.add_camera(cfg_.camera, vision::Band::Thermal, fx);
+  camera_ = renderer_.add_camera(cfg_.camera, vision::Band::Thermal, effects_);
 }
 
 bool VisionServices::frame(double t_s, double dt_s, const VisionPoseSample& pose) {
@@ -164,7 +168,7 @@ bool VisionServices::frame(double t_s, double dt_s, const VisionPoseSample& pose
   if (pose.on_ground || std::abs(ptu.tilt_deg - 90) > cfg_.nadir_tolerance_deg) return false;
   const auto& cam = renderer_.camera(camera_);
   renderer_.render(camera_, pose.truth, ptu, t_s, grey_);
-  grey_.convertTo(celsius_, CV_32F, (kMaxC - kMinC) / 255.0, kMinC);
+  vision::thermal_to_celsius(grey_, effects_, celsius_);
   const double height = std::max(1.0, pose.believed.position.alt_m - ground_alt_m_);
   const auto px = vision::detect_bodies(celsius_, height, cam.hfov_deg(), cfg_.filter);
   const gis::FlatGround ground(ground_alt_m_);
@@ -229,13 +233,11 @@ void run_vision_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_
   b.function("body", [&](std::span<const hcsm::Value> a) {
     if (!services || a.empty() || !a[0].is_number()) return hcsm::Value();
     for (const auto& body : services->map().bodies())
-      if (body.id == static_cast<int>(a[0].as_double()))
-        return hcsm::Value(hcsm::ValueMap{{"id", hcsm::Value(body.id)},
-                                          {"class", hcsm::Value(body.class_name)},
-                                          {"lat", hcsm::Value(body.position.lat_deg)},
-                                          {"lon", hcsm::Value(body.position.lon_deg)},
-                                          {"certainty", hcsm::Value(body.certainty())},
-                                          {"confirmed", hcsm::Value(body.confirmed)}});
+      if (body.id == static_cast<int>(a[0].as_double())) {
+        auto v = body_value(body);
+        v.emplace_back("confirmed", hcsm::Value(body.confirmed));
+        return hcsm::Value(std::move(v));
+      }
     return hcsm::Value();
   }, 1);
   b.function("write_map", [&](std::span<const hcsm::Value>) { return hcsm::Value(write_map()); }, 0);
@@ -289,11 +291,7 @@ void run_vision_node(const KernelConfig& c, std::unique_ptr<link::Transport> to_
     for (const auto& e : services->map().take_events()) {
       const bool confirmed = e.kind == vision::SaliencyEvent::Kind::Confirmed;
       const std::string name = confirmed ? "vision.body_confirmed" : "vision.body_withdrawn";
-      interp.enqueue({name, hcsm::Value(hcsm::ValueMap{{"id", hcsm::Value(e.body.id)},
-                                                       {"class", hcsm::Value(e.body.class_name)},
-                                                       {"lat", hcsm::Value(e.body.position.lat_deg)},
-                                                       {"lon", hcsm::Value(e.body.position.lon_deg)},
-                                                       {"certainty", hcsm::Value(e.body.certainty())}})});
+      interp.enqueue({name, hcsm::Value(body_value(e.body))});
       fl.send_event(name, e.json());
       log(json{{"node", "vision"}, {"t", t}, {"event", name}, {"body", json::parse(e.json())}}.dump());
     }

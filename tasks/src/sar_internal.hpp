@@ -41,6 +41,7 @@ class SarEyes {
  private:
   const SarConfig& cfg_;
   vision::Renderer renderer_;
+  vision::SensorEffects effects_;  ///< the thermal camera's (defaults); its span reads grey levels back as C
   int camera_ = 0;
   std::unique_ptr<vision::Detector> detector_;
   gis::FlatGround ground_;

@@ -12,21 +12,11 @@
 
 namespace kestrel::tasks {
 
-namespace {
-
-// The synthetic thermal sensor's 8-bit span (vision::SensorEffects defaults): it is radiometric,
-// grey level g reads kMinC + g (kMaxC - kMinC) / 255 degrees.
-constexpr double kMinC = 5, kMaxC = 40;
-
-}  // namespace
-
 SarEyes::SarEyes(const SarConfig& c, double half_extent_m)
     : cfg_(c), renderer_(to_render_scene(c.scene, half_extent_m)), ground_(c.scene.origin.alt_m) {
   const auto cam = vision::CameraModel::from_fov("thermal", cv::Size(c.image_width_px, c.image_height_px),
                                                  c.mission.camera.fov_across_deg);
-  vision::SensorEffects fx;
-  fx.thermal_min_c = kMinC, fx.thermal_max_c = kMaxC;
-  camera_ = renderer_.add_camera(cam, vision::Band::Thermal, fx);
+  camera_ = renderer_.add_camera(cam, vision::Band::Thermal, effects_);
   if (c.detector == "thesis") return;  // vision::detect_bodies
   if (c.detector == "learned") {
     vision::LearnedDetectorConfig lc;
@@ -52,7 +42,7 @@ int SarEyes::frame(double t_s, double dt_s, const vision::VehiclePose& truth, co
   const double height = std::max(1.0, believed.position.alt_m - cfg_.scene.origin.alt_m);
   std::vector<vision::PixelDetection> px;
   if (!detector_) {
-    grey_.convertTo(celsius_, CV_32F, (kMaxC - kMinC) / 255.0, kMinC);
+    vision::thermal_to_celsius(grey_, effects_, celsius_);
     px = vision::detect_bodies(celsius_, height, camera().hfov_deg(), cfg_.body_filter);
   } else {
     vision::ThermalFrame f;

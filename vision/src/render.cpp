@@ -284,4 +284,8 @@ cv::Mat render_calibration_view(const RayGrid& grid, const CameraModel& camera, 
   return out;
 }
 
+void thermal_to_celsius(const cv::Mat& grey8, const SensorEffects& effects, cv::Mat& celsius) {
+  grey8.convertTo(celsius, CV_32F, (effects.thermal_max_c - effects.thermal_min_c) / 255.0, effects.thermal_min_c);
+}
+
 }  // namespace kestrel::vision

@@ -76,6 +76,7 @@ class VisionServices {
  private:
   const VisionServicesConfig& cfg_;
   vision::Renderer renderer_;
+  vision::SensorEffects effects_;  ///< the thermal camera's (defaults); its span reads grey levels back as C
   int camera_ = 0;
   double ground_alt_m_ = 0;
   vision::SaliencyMap map_;

@@ -78,6 +78,10 @@ struct SensorEffects {
   double halo_c = 2.5;                ///< thermal: cool halo depth around warm objects
 };
 
+/// The synthetic thermal sensor is radiometric: grey level g of its 8-bit output reads
+/// thermal_min_c + g (thermal_max_c - thermal_min_c) / 255 degrees C. `celsius` becomes CV_32F.
+void thermal_to_celsius(const cv::Mat& grey8, const SensorEffects& effects, cv::Mat& celsius);
+
 /// An object where a camera sees it: its index in Scene::objects, the pixel of its centre and the
 /// bounding box of its projected outline (inclusive pixel coordinates, clipped to the image).
 struct VisibleObject {
